@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.20)
+project(landslide-dda VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DDA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DDA_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+add_compile_options(-Wall -Wextra -pedantic)
+if(DDA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GDAL REQUIRED)
+find_package(assimp REQUIRED)
+find_package(CHOLMOD REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_subdirectory(libdda)
+add_subdirectory(tools)
+
+if(DDA_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

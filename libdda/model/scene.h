@@ -1,0 +1,67 @@
+#pragma once
+// The scene: everything a BLK file holds. Plain data; SI units throughout.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geom/polyhedron.h"
+#include "terrain/obt_grid.h"
+
+namespace dda {
+
+struct Material {
+  std::string name;
+  double density = 0;          // kg/m^3
+  double youngs_modulus = 0;   // Pa
+  double poisson_ratio = 0;    // -
+};
+
+/// One set of joint properties for every contact (the paper's Tables 1-2 give one).
+struct ContactProperties {
+  double friction_angle_deg = 0;  // phi, degrees, in [0, 90)
+  double cohesion = 0;            // c, Pa
+  double normal_stiffness = 0;    // penalty p, N/m
+  double shear_stiffness = 0;     // k_s, N/m (0 in a file means "same as normal")
+};
+
+/// A landslide block: movable, 12 unknowns.
+struct Block {
+  std::string name;
+  int material = 0;  // index into Scene::materials
+  Polyhedron shape;  // model coordinates
+};
+
+/// The OBT: one fixed block. Top vertices on the grid with elevations z (vertex order of
+/// ObtGrid), side walls, flat base at base_z. `shape` is built from grid, z and base_z
+/// (terrain/obt_block.h) and is not stored separately in a BLK file.
+struct Terrain {
+  std::string name = "terrain";
+  int material = 0;
+  ObtGrid grid;
+  std::vector<double> z;  // size grid.vertex_count(), column by column along y
+  double base_z = 0;
+  Polyhedron shape;
+};
+
+/// Where model coordinates sit on the map: map = model + origin; CRS as WKT (may be empty).
+struct GeoReference {
+  Vec3 origin = Vec3::Zero();
+  std::string crs_wkt;
+};
+
+struct FixedPoint { int block = 0; Vec3 position = Vec3::Zero(); };
+struct LoadPoint { int block = 0; Vec3 position = Vec3::Zero(); Vec3 force = Vec3::Zero(); };
+struct MeasuredPoint { int block = 0; Vec3 position = Vec3::Zero(); };
+
+struct Scene {
+  GeoReference geo;
+  std::vector<Material> materials;
+  ContactProperties contact;
+  std::vector<Block> blocks;       // landslide blocks
+  std::optional<Terrain> terrain;  // the OBT, if the scene has one
+  std::vector<FixedPoint> fixed_points;
+  std::vector<LoadPoint> load_points;
+  std::vector<MeasuredPoint> measured_points;
+};
+
+}  // namespace dda

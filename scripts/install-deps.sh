@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the Debian packages landslide-dda needs, only those that are missing.
+# Uses sudo when not root. Safe to run again.
+set -euo pipefail
+PKGS=(build-essential cmake git make pkg-config
+      libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
+      libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then echo "install-deps: all packages present"; exit 0; fi
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# The whole test suite: installs what is missing, builds, runs the fast tests, the sample pipeline,
+# and the same tests under AddressSanitizer + UndefinedBehaviorSanitizer.
+# Slow validations (CTest label "slow") run with: ctest --test-dir build -L slow
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+bash scripts/build.sh
+ctest --test-dir build -LE slow --output-on-failure -j"$(nproc)"
+echo "== sanitizer build (ASan + UBSan) =="
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON >/dev/null
+cmake --build build-asan -j"$(nproc)"
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" --output-on-failure -j"$(nproc)"

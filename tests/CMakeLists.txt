@@ -1,0 +1,18 @@
+# Catch2 2.13 tests, one executable; tests tagged [slow] get the CTest label "slow"
+# and are left out of the default run (ctest -LE slow).
+find_package(Catch2 REQUIRED)
+include(Catch)
+file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(dda_tests ${TEST_SOURCES})
+target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohmann_json GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD)
+target_compile_definitions(dda_tests PRIVATE
+  DDA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DDA_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+foreach(t asc2obj obj2blk dda-run dda-post cutblocks)
+  if(TARGET ${t})
+    add_dependencies(dda_tests ${t})
+  endif()
+endforeach()
+catch_discover_tests(dda_tests TEST_SPEC "~[slow]" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+catch_discover_tests(dda_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " PROPERTIES LABELS slow
+  WORKING_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,11 @@
+# One thin executable per pipeline stage: tools/<name>/main.cpp over one libdda call.
+file(GLOB TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${TOOL_DIRS})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp)
+    get_filename_component(name ${dir} NAME)
+    file(GLOB tool_src CONFIGURE_DEPENDS ${dir}/*.cpp)
+    add_executable(${name} ${tool_src})
+    target_link_libraries(${name} PRIVATE dda CLI11::CLI11)
+    set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  endif()
+endforeach()

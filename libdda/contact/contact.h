@@ -1,0 +1,52 @@
+#pragma once
+// Contacts between a landslide block i and another block j (or the fixed terrain).
+// ContactGeometry is per-step scratch from the narrow phase; ContactRecord is the persistent
+// record that survives from step to step (state, shear history), as in Box2D's contact/sim split.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "geom/polyhedron.h"
+
+namespace dda {
+
+constexpr int kTerrain = -1;  // block index of the OBT in contacts
+
+enum class ContactType : std::uint8_t { VertexFace, EdgeEdge, VertexEdge, VertexVertex };
+enum class ContactState : std::uint8_t { Open, Locked, Sliding };
+
+/// Feature id: a vertex {v, -1}, an edge {a, b} with a < b, or a face {f, -1} with is_face set.
+struct Feature {
+  int a = -1, b = -1;
+  bool is_face = false;
+  bool operator==(const Feature& o) const { return a == o.a && b == o.b && is_face == o.is_face; }
+};
+
+/// One basic contact found by the narrow phase at the start of a step
+/// (contact-detection.md section 0: d0 = n . (x_i - x_j), n from j towards i).
+struct ContactGeometry {
+  ContactType type = ContactType::VertexFace;
+  int block_i = 0;          // landslide block
+  int block_j = kTerrain;   // other landslide block (index > block_i) or kTerrain
+  bool plane_owner_i = false;  // true when i owns the entrance plane (roles swapped)
+  Feature feature_i, feature_j;  // features of i and j taking part
+  Vec3 point_i = Vec3::Zero();   // contact point on i
+  Vec3 point_j = Vec3::Zero();   // contact point on j (foot point / closest point)
+  Vec3 normal = Vec3::UnitZ();   // n_ji, unit
+  double d0 = 0;                 // signed distance, negative = penetrating
+  double area = 0;               // tributary area for cohesion (0 for isolated points)
+};
+
+/// The persistent part, matched from step to step by its key (type, owner, features).
+struct ContactRecord {
+  ContactGeometry geom;
+  ContactState state = ContactState::Open;
+  ContactState prev_state = ContactState::Open;
+  bool has_slid = false;              // cohesion lost once slid
+  Vec3 shear_history = Vec3::Zero();  // s0: accumulated tangential offset (m)
+  Vec3 lock_point_j = Vec3::Zero();   // locking point as a material point of j, start of step
+  double normal_force = 0;            // last N (compression positive, N)
+  Vec3 slide_dir = Vec3::Zero();      // unit sliding direction of i relative to j
+};
+
+}  // namespace dda

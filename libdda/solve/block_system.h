@@ -1,0 +1,52 @@
+#pragma once
+// The global system K D = F of seed eq. (5): sparse, symmetric, 12x12 blocks.
+// Assembled from per-block diagonal blocks and per-contact off-diagonal blocks, then solved by
+// CHOLMOD (supernodal, symbolic analysis reused while the pattern is unchanged) or by
+// block-Jacobi preconditioned CG (dynamic runs, where inertia dominates the diagonal).
+#include <Eigen/Dense>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "assembly/terms.h"
+
+namespace dda {
+
+struct BlockSystem {
+  int nblocks = 0;
+  std::vector<Mat12> diag;  // K_ii
+  std::vector<Vec12> rhs;   // F_i
+  /// Off-diagonal K_ij for i < j (K_ji = K_ij^T is implied). Several entries may share (i, j).
+  struct OffDiag { int i, j; Mat12 K; };
+  std::vector<OffDiag> off;
+
+  void reset(int n);  // n blocks, all zero
+  /// Adds a contact's terms; j < 0 means the fixed terrain (only Kii, Fi kept).
+  void add_pair(int i, int j, const PairTerms& t);
+};
+
+enum class SolverKind { Cholmod, BlockJacobiCG };
+
+struct SolveStats {
+  SolverKind used = SolverKind::Cholmod;
+  int cg_iterations = 0;
+  bool symbolic_reused = false;
+  double residual = 0;  // relative residual |K D - F| / |F|
+};
+
+/// Keeps factorisation state between calls so CHOLMOD's symbolic analysis and the block-Jacobi
+/// preconditioner can be reused.
+class Solver {
+ public:
+  explicit Solver(SolverKind preferred = SolverKind::Cholmod, double cg_tolerance = 1e-12,
+                  int cg_max_iterations = 200);
+  ~Solver();
+  /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls.
+  Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dda

@@ -32,6 +32,9 @@ struct SolveStats {
   int cg_iterations = 0;
   bool symbolic_reused = false;
   double residual = 0;  // relative residual |K D - F| / |F|
+  bool fell_back = false;               // CG was asked for but stalled or met a non-SPD matrix
+  bool preconditioner_reused = false;   // block-Jacobi inverses kept: diagonal blocks unchanged
+  bool block_diagonal = false;          // no off-diagonal blocks: each 12x12 solved directly
 };
 
 /// Keeps factorisation state between calls so CHOLMOD's symbolic analysis and the block-Jacobi
@@ -41,8 +44,15 @@ class Solver {
   explicit Solver(SolverKind preferred = SolverKind::Cholmod, double cg_tolerance = 1e-12,
                   int cg_max_iterations = 200);
   ~Solver();
-  /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls.
+  /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls or the matrix is
+  /// not SPD. A system without off-diagonal blocks is solved block by block (either kind).
+  /// CHOLMOD's symbolic analysis is reused while the set of (i, j) block pairs is unchanged; the
+  /// block-Jacobi inverses are reused while all diagonal blocks are bitwise unchanged (e.g. an
+  /// open-close iteration that changed only friction loads). Throws std::runtime_error if the
+  /// matrix is not positive definite (a DDA matrix always is: inertia is SPD, the rest PSD).
   Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
+  /// y = K x using the block structure (no sparse matrix).
+  static Eigen::VectorXd multiply(const BlockSystem& sys, const Eigen::VectorXd& x);
 
  private:
   struct Impl;

@@ -1,0 +1,290 @@
+// Global block system K D = F (seed eq. 5) and its two solvers: CHOLMOD supernodal Cholesky with
+// reused symbolic analysis, and matrix-free block-Jacobi preconditioned CG (formulation 3.6: inertia
+// dominates the diagonal in dynamic runs, so CG converges in a few iterations).
+#include "solve/block_system.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace dda {
+
+void BlockSystem::reset(int n) {
+  nblocks = n;
+  diag.assign(static_cast<size_t>(n), Mat12::Zero());
+  rhs.assign(static_cast<size_t>(n), Vec12::Zero());
+  off.clear();
+}
+
+void BlockSystem::add_pair(int i, int j, const PairTerms& t) {
+  if (i < 0 || i >= nblocks || j >= nblocks)
+    throw std::out_of_range("BlockSystem::add_pair: block " + std::to_string(i) + "-" +
+                            std::to_string(j) + " out of range (" + std::to_string(nblocks) +
+                            " blocks)");
+  diag[static_cast<size_t>(i)] += t.Kii;
+  rhs[static_cast<size_t>(i)] += t.Fi;
+  if (j < 0) return;  // fixed terrain, D_j = 0 eliminated (formulation 4.6)
+  if (i == j) {       // both sides on one block: K_ij + K_ji fold into the diagonal
+    diag[static_cast<size_t>(i)] += t.Kjj + t.Kij + t.Kij.transpose();
+    rhs[static_cast<size_t>(i)] += t.Fj;
+    return;
+  }
+  diag[static_cast<size_t>(j)] += t.Kjj;
+  rhs[static_cast<size_t>(j)] += t.Fj;
+  if (i < j)
+    off.push_back({i, j, t.Kij});
+  else
+    off.push_back({j, i, t.Kij.transpose()});
+}
+
+namespace {
+
+using Vec = Eigen::VectorXd;
+using SpMat = Eigen::SparseMatrix<double>;  // column major, int indices
+
+void block_multiply(const BlockSystem& sys, const Vec& x, Vec& y) {
+  y.resize(12 * sys.nblocks);
+  for (int b = 0; b < sys.nblocks; ++b)
+    y.segment<12>(12 * b).noalias() = sys.diag[static_cast<size_t>(b)] * x.segment<12>(12 * b);
+  for (const auto& o : sys.off) {
+    y.segment<12>(12 * o.i).noalias() += o.K * x.segment<12>(12 * o.j);
+    y.segment<12>(12 * o.j).noalias() += o.K.transpose() * x.segment<12>(12 * o.i);
+  }
+}
+
+Vec rhs_vector(const BlockSystem& sys) {
+  Vec F(12 * sys.nblocks);
+  for (int b = 0; b < sys.nblocks; ++b) F.segment<12>(12 * b) = sys.rhs[static_cast<size_t>(b)];
+  return F;
+}
+
+double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F) {
+  Vec KD;
+  block_multiply(sys, D, KD);
+  const double nf = F.norm();
+  return nf > 0 ? (KD - F).norm() / nf : (KD - F).norm();
+}
+
+}  // namespace
+
+struct Solver::Impl {
+  SolverKind preferred;
+  double tol;
+  int max_it;
+
+  // CHOLMOD state: the block pattern of the current factor and the lower-triangle CSC matrix.
+  Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> chol;
+  bool analysed = false;
+  int pattern_n = -1;
+  std::vector<std::pair<int, int>> pattern;  // unique (i, j), i < j, sorted
+  SpMat A;
+
+  // Block-Jacobi state: the diagonal blocks the inverses were made from.
+  std::vector<Mat12> pre_src, pre_inv;
+  bool pre_ok = false;
+
+  // Builds or refills A from sys; returns true when the block pattern is the cached one.
+  bool assemble(const BlockSystem& sys) {
+    const int n = sys.nblocks;
+    // Sum entries that share (i, j); order them by (i, j).
+    std::vector<int> idx(sys.off.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    auto key = [&sys](int k) {
+      const auto& o = sys.off[static_cast<size_t>(k)];
+      return std::make_pair(std::min(o.i, o.j), std::max(o.i, o.j));
+    };
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return key(a) < key(b); });
+    std::vector<std::pair<int, int>> pat;
+    std::vector<Mat12> sum;  // K_ij of each unique pair, i < j
+    std::vector<Mat12> diag_extra(static_cast<size_t>(n), Mat12::Zero());
+    for (int k : idx) {
+      const auto& o = sys.off[static_cast<size_t>(k)];
+      if (o.i == o.j) {  // K_ii and K_ii^T both land on the diagonal
+        diag_extra[static_cast<size_t>(o.i)] += o.K + o.K.transpose();
+        continue;
+      }
+      const Mat12 K = o.i < o.j ? o.K : Mat12(o.K.transpose());
+      if (!pat.empty() && pat.back() == key(k)) {
+        sum.back() += K;
+      } else {
+        pat.push_back(key(k));
+        sum.push_back(K);
+      }
+    }
+    const bool same = analysed && n == pattern_n && pat == pattern;
+
+    // Per block column b: its off-diagonal partners j > b in increasing order.
+    std::vector<int> first(static_cast<size_t>(n) + 1, 0);
+    for (const auto& p : pat) ++first[static_cast<size_t>(p.first) + 1];
+    for (int b = 0; b < n; ++b) first[static_cast<size_t>(b) + 1] += first[static_cast<size_t>(b)];
+
+    const Eigen::Index N = 12 * static_cast<Eigen::Index>(n);
+    if (!same) {
+      // Lower triangle: column 12b+a holds rows 12b+a..12b+11, then 12 rows of each partner.
+      const Eigen::Index nnz = static_cast<Eigen::Index>(n) * 78 + 144 * static_cast<Eigen::Index>(pat.size());
+      A.resize(N, N);
+      A.resizeNonZeros(nnz);
+      int* outer = A.outerIndexPtr();
+      int* inner = A.innerIndexPtr();
+      Eigen::Index pos = 0;
+      for (int b = 0; b < n; ++b)
+        for (int a = 0; a < 12; ++a) {
+          outer[12 * b + a] = static_cast<int>(pos);
+          for (int r = a; r < 12; ++r) inner[pos++] = 12 * b + r;
+          for (int q = first[static_cast<size_t>(b)]; q < first[static_cast<size_t>(b) + 1]; ++q)
+            for (int r = 0; r < 12; ++r) inner[pos++] = 12 * pat[static_cast<size_t>(q)].second + r;
+        }
+      outer[N] = static_cast<int>(pos);
+      pattern = pat;
+      pattern_n = n;
+    }
+    double* val = A.valuePtr();
+    Eigen::Index pos = 0;
+    for (int b = 0; b < n; ++b) {
+      const Mat12 Kd = sys.diag[static_cast<size_t>(b)] + diag_extra[static_cast<size_t>(b)];
+      for (int a = 0; a < 12; ++a) {
+        for (int r = a; r < 12; ++r) val[pos++] = Kd(r, a);
+        for (int q = first[static_cast<size_t>(b)]; q < first[static_cast<size_t>(b) + 1]; ++q) {
+          const Mat12& K = sum[static_cast<size_t>(q)];  // K_bj; entry (12j+r, 12b+a) = K_bj(a, r)
+          for (int r = 0; r < 12; ++r) val[pos++] = K(a, r);
+        }
+      }
+    }
+    return same;
+  }
+
+  Vec solve_cholmod(const BlockSystem& sys, const Vec& F, SolveStats& st) {
+    const bool same = assemble(sys);
+    chol.cholmod().print = 0;  // the failure is reported by the exception below
+    if (!same) {
+      chol.analyzePattern(A);
+      analysed = true;
+    }
+    chol.factorize(A);
+    st.used = SolverKind::Cholmod;
+    st.symbolic_reused = same;
+    if (chol.info() != Eigen::Success) {
+      analysed = false;  // leave no half-usable factor behind
+      throw std::runtime_error("block system: matrix is not positive definite (CHOLMOD)");
+    }
+    Vec D = chol.solve(F);
+    st.residual = relative_residual(sys, D, F);
+    return D;
+  }
+
+  // Inverts every diagonal block by LLT; false if one is not SPD. Reuses the inverses when the
+  // diagonal blocks are bitwise the ones they were made from.
+  bool prepare_preconditioner(const BlockSystem& sys, SolveStats& st) {
+    const size_t n = static_cast<size_t>(sys.nblocks);
+    if (pre_ok && pre_src.size() == n &&
+        std::memcmp(pre_src.data(), sys.diag.data(), n * sizeof(Mat12)) == 0) {
+      st.preconditioner_reused = true;
+      return true;
+    }
+    pre_ok = false;
+    pre_src = sys.diag;
+    pre_inv.resize(n);
+    for (size_t b = 0; b < n; ++b) {
+      Eigen::LLT<Mat12> llt(sys.diag[b]);
+      if (llt.info() != Eigen::Success) return false;
+      pre_inv[b] = llt.solve(Mat12::Identity());
+    }
+    pre_ok = true;
+    return true;
+  }
+
+  void apply_pre(const Vec& r, Vec& z) const {
+    z.resize(r.size());
+    for (size_t b = 0; b < pre_inv.size(); ++b) {
+      const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
+      z.segment<12>(o).noalias() = pre_inv[b] * r.segment<12>(o);
+    }
+  }
+
+  // Block-Jacobi PCG from D = 0. Returns false (stall or non-SPD) so the caller can fall back.
+  bool solve_cg(const BlockSystem& sys, const Vec& F, Vec& x, SolveStats& st) {
+    st.used = SolverKind::BlockJacobiCG;
+    st.cg_iterations = 0;
+    const Eigen::Index N = F.size();
+    x = Vec::Zero(N);
+    const double nf = F.norm();
+    if (nf == 0) {
+      st.residual = 0;
+      return true;
+    }
+    if (!prepare_preconditioner(sys, st)) return false;
+    if (sys.off.empty()) {  // block diagonal: the preconditioner is the exact inverse
+      apply_pre(F, x);
+      st.block_diagonal = true;
+      st.residual = relative_residual(sys, x, F);
+      return true;
+    }
+    Vec r = F, z, p, Ap;
+    apply_pre(r, z);
+    p = z;
+    double rz = r.dot(z);
+    for (int it = 1; it <= max_it; ++it) {
+      block_multiply(sys, p, Ap);
+      const double pAp = p.dot(Ap);
+      if (!(pAp > 0) || !(rz > 0)) return false;  // not SPD (or NaN)
+      const double alpha = rz / pAp;
+      x.noalias() += alpha * p;
+      r.noalias() -= alpha * Ap;
+      st.cg_iterations = it;
+      if (r.norm() <= tol * nf) {
+        st.residual = relative_residual(sys, x, F);
+        // the recursive residual can drift from the true one on ill-conditioned systems
+        return st.residual <= 100 * tol;
+      }
+      apply_pre(r, z);
+      const double rz_new = r.dot(z);
+      p = z + (rz_new / rz) * p;
+      rz = rz_new;
+    }
+    return false;  // stalled
+  }
+};
+
+Solver::Solver(SolverKind preferred, double cg_tolerance, int cg_max_iterations)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->preferred = preferred;
+  impl_->tol = cg_tolerance;
+  impl_->max_it = cg_max_iterations;
+}
+
+Solver::~Solver() = default;
+
+Eigen::VectorXd Solver::multiply(const BlockSystem& sys, const Eigen::VectorXd& x) {
+  Vec y;
+  block_multiply(sys, x, y);
+  return y;
+}
+
+Eigen::VectorXd Solver::solve(const BlockSystem& sys, SolveStats* stats) {
+  SolveStats st;
+  const Vec F = rhs_vector(sys);
+  Vec D;
+  if (sys.nblocks == 0) {
+    if (stats) *stats = st;
+    return D;
+  }
+  // CG whenever it is asked for, and for block-diagonal systems (one 12x12 solve per block).
+  if (impl_->preferred == SolverKind::BlockJacobiCG || sys.off.empty()) {
+    if (impl_->solve_cg(sys, F, D, st)) {
+      if (stats) *stats = st;
+      return D;
+    }
+    st.fell_back = impl_->preferred == SolverKind::BlockJacobiCG;
+    st.block_diagonal = false;
+  }
+  D = impl_->solve_cholmod(sys, F, st);
+  if (stats) *stats = st;
+  return D;
+}
+
+}  // namespace dda

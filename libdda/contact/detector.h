@@ -1,0 +1,47 @@
+#pragma once
+// Contact detection for a scene: broad phase (sweep and prune between landslide blocks, the OBT
+// cell-index window of paper eq. 6-9 for block-terrain) followed by the narrow phase.
+#include <memory>
+#include <vector>
+
+#include "contact/contact.h"
+#include "contact/topology.h"
+#include "geom/polyhedron.h"
+#include "model/scene.h"
+
+namespace dda {
+
+struct DetectionSettings {
+  double ctl = 0;  // contact tolerance, m; 0 = derive from block sizes (default_ctl)
+};
+
+class ContactDetector {
+ public:
+  /// Precomputes topology for every landslide block and the terrain (OBT clusters once).
+  explicit ContactDetector(const Scene& scene);
+  ~ContactDetector();
+  ContactDetector(ContactDetector&&) noexcept;
+  ContactDetector& operator=(ContactDetector&&) noexcept;
+
+  /// Contacts at the start of a step, given the current vertex positions of the landslide blocks
+  /// (same topology as scene.blocks[k].shape; terrain fixed). Block pairs by sweep and prune on
+  /// enlarged AABBs; block-terrain via the OBT cell window with the bmin.z > Zmax early exit.
+  /// Output sorted by (block_i, block_j, type, features). Not reentrant on one detector.
+  std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks,
+                                      const DetectionSettings& settings) const;
+  /// Reference: all block pairs, and every terrain face. Same contacts as detect().
+  std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks,
+                                            const DetectionSettings& settings) const;
+  /// min over blocks of min(0.05 L_b, 0.25 h_b) (and 0.25 h of the terrain top), section 2.
+  double default_ctl() const;
+
+  const Topology& block_topology(int b) const;   // b = kTerrain for the OBT
+  /// Coplanar cluster of face f of block b (b = kTerrain for the OBT).
+  int face_cluster(int b, int f) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dda

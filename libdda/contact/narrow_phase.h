@@ -1,0 +1,64 @@
+#pragma once
+// Narrow phase for one pair of polyhedral blocks (contact-detection.md sections 4-6):
+// V-F, crossing E-E, V-E and V-V candidates, admissibility, de-duplication, the lower-hull
+// reduction (5.2), parallel edges (5.3) and the entrance-plane choice for V-E / V-V (6).
+#include <vector>
+
+#include "contact/contact.h"
+#include "contact/topology.h"
+#include "geom/polyhedron.h"
+
+namespace dda {
+
+/// Tolerances derived from the contact tolerance (contact-detection.md section 2).
+struct NarrowTolerances {
+  double ctl = 0;
+  double eps_pos = 0, eps_d = 0;
+  double eps_ang = 1e-6, eps_adm = 1e-3;
+  static NarrowTolerances from_ctl(double ctl);
+};
+
+/// Block j restricted to a subset of its faces (the OBT's candidate faces of paper eq. 6-9) and
+/// the vertices and edges of those faces. Null pointers mean "all".
+struct FeatureSubset {
+  const std::vector<int>* faces = nullptr;
+  const std::vector<int>* vertices = nullptr;
+  const std::vector<int>* edges = nullptr;
+};
+
+/// Block shape, topology and per-face planes (unit outward normal n, offset n.x on the plane).
+/// `prepare` refreshes the planes from the current vertex positions.
+struct BlockFrame {
+  const Polyhedron* shape = nullptr;
+  const Topology* topo = nullptr;
+  std::vector<Vec3> face_n;
+  std::vector<double> face_off;
+  std::vector<Vec3> face_lo, face_hi;  // per-face bounding boxes
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
+  void prepare(const Polyhedron& p, const Topology& t);
+};
+
+/// Full narrow phase. Contacts get block_i = id_i and block_j = id_j; j may be restricted to a
+/// subset of faces. Appends to `out` (sorted within the pair by type and features).
+void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j,
+                  const NarrowTolerances& tol, int id_i, int id_j, std::vector<ContactGeometry>& out);
+
+/// Convenience for tests: builds topology and frames, block_i = 0, block_j = 1.
+std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl);
+
+/// One entrance-plane candidate of a V-E or V-V contact (formulation section 6), for tests.
+struct PlaneCandidate {
+  Vec3 normal = Vec3::UnitZ();  // n_ji
+  double d = 0;
+  bool admissible = false;
+  bool plane_owner_i = false;
+  int kind = 0;        // 0 = P-P on a face of the plane owner, 1 = L-L, 2 = parallel edges
+  int face = -1;       // P-P: the face
+  int edge_i = -1, edge_j = -1;  // L-L / parallel: edge ids of i and j
+};
+
+/// Entrance-plane candidates of the V-E or V-V contact c (found by narrow_phase for bi, bj).
+std::vector<PlaneCandidate> plane_candidates(const Polyhedron& bi, const Polyhedron& bj,
+                                             const ContactGeometry& c, double ctl);
+
+}  // namespace dda

@@ -1,0 +1,599 @@
+#include "io/raster.h"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <cpl_string.h>
+#include <gdal.h>
+#include <gdal_alg.h>
+#include <gdal_utils.h>
+#include <ogr_spatialref.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace dda {
+
+namespace {
+
+void gdal_init() {
+  static std::once_flag once;
+  std::call_once(once, [] { GDALAllRegister(); });
+}
+
+/// Collects GDAL error messages instead of printing them; restores the previous handler.
+class GdalErrors {
+ public:
+  GdalErrors() { CPLPushErrorHandlerEx(&GdalErrors::handler, this); }
+  ~GdalErrors() { CPLPopErrorHandler(); }
+  GdalErrors(const GdalErrors&) = delete;
+  GdalErrors& operator=(const GdalErrors&) = delete;
+  /// The last failure message (one line), or `fallback`.
+  std::string last(const std::string& fallback = "unknown GDAL error") const {
+    return last_.empty() ? fallback : last_;
+  }
+
+ private:
+  static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char* msg) {
+    auto* self = static_cast<GdalErrors*>(CPLGetErrorHandlerUserData());
+    if (self && cls >= CE_Failure && msg) {
+      std::string m(msg);
+      std::replace(m.begin(), m.end(), '\n', ' ');
+      self->last_ = m;
+    }
+  }
+  std::string last_;
+};
+
+struct DatasetCloser {
+  void operator()(void* ds) const {
+    if (ds) GDALClose(static_cast<GDALDatasetH>(ds));
+  }
+};
+using Dataset = std::unique_ptr<void, DatasetCloser>;
+
+std::string one_line(std::string s) {
+  std::string out;
+  out.reserve(s.size());
+  bool space = false;
+  for (char c : s) {
+    if (c == '\n' || c == '\r' || c == '\t' || c == ' ') {
+      space = !out.empty();
+      continue;
+    }
+    if (space) out.push_back(' ');
+    space = false;
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string srs_wkt(const OGRSpatialReference& srs) {
+  char* w = nullptr;
+  srs.exportToWkt(&w);
+  std::string s = w ? w : "";
+  CPLFree(w);
+  return one_line(s);
+}
+
+std::string fmt(double v, int decimals = 3) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+bool file_exists(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// Layout facts from the ASCII pre-validation, used to name lines in later messages.
+struct AsciiLayout {
+  bool valid = false;
+  bool row_per_line = false;  // data row r is on line first_data_line + r
+  long first_data_line = 0;
+};
+
+AsciiLayout validate_ascii_grid_impl(const std::string& text, const std::string& name) {
+  AsciiLayout layout;
+  long ncols = -1, nrows = -1;
+  bool have_x = false, have_y = false, have_cs = false, have_dx = false, have_dy = false;
+  size_t pos = 0;
+  long line_no = 0;
+  auto next_line = [&](std::string_view& line) -> bool {
+    if (pos >= text.size()) return false;
+    size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    line = std::string_view(text).substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    return true;
+  };
+  auto split = [](std::string_view line, std::vector<std::string_view>& toks) {
+    toks.clear();
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == ',')) ++i;
+      if (i >= line.size()) break;
+      size_t j = i;
+      while (j < line.size() && !(line[j] == ' ' || line[j] == '\t' || line[j] == '\r' || line[j] == ',')) ++j;
+      toks.push_back(line.substr(i, j - i));
+      i = j;
+    }
+  };
+  auto parse_double = [](std::string_view t, double& v) {
+    const char* b = t.data();
+    const char* e = t.data() + t.size();
+    if (b != e && *b == '+') ++b;
+    auto r = std::from_chars(b, e, v);
+    return r.ec == std::errc() && r.ptr == e;
+  };
+  std::vector<std::string_view> toks;
+  std::string_view line;
+  // Header.
+  bool pending = false;  // `line` holds the first data line
+  while (next_line(line)) {
+    split(line, toks);
+    if (toks.empty()) continue;
+    const std::string key = lower(std::string(toks[0]));
+    const bool known = key == "ncols" || key == "nrows" || key == "xllcorner" || key == "xllcenter" ||
+                       key == "yllcorner" || key == "yllcenter" || key == "cellsize" || key == "dx" ||
+                       key == "dy" || key == "nodata_value" || key == "nbits" || key == "pixeltype" ||
+                       key == "byteorder" || key == "layout";
+    if (!known) {
+      const char c = toks[0][0];
+      const bool numeric_start = std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.';
+      if (!numeric_start && ncols < 0 && nrows < 0)
+        throw input_error(name, line_no, "unknown header keyword '" + std::string(toks[0]) +
+                                             "' (an ESRI ASCII grid starts with ncols, nrows, xllcorner, "
+                                             "yllcorner, cellsize, NODATA_value)");
+      pending = true;
+      break;
+    }
+    if (toks.size() != 2)
+      throw input_error(name, line_no, "header line '" + std::string(toks[0]) + "' must have exactly one value");
+    double v;
+    if (!parse_double(toks[1], v) || !std::isfinite(v))
+      throw input_error(name, line_no, "header " + std::string(toks[0]) + ": '" + std::string(toks[1]) +
+                                           "' is not a finite number");
+    if (key == "ncols" || key == "nrows") {
+      if (v != std::floor(v) || v < 1 || v > 1e8)
+        throw input_error(name, line_no, "header " + key + ": '" + std::string(toks[1]) + "' is not a positive integer");
+      (key == "ncols" ? ncols : nrows) = static_cast<long>(v);
+    } else if (key == "xllcorner" || key == "xllcenter") {
+      have_x = true;
+    } else if (key == "yllcorner" || key == "yllcenter") {
+      have_y = true;
+    } else if (key == "cellsize" || key == "dx" || key == "dy") {
+      if (!(v > 0)) throw input_error(name, line_no, "header " + key + " must be > 0");
+      (key == "cellsize" ? have_cs : key == "dx" ? have_dx : have_dy) = true;
+    }
+  }
+  const long header_end = line_no - (pending ? 1 : 0);
+  auto missing = [&](const char* what) {
+    return input_error(name, std::max(1L, header_end), std::string("header lacks '") + what + "'");
+  };
+  if (ncols < 0) throw missing("ncols");
+  if (nrows < 0) throw missing("nrows");
+  if (!have_x) throw missing("xllcorner");
+  if (!have_y) throw missing("yllcorner");
+  if (!have_cs && !(have_dx && have_dy)) throw missing("cellsize");
+  const long long expected = static_cast<long long>(ncols) * nrows;
+  long long count = 0;
+  long data_lines = 0, first_data_line = 0, last_line = header_end;
+  long uniform = -1;  // tokens per data line if all equal, -2 if not
+  long first_bad_len_line = 0, first_bad_len = 0;
+  bool first = true;
+  while (pending || next_line(line)) {
+    pending = false;
+    split(line, toks);
+    if (toks.empty()) continue;
+    if (first) first_data_line = line_no;
+    first = false;
+    ++data_lines;
+    last_line = line_no;
+    const long n = static_cast<long>(toks.size());
+    if (uniform == -1) uniform = n;
+    else if (uniform != n) uniform = -2;
+    if (n != ncols && first_bad_len_line == 0) {
+      first_bad_len_line = line_no;
+      first_bad_len = n;
+    }
+    for (long k = 0; k < n; ++k) {
+      double v;
+      if (!parse_double(toks[k], v))
+        throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line: '" +
+                                             std::string(toks[k]) + "' is not a number");
+      if (std::isnan(v))
+        throw input_error(name, line_no, "value " + std::to_string(k + 1) +
+                                             " on the line is NaN (mark holes with NODATA_value)");
+      if (!std::isfinite(v))
+        throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line is infinite");
+      if (++count > expected)
+        throw input_error(name, line_no, "more values than the header's ncols x nrows = " +
+                                             std::to_string(ncols) + " x " + std::to_string(nrows) + " = " +
+                                             std::to_string(expected) + " (the header lies about ncols/nrows?)");
+    }
+  }
+  if (count < expected)
+    throw input_error(name, last_line, "file ends after " + std::to_string(count) + " of ncols x nrows = " +
+                                           std::to_string(ncols) + " x " + std::to_string(nrows) + " = " +
+                                           std::to_string(expected) +
+                                           " values (truncated, or the header lies about ncols/nrows)");
+  // One row per line is the usual layout: then every line must hold ncols values.
+  if (first_bad_len_line != 0 && (data_lines == nrows || (uniform > 0 && data_lines > 1)))
+    throw input_error(name, first_bad_len_line, "line holds " + std::to_string(first_bad_len) +
+                                                    " values but the header says ncols " + std::to_string(ncols) +
+                                                    " (the header lies about ncols/nrows?)");
+  layout.valid = true;
+  layout.row_per_line = data_lines == nrows && first_bad_len_line == 0;
+  layout.first_data_line = first_data_line;
+  return layout;
+}
+
+bool is_metre(const OGRSpatialReference& srs) {
+  return std::fabs(srs.GetLinearUnits() - 1.0) < 1e-9;
+}
+
+/// The UTM zone (WGS 84) containing the centre of a geographic raster.
+OGRSpatialReference utm_for(const OGRSpatialReference& src, double cx, double cy, const std::string& path,
+                            int* zone_out, bool* north_out) {
+  OGRSpatialReference wgs;
+  wgs.SetWellKnownGeogCS("WGS84");
+  wgs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  OGRSpatialReference s(src);
+  s.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&s, &wgs));
+  double lon = cx, lat = cy;
+  if (!ct || !ct->Transform(1, &lon, &lat))
+    throw InputError(path + ": geographic CRS that cannot be related to WGS 84 to pick a UTM zone; give --t-srs");
+  if (!(lat >= -80 && lat <= 84) || !(lon >= -180.0001 && lon <= 360))
+    throw InputError(path + ": geographic CRS at latitude " + fmt(lat, 2) +
+                     " outside the UTM zones (80S..84N); give a metric --t-srs");
+  if (lon >= 180) lon -= 360;
+  int zone = static_cast<int>(std::floor((lon + 180) / 6)) + 1;
+  zone = std::clamp(zone, 1, 60);
+  OGRSpatialReference utm;
+  utm.importFromEPSG((lat >= 0 ? 32600 : 32700) + zone);
+  *zone_out = zone;
+  *north_out = lat >= 0;
+  return utm;
+}
+
+/// A 3-significant-digit "nice" value close to v.
+double nice(double v) {
+  const double p = std::pow(10.0, std::floor(std::log10(v)) - 2);
+  return std::round(v / p) * p;
+}
+
+struct Holes {
+  long long count = 0;
+  long long first = -1;
+};
+
+Holes find_holes(const std::vector<double>& z, const std::vector<unsigned char>& valid) {
+  Holes h;
+  for (size_t i = 0; i < z.size(); ++i)
+    if (!valid[i]) {
+      if (h.first < 0) h.first = static_cast<long long>(i);
+      ++h.count;
+    }
+  return h;
+}
+
+}  // namespace
+
+void validate_ascii_grid(const std::string& text, const std::string& name) {
+  validate_ascii_grid_impl(text, name);
+}
+
+bool looks_like_ascii_grid(const std::string& text) {
+  size_t i = text.find_first_not_of(" \t\r\n");
+  if (i == std::string::npos) return false;
+  size_t j = text.find_first_of(" \t\r\n", i);
+  const std::string w = lower(text.substr(i, j == std::string::npos ? std::string::npos : j - i));
+  return w == "ncols" || w == "nrows" || w == "xllcorner" || w == "xllcenter" || w == "yllcorner" ||
+         w == "yllcenter" || w == "cellsize";
+}
+
+std::string crs_to_wkt(const std::string& user_input) {
+  gdal_init();
+  GdalErrors errs;
+  OGRSpatialReference srs;
+  if (srs.SetFromUserInput(user_input.c_str()) != OGRERR_NONE)
+    throw InputError("--t-srs '" + user_input + "': not a CRS GDAL understands (" + errs.last("unrecognised") + ")");
+  return srs_wkt(srs);
+}
+
+Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
+  gdal_init();
+  GdalErrors errs;
+  auto note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  if (!file_exists(path)) throw InputError(path + ": no such file");
+  if (opt.resampling != "near" && opt.resampling != "bilinear" && opt.resampling != "cubic")
+    throw InputError("--resampling '" + opt.resampling + "': expected near, bilinear or cubic");
+  if (opt.cell_size < 0 || !std::isfinite(opt.cell_size)) throw InputError("--cell-size must be > 0");
+  if (opt.crop) {
+    const auto& c = *opt.crop;
+    for (double v : c)
+      if (!std::isfinite(v)) throw InputError("--crop: coordinates must be finite");
+    if (!(c[2] > c[0] && c[3] > c[1])) throw InputError("--crop xmin ymin xmax ymax: needs xmax > xmin and ymax > ymin");
+  }
+
+  // ESRI ASCII grids: GDAL's AAIGrid driver silently accepts truncated files and junk, so check the
+  // text ourselves first, with line numbers.
+  AsciiLayout layout;
+  {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw InputError(path + ": cannot open file for reading");
+    char head[256] = {0};
+    const size_t n = std::fread(head, 1, sizeof head - 1, f);
+    std::fclose(f);
+    if (looks_like_ascii_grid(std::string(head, n))) layout = validate_ascii_grid_impl(read_all(path), path);
+  }
+
+  Dataset src(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
+  GDALDatasetH ds = src.get();
+  if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
+  if (GDALGetRasterCount(ds) > 1)
+    note(path + ": " + std::to_string(GDALGetRasterCount(ds)) + " bands, using band 1 as elevation");
+  double gt[6];
+  if (GDALGetGeoTransform(ds, gt) != CE_None)
+    throw InputError(path + ": no georeferencing (cell size and position unknown)");
+  const int sx = GDALGetRasterXSize(ds), sy = GDALGetRasterYSize(ds);
+
+  // CRS.
+  OGRSpatialReference src_srs;
+  bool have_srs = false;
+  if (const OGRSpatialReferenceH h = GDALGetSpatialRef(ds)) {
+    src_srs = *OGRSpatialReference::FromHandle(h);
+    have_srs = true;
+  }
+  OGRSpatialReference dst_srs;
+  bool reproject = false;
+  if (!opt.t_srs.empty()) {
+    if (dst_srs.SetFromUserInput(opt.t_srs.c_str()) != OGRERR_NONE)
+      throw InputError("--t-srs '" + opt.t_srs + "': not a CRS GDAL understands");
+    if (!dst_srs.IsProjected() || !is_metre(dst_srs))
+      throw InputError("--t-srs '" + opt.t_srs + "': not a projected CRS in metres (a DEM is never taken as degrees)");
+    if (!have_srs) throw InputError(path + ": raster has no CRS, cannot reproject it to --t-srs");
+    reproject = !src_srs.IsSame(&dst_srs);
+  } else if (have_srs && src_srs.IsGeographic()) {
+    const double cx = gt[0] + gt[1] * sx / 2 + gt[2] * sy / 2, cy = gt[3] + gt[4] * sx / 2 + gt[5] * sy / 2;
+    int zone = 0;
+    bool north = true;
+    dst_srs = utm_for(src_srs, cx, cy, path, &zone, &north);
+    reproject = true;
+    note(path + ": geographic CRS (degrees) is never taken as metres: reprojected to WGS 84 / UTM zone " +
+         std::to_string(zone) + (north ? "N" : "S") + " (EPSG:" + std::to_string((north ? 32600 : 32700) + zone) +
+         "); use --t-srs to choose another metric CRS");
+  } else if (have_srs && !src_srs.IsProjected() && !src_srs.IsLocal()) {
+    throw InputError(path + ": CRS is neither projected nor geographic; give --t-srs");
+  } else if (have_srs && !is_metre(src_srs)) {
+    throw InputError(path + ": CRS unit is not the metre (" + fmt(src_srs.GetLinearUnits(), 6) +
+                     " m); reproject with --t-srs to a metric CRS");
+  } else if (!have_srs) {
+    note(path + ": raster has no CRS: coordinates taken as metres in a local frame");
+  }
+  if (!reproject && have_srs) dst_srs = src_srs;
+
+  const bool rotated = gt[2] != 0 || gt[4] != 0 || gt[5] > 0;
+  const double dx = std::fabs(gt[1]), dy = std::fabs(gt[5]);
+  const bool non_square = !reproject && std::fabs(dx - dy) > 1e-9 * std::max(dx, dy);
+  double cell = opt.cell_size;
+  bool warp = reproject || rotated || non_square || (cell > 0 && std::fabs(cell - dx) > 1e-12 * dx);
+  if (warp && cell <= 0) {
+    if (reproject) {
+      // GDAL's suggestion keeps about the input's number of pixels; round it to 3 digits.
+      char** to = nullptr;
+      const std::string dst_wkt = srs_wkt(dst_srs);
+      to = CSLSetNameValue(to, "DST_SRS", dst_wkt.c_str());
+      void* t = GDALCreateGenImgProjTransformer2(ds, nullptr, to);
+      CSLDestroy(to);
+      if (!t) throw InputError(path + ": cannot reproject (" + errs.last() + ")");
+      double ogt[6];
+      int px = 0, py = 0;
+      const CPLErr e = GDALSuggestedWarpOutput(ds, GDALGenImgProjTransform, t, ogt, &px, &py);
+      GDALDestroyGenImgProjTransformer(t);
+      if (e != CE_None) throw InputError(path + ": cannot reproject (" + errs.last() + ")");
+      cell = nice(std::fabs(ogt[1]));
+      note(path + ": reprojected cell size " + fmt(cell, 3) + " m (choose with --cell-size)");
+    } else {
+      cell = std::min(dx, dy);
+      if (non_square)
+        note(path + ": non-square cells " + fmt(dx, 6) + " x " + fmt(dy, 6) + " resampled (" + opt.resampling +
+             ") to square cells of " + fmt(cell, 6));
+      else
+        note(path + ": rotated grid resampled to a north-up grid");
+    }
+  }
+
+  Raster out;
+  out.crs_wkt = have_srs || reproject ? srs_wkt(dst_srs) : std::string();
+  std::vector<unsigned char> valid;
+  long row_offset = 0, col_offset = 0;  // of the output in the input grid (no warp only)
+  auto read_band = [&](GDALDatasetH d, int x_off, int y_off, int nx, int ny) {
+    GDALRasterBandH b = GDALGetRasterBand(d, 1);
+    out.z.assign(static_cast<size_t>(nx) * ny, 0.0);
+    if (GDALRasterIO(b, GF_Read, x_off, y_off, nx, ny, out.z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
+      throw InputError(path + ": cannot read the elevations (" + errs.last() + ")");
+    int has_nd = 0;
+    const double nd = GDALGetRasterNoDataValue(b, &has_nd);
+    valid.assign(out.z.size(), 1);
+    for (size_t i = 0; i < out.z.size(); ++i) {
+      const double v = out.z[i];
+      if (std::isnan(v) || (has_nd && (v == nd || (std::isnan(nd) && std::isnan(v))))) valid[i] = 0;
+      else if (!std::isfinite(v)) valid[i] = 0;
+    }
+  };
+
+  Dataset warped;
+  if (warp) {
+    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
+                                     "-tr", fmt(cell, 12), fmt(cell, 12)};
+    if (reproject || have_srs) {
+      args.push_back("-t_srs");
+      args.push_back(srs_wkt(dst_srs));
+    }
+    if (opt.crop) {
+      const auto& c = *opt.crop;
+      args.insert(args.end(), {"-te", fmt(c[0], 9), fmt(c[1], 9), fmt(c[2], 9), fmt(c[3], 9)});
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    GDALWarpAppOptions* wo = GDALWarpAppOptionsNew(argv.data(), nullptr);
+    if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
+    GDALDatasetH in[1] = {ds};
+    int usage_error = 0;
+    warped.reset(GDALWarp("", nullptr, 1, in, wo, &usage_error));
+    GDALWarpAppOptionsFree(wo);
+    if (!warped) throw InputError(path + ": reprojection/resampling failed (" + errs.last() + ")");
+    double wgt[6];
+    GDALGetGeoTransform(warped.get(), wgt);
+    out.ncols = GDALGetRasterXSize(warped.get());
+    out.nrows = GDALGetRasterYSize(warped.get());
+    out.x_left = wgt[0];
+    out.y_top = wgt[3];
+    out.cell_size = wgt[1];
+    read_band(warped.get(), 0, 0, out.ncols, out.nrows);
+  } else {
+    int c0 = 0, r0 = 0, c1 = sx - 1, r1 = sy - 1;
+    if (opt.crop) {
+      const auto& c = *opt.crop;
+      const double eps = 1e-6 * dx;
+      // pixel centres x = gt0 + (i + 0.5) dx inside [xmin, xmax]; y = gt3 - (j + 0.5) dy inside [ymin, ymax]
+      c0 = std::max(0, static_cast<int>(std::ceil((c[0] - gt[0]) / dx - 0.5 - eps)));
+      c1 = std::min(sx - 1, static_cast<int>(std::floor((c[2] - gt[0]) / dx - 0.5 + eps)));
+      r0 = std::max(0, static_cast<int>(std::ceil((gt[3] - c[3]) / dy - 0.5 - eps)));
+      r1 = std::min(sy - 1, static_cast<int>(std::floor((gt[3] - c[1]) / dy - 0.5 + eps)));
+      if (c1 - c0 < 1 || r1 - r0 < 1)
+        throw InputError(path + ": --crop " + fmt(c[0]) + " " + fmt(c[1]) + " " + fmt(c[2]) + " " + fmt(c[3]) +
+                         " keeps fewer than 2 x 2 pixel centres of the raster (extent x " + fmt(gt[0]) + ".." +
+                         fmt(gt[0] + sx * dx) + ", y " + fmt(gt[3] - sy * dy) + ".." + fmt(gt[3]) + ")");
+    }
+    out.ncols = c1 - c0 + 1;
+    out.nrows = r1 - r0 + 1;
+    out.x_left = gt[0] + c0 * dx;
+    out.y_top = gt[3] - r0 * dy;
+    out.cell_size = dx;
+    col_offset = c0;
+    row_offset = r0;
+    read_band(ds, c0, r0, out.ncols, out.nrows);
+  }
+  if (out.ncols < 2 || out.nrows < 2)
+    throw InputError(path + ": raster has " + std::to_string(out.ncols) + " x " + std::to_string(out.nrows) +
+                     " pixels; an OBT needs at least 2 x 2 (one cell)");
+
+  Holes holes = find_holes(out.z, valid);
+  if (holes.count > 0 && opt.fill_nodata) {
+    if (holes.count == static_cast<long long>(out.z.size())) throw InputError(path + ": every pixel is NODATA");
+    GDALDriverH mem = GDALGetDriverByName("MEM");
+    Dataset tmp(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Float64, nullptr));
+    Dataset mask(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Byte, nullptr));
+    if (!tmp || !mask) throw InputError(path + ": out of memory for --fill-nodata");
+    GDALRasterBandH tb = GDALGetRasterBand(tmp.get(), 1), mb = GDALGetRasterBand(mask.get(), 1);
+    if (GDALRasterIO(tb, GF_Write, 0, 0, out.ncols, out.nrows, out.z.data(), out.ncols, out.nrows, GDT_Float64, 0, 0) != CE_None ||
+        GDALRasterIO(mb, GF_Write, 0, 0, out.ncols, out.nrows, valid.data(), out.ncols, out.nrows, GDT_Byte, 0, 0) != CE_None)
+      throw InputError(path + ": --fill-nodata failed (" + errs.last() + ")");
+    const double max_dist = std::max(out.ncols, out.nrows) + 1.0;
+    if (GDALFillNodata(tb, mb, max_dist, 0, 0, nullptr, nullptr, nullptr) != CE_None)
+      throw InputError(path + ": --fill-nodata failed (" + errs.last() + ")");
+    std::vector<double> filled(out.z.size());
+    if (GDALRasterIO(tb, GF_Read, 0, 0, out.ncols, out.nrows, filled.data(), out.ncols, out.nrows, GDT_Float64, 0, 0) != CE_None)
+      throw InputError(path + ": --fill-nodata failed (" + errs.last() + ")");
+    long long left = 0;
+    for (size_t i = 0; i < filled.size(); ++i) {
+      if (!valid[i]) {
+        out.z[i] = filled[i];
+        if (!std::isfinite(filled[i])) ++left;
+      }
+    }
+    if (left > 0) throw InputError(path + ": --fill-nodata left " + std::to_string(left) + " holes unfilled");
+    note(path + ": filled " + std::to_string(holes.count) + " NODATA pixels (GDALFillNodata, inverse distance)");
+    holes = Holes{};
+  }
+  if (holes.count > 0) {
+    const int row = static_cast<int>(holes.first / out.ncols), col = static_cast<int>(holes.first % out.ncols);
+    const std::string where = "row " + std::to_string(row + row_offset) + ", col " + std::to_string(col + col_offset) +
+                              (warp ? " of the resampled grid" : "") + " (0-based, row 0 = north; map x " +
+                              fmt(out.centre_x(col)) + ", y " + fmt(out.centre_y(row)) + ")";
+    const std::string what = "NODATA hole at " + where + ", " + std::to_string(holes.count) +
+                             " in all; use --fill-nodata to interpolate holes or --crop to avoid them";
+    if (!warp && layout.valid && layout.row_per_line)
+      throw input_error(path, layout.first_data_line + row + row_offset, what);
+    throw InputError(path + ": " + what);
+  }
+  return out;
+}
+
+void write_raster(const Raster& r, const std::string& path, const std::string& driver_name, double nodata) {
+  gdal_init();
+  GdalErrors errs;
+  std::string drv = driver_name;
+  if (drv.empty()) {
+    const std::string l = lower(path);
+    auto ends = [&](const std::string& s) { return l.size() >= s.size() && l.compare(l.size() - s.size(), s.size(), s) == 0; };
+    if (ends(".asc")) drv = "AAIGrid";
+    else if (ends(".tif") || ends(".tiff")) drv = "GTiff";
+    else throw InputError(path + ": cannot tell the raster format from the extension (use .asc or .tif)");
+  }
+  GDALDriverH d = GDALGetDriverByName(drv.c_str());
+  if (!d) throw InputError(path + ": GDAL driver " + drv + " not available");
+  GDALDriverH mem = GDALGetDriverByName("MEM");
+  Dataset m(GDALCreate(mem, "", r.ncols, r.nrows, 1, GDT_Float64, nullptr));
+  if (!m) throw InputError(path + ": out of memory");
+  double gt[6] = {r.x_left, r.cell_size, 0, r.y_top, 0, -r.cell_size};
+  GDALSetGeoTransform(m.get(), gt);
+  if (!r.crs_wkt.empty()) GDALSetProjection(m.get(), r.crs_wkt.c_str());
+  GDALRasterBandH b = GDALGetRasterBand(m.get(), 1);
+  GDALSetRasterNoDataValue(b, nodata);
+  std::vector<double> z = r.z;
+  for (double& v : z)
+    if (!std::isfinite(v)) v = nodata;
+  if (GDALRasterIO(b, GF_Write, 0, 0, r.ncols, r.nrows, z.data(), r.ncols, r.nrows, GDT_Float64, 0, 0) != CE_None)
+    throw InputError(path + ": " + errs.last());
+  // GDAL writes sidecars (.prj, .aux.xml) next to the file, so write to a temporary name in the same
+  // directory with the same extension and rename the main file and its .prj.
+  const size_t dot = path.find_last_of('.');
+  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
+  const std::string stem = path.substr(0, dot == std::string::npos ? path.size() : dot);
+  const std::string tmp = stem + ".tmp" + std::to_string(::getpid()) + ext;
+  char** co = nullptr;
+  if (drv == "GTiff") co = CSLSetNameValue(co, "COMPRESS", "DEFLATE");
+  if (drv == "AAIGrid") co = CSLSetNameValue(co, "SIGNIFICANT_DIGITS", "10");
+  Dataset o(GDALCreateCopy(d, tmp.c_str(), m.get(), FALSE, co, nullptr, nullptr));
+  CSLDestroy(co);
+  if (!o) {
+    GDALDeleteDataset(d, tmp.c_str());
+    throw InputError(path + ": cannot write (" + errs.last() + ")");
+  }
+  o.reset();
+  const std::string tmp_prj = stem + ".tmp" + std::to_string(::getpid()) + ".prj";
+  if (file_exists(tmp_prj)) std::rename(tmp_prj.c_str(), (stem + ".prj").c_str());
+  std::remove((tmp + ".aux.xml").c_str());
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw InputError(path + ": cannot rename the temporary onto the target");
+  }
+}
+
+}  // namespace dda

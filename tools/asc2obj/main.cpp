@@ -1,0 +1,77 @@
+// asc2obj: DEM raster (any GDAL raster: ESRI ASCII grid, GeoTIFF, ...) -> the OBT as one closed block
+// in Wavefront OBJ (model coordinates) + the grid sidecar <output>.grid.json (docs/obt-obj-format.md).
+#include <iostream>
+#include <memory>
+
+#include "io/grid_sidecar.h"
+#include "io/obj_terrain_writer.h"
+#include "io/raster.h"
+#include "terrain/obt_from_dem.h"
+#include "util/atomic_file.h"
+#include "util/tool_main.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "asc2obj: turn a DEM raster into the ordered blocky topography (OBT) as one closed block in\n"
+      "Wavefront OBJ (paper section 4.2). Pixel centres become the top vertices; OBJ coordinates are\n"
+      "model coordinates (map - origin, see '# dda-origin'). Also writes <output>.grid.json.",
+      "asc2obj"};
+  std::string input, output, sidecar, origin = "auto";
+  std::vector<double> crop;
+  dda::RasterReadOptions ropt;
+  double base_depth = -1;
+  bool quiet = false, no_sidecar = false;
+  app.add_option("input", input, "DEM raster (any GDAL raster format; .asc is checked strictly)")->required();
+  app.add_option("output", output, "OBJ file to write, '-' = standard output")->required();
+  app.add_option("--crop", crop, "keep pixel centres inside this box (map coordinates of the output CRS)")
+      ->expected(4)
+      ->type_name("XMIN YMIN XMAX YMAX");
+  app.add_option("--cell-size", ropt.cell_size, "resample to square cells of this size (m)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--resampling", ropt.resampling, "resampling for --cell-size/--t-srs (default bilinear)")
+      ->check(CLI::IsMember({"near", "bilinear", "cubic"}));
+  app.add_option("--t-srs", ropt.t_srs, "reproject to this metric CRS (EPSG:xxxx, WKT, PROJ string)");
+  app.add_flag("--fill-nodata", ropt.fill_nodata, "fill NODATA holes (GDALFillNodata) instead of refusing");
+  app.add_option("--base-depth", base_depth, "flat base this far below the lowest point (m; default "
+                                             "max(10% of relief, 1 cell))")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--origin", origin, "model origin: auto (zero if map coordinates are already below 8 km, "
+                                     "else centre), centre, zero")
+      ->check(CLI::IsMember({"auto", "centre", "center", "zero"}));
+  app.add_option("--sidecar", sidecar, "grid sidecar path (default <output>.grid.json; none for '-')");
+  app.add_flag("--no-sidecar", no_sidecar, "do not write the grid sidecar");
+  app.add_flag("-q,--quiet", quiet, "no notes on stderr");
+  return dda::run_tool(app, argc, argv, [&] {
+    if (!crop.empty()) ropt.crop = std::array<double, 4>{crop[0], crop[1], crop[2], crop[3]};
+    std::vector<std::string> notes;
+    dda::Raster raster = dda::read_raster(input, ropt, &notes);
+    if (!quiet)
+      for (const auto& n : notes) std::cerr << "asc2obj: note: " << n << "\n";
+    dda::ObtFromDemOptions oopt;
+    oopt.base_depth = base_depth;
+    oopt.origin = origin == "zero" ? dda::OriginMode::Zero
+                  : origin == "auto" ? dda::OriginMode::Auto
+                                     : dda::OriginMode::Centre;
+    dda::ObtFromDem obt = dda::obt_from_raster(raster, oopt);
+    raster = dda::Raster{};  // free the raster before writing
+    if (sidecar.empty() && output != "-") sidecar = dda::grid_sidecar_path(output);
+    if (no_sidecar) sidecar.clear();
+    std::unique_ptr<dda::AtomicOutput> side;
+    if (!sidecar.empty()) {
+      dda::GridSidecar s;
+      s.grid = obt.terrain.grid;
+      s.base_z = obt.terrain.base_z;
+      s.geo = obt.geo;
+      side = std::make_unique<dda::AtomicOutput>(sidecar);
+      side->stream() << dda::format_grid_sidecar(s);
+    }
+    dda::AtomicOutput out(output);
+    dda::write_obt_obj(obt.terrain, obt.geo, out.stream(), input);
+    if (side) side->commit();
+    out.commit();
+    if (!quiet && output != "-")
+      std::cerr << "asc2obj: " << output << ": OBT " << obt.terrain.grid.ncols << " x " << obt.terrain.grid.nrows
+                << " cells of " << obt.terrain.grid.cell_size << " m, " << obt.terrain.shape.vertices.size()
+                << " vertices, " << obt.terrain.shape.faces.size() << " faces\n";
+  });
+}

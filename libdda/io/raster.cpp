@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <sstream>
@@ -296,6 +297,52 @@ Holes find_holes(const std::vector<double>& z, const std::vector<unsigned char>&
   return h;
 }
 
+/// A reprojected or rotated grid has NODATA wedges along its edges (outside the input's footprint).
+/// Peel off the edge row or column with the largest share of holes until the outer ring is clean;
+/// the footprint is convex, so what is left lies inside it (holes of the input itself remain).
+void trim_to_footprint(Raster& r, std::vector<unsigned char>& valid, const std::string& path,
+                       const std::function<void(const std::string&)>& note) {
+  int c0 = 0, c1 = r.ncols - 1, r0 = 0, r1 = r.nrows - 1;
+  auto bad_row = [&](int row) {
+    long n = 0;
+    for (int c = c0; c <= c1; ++c) n += !valid[static_cast<size_t>(row) * r.ncols + c];
+    return n;
+  };
+  auto bad_col = [&](int col) {
+    long n = 0;
+    for (int row = r0; row <= r1; ++row) n += !valid[static_cast<size_t>(row) * r.ncols + col];
+    return n;
+  };
+  while (c1 - c0 >= 1 && r1 - r0 >= 1) {
+    const double w = c1 - c0 + 1, h = r1 - r0 + 1;
+    const double f[4] = {bad_row(r0) / w, bad_row(r1) / w, bad_col(c0) / h, bad_col(c1) / h};
+    const int k = static_cast<int>(std::max_element(f, f + 4) - f);
+    if (f[k] == 0) break;
+    if (k == 0) ++r0;
+    else if (k == 1) --r1;
+    else if (k == 2) ++c0;
+    else --c1;
+  }
+  if (c0 == 0 && r0 == 0 && c1 == r.ncols - 1 && r1 == r.nrows - 1) return;
+  const int nc = c1 - c0 + 1, nr = r1 - r0 + 1;
+  std::vector<double> z(static_cast<size_t>(nc) * nr);
+  std::vector<unsigned char> v(z.size());
+  for (int row = 0; row < nr; ++row)
+    for (int c = 0; c < nc; ++c) {
+      const size_t from = static_cast<size_t>(row + r0) * r.ncols + (c + c0);
+      z[static_cast<size_t>(row) * nc + c] = r.z[from];
+      v[static_cast<size_t>(row) * nc + c] = valid[from];
+    }
+  note(path + ": trimmed the resampled grid from " + std::to_string(r.ncols) + " x " + std::to_string(r.nrows) +
+       " to " + std::to_string(nc) + " x " + std::to_string(nr) + " pixels to stay inside the input's footprint");
+  r.x_left += c0 * r.cell_size;
+  r.y_top -= r0 * r.cell_size;
+  r.ncols = nc;
+  r.nrows = nr;
+  r.z = std::move(z);
+  valid = std::move(v);
+}
+
 }  // namespace
 
 void validate_ascii_grid(const std::string& text, const std::string& name) {
@@ -447,7 +494,7 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
 
   Dataset warped;
   if (warp) {
-    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
+    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan", "-tap",
                                      "-tr", fmt(cell, 12), fmt(cell, 12)};
     if (reproject || have_srs) {
       args.push_back("-t_srs");
@@ -499,6 +546,7 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
     row_offset = r0;
     read_band(ds, c0, r0, out.ncols, out.nrows);
   }
+  if (reproject || rotated) trim_to_footprint(out, valid, path, note);
   if (out.ncols < 2 || out.nrows < 2)
     throw InputError(path + ": raster has " + std::to_string(out.ncols) + " x " + std::to_string(out.nrows) +
                      " pixels; an OBT needs at least 2 x 2 (one cell)");

@@ -64,7 +64,7 @@ ObtFromDem obt_from_raster(const Raster& r, const ObtFromDemOptions& opt) {
   if (depth < 0) depth = std::max(0.1 * relief, g.cell_size);
   if (!(depth > 0) || !std::isfinite(depth)) throw InputError("--base-depth must be > 0");
   t.base_z = round_step(zmin - origin.z() - depth);
-  t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+  if (opt.build_shape) t.shape = build_obt_polyhedron(g, t.z, t.base_z);
   return out;
 }
 

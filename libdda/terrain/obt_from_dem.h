@@ -18,10 +18,11 @@ enum class OriginMode {
 struct ObtFromDemOptions {
   double base_depth = -1;  ///< base this far below the lowest point; < 0: max(10% of relief, 1 cell)
   OriginMode origin = OriginMode::Auto;
+  bool build_shape = true;  ///< false: leave terrain.shape empty (write_obt_obj does not need it)
 };
 
 struct ObtFromDem {
-  Terrain terrain;  ///< grid (first_top_vertex = start_fid = 0), z, base_z, shape (build_obt_polyhedron)
+  Terrain terrain;  ///< grid (first_top_vertex = start_fid = 0), z, base_z, shape (build_obt_polyhedron, if asked)
   GeoReference geo;
 };
 

@@ -44,11 +44,22 @@ int main(int argc, char** argv) {
   return dda::run_tool(app, argc, argv, [&] {
     if (!crop.empty()) ropt.crop = std::array<double, 4>{crop[0], crop[1], crop[2], crop[3]};
     std::vector<std::string> notes;
-    dda::Raster raster = dda::read_raster(input, ropt, &notes);
-    if (!quiet)
-      for (const auto& n : notes) std::cerr << "asc2obj: note: " << n << "\n";
+    auto print_notes = [&] {
+      if (!quiet)
+        for (const auto& n : notes) std::cerr << "asc2obj: note: " << n << "\n";
+      notes.clear();
+    };
+    dda::Raster raster;
+    try {
+      raster = dda::read_raster(input, ropt, &notes);
+    } catch (...) {
+      print_notes();
+      throw;
+    }
+    print_notes();
     dda::ObtFromDemOptions oopt;
     oopt.base_depth = base_depth;
+    oopt.build_shape = false;  // write_obt_obj generates the same polyhedron on the fly
     oopt.origin = origin == "zero" ? dda::OriginMode::Zero
                   : origin == "auto" ? dda::OriginMode::Auto
                                      : dda::OriginMode::Centre;
@@ -71,7 +82,7 @@ int main(int argc, char** argv) {
     out.commit();
     if (!quiet && output != "-")
       std::cerr << "asc2obj: " << output << ": OBT " << obt.terrain.grid.ncols << " x " << obt.terrain.grid.nrows
-                << " cells of " << obt.terrain.grid.cell_size << " m, " << obt.terrain.shape.vertices.size()
-                << " vertices, " << obt.terrain.shape.faces.size() << " faces\n";
+                << " cells of " << obt.terrain.grid.cell_size << " m, " << obt.terrain.grid.vertex_count() + 4
+                << " vertices, " << obt.terrain.grid.triangle_count() + 5 << " faces\n";
   });
 }

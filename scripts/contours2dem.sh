@@ -1,0 +1,110 @@
+#!/bin/sh
+# contours2dem: contour lines (any OGR vector format: GeoPackage, Shapefile, GeoJSON, DXF, ...) ->
+# DEM raster (GeoTIFF .tif or ESRI ASCII grid .asc), keeping the CRS. Stage 1 of the pipeline
+# (paper Fig. 6: contour map -> ASCII raster).
+#
+#   contours2dem.sh IN.gpkg OUT.tif [--attr ELEV] [--cell-size 10] [--layer NAME]
+#                   [--extent XMIN YMIN XMAX YMAX] [-q]
+#
+# Interpolation: GDAL's linear gridding (Delaunay triangulation of all contour vertices, linear inside
+# each triangle; gdal_grid -a linear). Measured on the Maunga Whau DEM (tests/test_contours.cpp):
+# contours at h = 10 m -> RMSE 0.12 h, max 0.70 h; h = 5 m -> RMSE 0.15 h, max 0.80 h, inside the
+# contours' convex hull. Summits and crater floors come out flat at the innermost contour level (the
+# true surface there lies between that level and the next, so the error there stays below h).
+# Pixels outside the convex hull of the contour vertices are NODATA (-9999).
+#
+# --attr: the elevation attribute; without it the Z coordinate of the vertices is used (DXF).
+# --cell-size: square cells (map units, metres), default 10. The grid's pixel edges are aligned to
+#   multiples of the cell size and cover the contours' extent (or --extent).
+# Exit codes: 0 ok, 1 bad input (one-line message naming the file), 2 usage. No output on error.
+set -u
+prog=contours2dem
+usage() {
+  echo "$prog: usage error: $1 (usage: $prog IN OUT.tif|OUT.asc [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [-q])" >&2
+  exit 2
+}
+fail() {
+  echo "$prog: error: $1" >&2
+  exit 1
+}
+in="" out="" attr="" cell=10 layer="" extent="" quiet=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --help|-h)
+      sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
+      exit 0 ;;
+    --version) echo "$prog (landslide-dda) 0.1.0"; exit 0 ;;
+    --attr) [ $# -ge 2 ] || usage "--attr needs a value"; attr="$2"; shift 2 ;;
+    --cell-size) [ $# -ge 2 ] || usage "--cell-size needs a value"; cell="$2"; shift 2 ;;
+    --layer) [ $# -ge 2 ] || usage "--layer needs a value"; layer="$2"; shift 2 ;;
+    --extent) [ $# -ge 5 ] || usage "--extent needs 4 values"; extent="$2 $3 $4 $5"; shift 5 ;;
+    -q|--quiet) quiet=1; shift ;;
+    -*) usage "unknown option $1" ;;
+    *) if [ -z "$in" ]; then in="$1"; elif [ -z "$out" ]; then out="$1"; else usage "extra argument $1"; fi; shift ;;
+  esac
+done
+[ -n "$in" ] && [ -n "$out" ] || usage "needs IN and OUT"
+echo "$cell" | grep -Eq '^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$' || usage "--cell-size '$cell' is not a positive number"
+awk "BEGIN{exit !($cell > 0)}" || usage "--cell-size must be > 0"
+case "$out" in
+  *.tif|*.tiff|*.TIF|*.TIFF) fmt=GTiff ;;
+  *.asc|*.ASC) fmt=AAIGrid ;;
+  *) usage "OUT must end in .tif or .asc" ;;
+esac
+[ -e "$in" ] || fail "$in: no such file"
+info=$(ogrinfo -ro -so -al ${layer:+"$layer"} "$in" 2>&1 >/dev/null | head -1)
+if [ -n "$layer" ]; then
+  summary=$(ogrinfo -ro -so "$in" "$layer" 2>/dev/null) || fail "$in: no layer '$layer' (or not a vector file OGR can read)"
+else
+  summary=$(ogrinfo -ro -so -al "$in" 2>/dev/null) || fail "$in: not a vector file OGR can read${info:+ ($info)}"
+  nlayers=$(printf '%s\n' "$summary" | grep -c '^Layer name:')
+  [ "$nlayers" -ge 1 ] || fail "$in: no vector layer"
+  layer=$(printf '%s\n' "$summary" | sed -n 's/^Layer name: //p' | head -1)
+  [ "$nlayers" -eq 1 ] || { [ $quiet = 1 ] || echo "$prog: note: $in: $nlayers layers, using '$layer' (choose with --layer)" >&2; }
+  summary=$(ogrinfo -ro -so "$in" "$layer" 2>/dev/null)
+fi
+count=$(printf '%s\n' "$summary" | sed -n 's/^Feature Count: //p' | head -1)
+[ -n "$count" ] && [ "$count" -gt 0 ] || fail "$in: layer '$layer' has no features"
+if [ -n "$attr" ]; then
+  printf '%s\n' "$summary" | grep -Eq "^$attr: (Integer|Integer64|Real)" ||
+    fail "$in: layer '$layer': no numeric attribute '$attr' (attributes: $(printf '%s\n' "$summary" | sed -n 's/^\([A-Za-z_][A-Za-z0-9_]*\): \(Integer\|Integer64\|Real\|String\|Date\).*/\1/p' | tr '\n' ' '))"
+fi
+if printf '%s\n' "$summary" | grep -Eq '^(GEOGCRS|GEOGCS)\['; then
+  fail "$in: layer '$layer' is in a geographic CRS (degrees); reproject it to a metric CRS first (ogr2ogr -t_srs EPSG:xxxx)"
+fi
+if [ -z "$extent" ]; then
+  extent=$(printf '%s\n' "$summary" | sed -n 's/^Extent: (\([^,]*\), \([^)]*\)) - (\([^,]*\), \([^)]*\)).*/\1 \2 \3 \4/p' | head -1)
+  [ -n "$extent" ] || fail "$in: layer '$layer' has no extent"
+fi
+# Pixel edges on multiples of the cell size, covering the extent.
+set -- $(echo "$extent" | awk -v c="$cell" '{
+  x0 = c * int($1 / c); if (x0 > $1) x0 -= c
+  y0 = c * int($2 / c); if (y0 > $2) y0 -= c
+  x1 = c * int($3 / c); if (x1 < $3) x1 += c
+  y1 = c * int($4 / c); if (y1 < $4) y1 += c
+  nx = int((x1 - x0) / c + 0.5); ny = int((y1 - y0) / c + 0.5)
+  if (nx < 2) { nx = 2; x1 = x0 + 2 * c }
+  if (ny < 2) { ny = 2; y1 = y0 + 2 * c }
+  printf "%.10g %.10g %.10g %.10g %d %d\n", x0, y0, x1, y1, nx, ny }')
+[ $# -eq 6 ] || fail "$in: cannot compute the grid extent"
+x0=$1 y0=$2 x1=$3 y1=$4 nx=$5 ny=$6
+dir=$(dirname -- "$out")
+[ -d "$dir" ] && [ -w "$dir" ] || fail "$out: output directory does not exist or is not writable"
+tmp=$(mktemp -d "$dir/.contours2dem.XXXXXX") || fail "$out: cannot create a temporary directory"
+trap 'rm -rf "$tmp"' EXIT INT TERM
+[ $quiet = 1 ] || echo "$prog: $in -> $out: $nx x $ny pixels of $cell, linear gridding of layer '$layer'" >&2
+err=$(gdal_grid -q -l "$layer" ${attr:+-zfield "$attr"} -a linear:radius=0:nodata=-9999 \
+  -txe "$x0" "$x1" -tye "$y1" "$y0" -outsize "$nx" "$ny" -ot Float64 -of GTiff \
+  "$in" "$tmp/grid.tif" 2>&1) || fail "$in: gdal_grid failed: $(echo "$err" | head -1)"
+if [ "$fmt" = GTiff ]; then
+  err=$(gdal_translate -q -ot Float32 -co COMPRESS=DEFLATE "$tmp/grid.tif" "$tmp/dem.tif" 2>&1) ||
+    fail "$out: gdal_translate failed: $(echo "$err" | head -1)"
+  mv -f "$tmp/dem.tif" "$out" || fail "$out: cannot write"
+else
+  err=$(gdal_translate -q -of AAIGrid -co DECIMAL_PRECISION=3 "$tmp/grid.tif" "$tmp/dem.asc" 2>&1) ||
+    fail "$out: gdal_translate failed: $(echo "$err" | head -1)"
+  stem=${out%.*}
+  [ ! -e "$tmp/dem.prj" ] || mv -f "$tmp/dem.prj" "$stem.prj" || fail "$stem.prj: cannot write"
+  mv -f "$tmp/dem.asc" "$out" || fail "$out: cannot write"
+fi
+exit 0

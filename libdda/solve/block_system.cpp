@@ -170,7 +170,8 @@ struct Solver::Impl {
     st.symbolic_reused = same;
     if (chol.info() != Eigen::Success) {
       analysed = false;  // leave no half-usable factor behind
-      throw std::runtime_error("block system: matrix is not positive definite (CHOLMOD)");
+      throw std::runtime_error(std::string("block system: matrix is not positive definite (CHOLMOD") +
+                               (st.fell_back ? ", after block-Jacobi CG fell back)" : ")"));
     }
     Vec D = chol.solve(F);
     st.residual = relative_residual(sys, D, F);

@@ -1,0 +1,601 @@
+// BLK reader and writer (docs/blk-format.md).
+//
+// The reader is a line-oriented state machine: top-level keywords open sections, sections hold
+// "key values" lines and counted data lines, and every error is reported as "name:line: what".
+// The writer emits one canonical layout with shortest round-trip numbers, so that
+// write -> read -> write is byte-identical.
+#include "io/blk.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <stdexcept>
+#include <string_view>
+#include <vector>
+
+#include "terrain/obt_block.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/number_format.h"
+
+namespace dda {
+namespace {
+
+constexpr std::string_view kMagic = "landslide-dda-blk";
+constexpr int kVersion = 1;
+
+using Tokens = std::vector<std::string_view>;
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+void split(std::string_view s, Tokens& out) {
+  out.clear();
+  const char* p = s.data();
+  const char* e = p + s.size();
+  while (p < e) {
+    while (p < e && is_space(*p)) ++p;
+    const char* b = p;
+    while (p < e && !is_space(*p)) ++p;
+    if (p > b) out.emplace_back(b, static_cast<size_t>(p - b));
+  }
+}
+
+std::string q(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string num(double v) { return format_double(v); }
+
+// Every keyword the format knows; a data line that starts with one of these means a count ran short.
+bool is_keyword(std::string_view t) {
+  static const char* const kw[] = {"georeference", "origin", "crs_wkt", "end", "material", "density",
+                                   "youngs_modulus", "poisson_ratio", "contact", "friction_angle_deg",
+                                   "cohesion", "normal_stiffness", "shear_stiffness", "block",
+                                   "vertices", "faces", "terrain", "grid", "base_z", "elevations",
+                                   "fixed_point", "load_point", "measured_point"};
+  for (const char* k : kw)
+    if (t == k) return true;
+  return false;
+}
+
+class Parser {
+ public:
+  Parser(const std::string& text, const std::string& name) : text_(text), name_(name) {}
+
+  Scene run() {
+    read_magic();
+    while (next()) {
+      const std::string_view kw = tok_[0];
+      if (kw == "georeference") georeference();
+      else if (kw == "material") material();
+      else if (kw == "contact") contact();
+      else if (kw == "block") block();
+      else if (kw == "terrain") terrain();
+      else if (kw == "fixed_point") point(0);
+      else if (kw == "load_point") point(1);
+      else if (kw == "measured_point") point(2);
+      else if (kw == "end") fail("'end' without an open section");
+      else
+        fail("unknown keyword " + q(kw) +
+             " (expected georeference, material, contact, block, terrain, fixed_point, load_point or "
+             "measured_point)");
+    }
+    return std::move(scene_);
+  }
+
+ private:
+  const std::string& text_;
+  const std::string& name_;
+  size_t pos_ = 0;
+  long line_ = 0;
+  std::string_view raw_;  // current line without its comment
+  Tokens tok_;
+  Scene scene_;
+  std::map<std::string, long, std::less<>> material_line_, block_line_;
+  long georef_line_ = 0, contact_line_ = 0, terrain_line_ = 0;
+
+  [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
+  [[noreturn]] void fail_at(long line, const std::string& what) const {
+    throw input_error(name_, line, what);
+  }
+
+  // Reads the next physical line into raw_ (comment removed, trimmed); false at end of input.
+  bool next_raw() {
+    if (pos_ >= text_.size()) return false;
+    const char* b = text_.data() + pos_;
+    const void* nl = std::memchr(b, '\n', text_.size() - pos_);
+    const size_t len = nl ? static_cast<size_t>(static_cast<const char*>(nl) - b) : text_.size() - pos_;
+    pos_ += len + 1;
+    ++line_;
+    std::string_view s(b, len);
+    // crs_wkt keeps everything after the keyword ('#' may occur in WKT); elsewhere '#' starts a comment.
+    const std::string_view t = trim(s);
+    if (!(t.substr(0, 7) == "crs_wkt" && (t.size() == 7 || is_space(t[7])))) {
+      const size_t h = s.find('#');
+      if (h != std::string_view::npos) s = s.substr(0, h);
+    }
+    raw_ = trim(s);
+    return true;
+  }
+
+  // Next non-blank line, split into tok_; false at end of input.
+  bool next() {
+    while (next_raw()) {
+      if (raw_.empty()) continue;
+      split(raw_, tok_);
+      return true;
+    }
+    return false;
+  }
+
+  void next_in(const std::string& section, long opened) {
+    if (!next())
+      fail("unexpected end of file: " + section + " opened on line " + std::to_string(opened) +
+           " has no 'end'");
+  }
+
+  void read_magic() {
+    std::string_view first;
+    if (next_raw()) {
+      first = raw_;
+      if (first.substr(0, 3) == "\xEF\xBB\xBF") first.remove_prefix(3);  // UTF-8 byte-order mark
+    }
+    Tokens t;
+    split(first, t);
+    if (t.size() != 2 || t[0] != kMagic)
+      fail_at(1, "not a landslide-dda BLK file (the first line must be '" + std::string(kMagic) + " " +
+                     std::to_string(kVersion) + "')");
+    if (t[1] != std::to_string(kVersion))
+      fail_at(1, "unsupported BLK version " + q(t[1]) + " (this build reads version " +
+                     std::to_string(kVersion) + ")");
+  }
+
+  double number(std::string_view t) const {
+    double v = 0;
+    if (!parse_double(t.data(), t.data() + t.size(), v))
+      fail("bad number " + q(t) + " (expected a finite decimal number such as 2500, -1.5 or 3e9)");
+    return v;
+  }
+
+  long long integer(std::string_view t, const char* what, long long lo, long long hi) const {
+    long long v = 0;
+    if (!parse_int(t.data(), t.data() + t.size(), v))
+      fail("bad " + std::string(what) + " " + q(t) + " (expected a whole number)");
+    if (v < lo || v > hi)
+      fail(std::string(what) + " " + q(t) + " out of range [" + std::to_string(lo) + ", " +
+           std::to_string(hi) + "]");
+    return v;
+  }
+
+  void expect_values(size_t n, const char* what) const {
+    if (tok_.size() != n + 1)
+      fail(q(tok_[0]) + " needs " + std::to_string(n) + " " + what + ", found " +
+           std::to_string(tok_.size() - 1));
+  }
+
+  double one_number() const {
+    expect_values(1, "number");
+    return number(tok_[1]);
+  }
+
+  Vec3 vec3(size_t first) const { return Vec3(number(tok_[first]), number(tok_[first + 1]), number(tok_[first + 2])); }
+
+  std::string section_name() const {
+    if (tok_.size() != 2) fail(q(tok_[0]) + " needs one name (one word), found " + std::to_string(tok_.size() - 1) + " words");
+    return std::string(tok_[1]);
+  }
+
+  // Tracks which keys of a section were given; reports duplicates and missing keys.
+  struct Keys {
+    std::vector<std::string> names;
+    std::vector<long> lines;
+    explicit Keys(std::initializer_list<const char*> k) : names(k.begin(), k.end()), lines(names.size(), 0) {}
+    int find(std::string_view k) const {
+      for (size_t i = 0; i < names.size(); ++i)
+        if (names[i] == k) return static_cast<int>(i);
+      return -1;
+    }
+    std::string list() const {
+      std::string s;
+      for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+      return s + " or end";
+    }
+  };
+
+  // Returns the key index of the current line within `keys`, or -1 for "end".
+  int section_key(Keys& keys, const std::string& section, long opened) {
+    if (tok_[0] == "end") {
+      if (tok_.size() != 1) fail("'end' takes no values");
+      for (size_t i = 0; i < keys.names.size(); ++i)
+        if (!keys.lines[i]) fail(section + " is missing " + q(keys.names[i]));
+      return -1;
+    }
+    const int k = keys.find(tok_[0]);
+    if (k < 0) {
+      static const char* const top[] = {"georeference", "material", "contact", "block", "terrain",
+                                        "fixed_point", "load_point", "measured_point"};
+      for (const char* t : top)
+        if (tok_[0] == t && keys.find(t) < 0)
+          fail(section + " opened on line " + std::to_string(opened) + " has no 'end' before " + q(tok_[0]));
+      fail("unknown keyword " + q(tok_[0]) + " in " + section + " (expected " + keys.list() + ")");
+    }
+    if (keys.lines[static_cast<size_t>(k)])
+      fail("duplicate " + q(tok_[0]) + " in " + section + " (first on line " +
+           std::to_string(keys.lines[static_cast<size_t>(k)]) + ")");
+    keys.lines[static_cast<size_t>(k)] = line_;
+    return k;
+  }
+
+  void once(long& seen, const char* what) {
+    if (seen) fail(std::string("a second ") + what + " section (the first is on line " + std::to_string(seen) + ")");
+    seen = line_;
+  }
+
+  void georeference() {
+    once(georef_line_, "georeference");
+    if (tok_.size() != 1) fail("'georeference' takes no values");
+    const long opened = line_;
+    Keys keys{"origin", "crs_wkt"};
+    for (;;) {
+      next_in("georeference", opened);
+      const int k = section_key(keys, "georeference", opened);
+      if (k < 0) return;
+      if (k == 0) {
+        expect_values(3, "numbers (x y z)");
+        scene_.geo.origin = vec3(1);
+      } else {
+        scene_.geo.crs_wkt = std::string(trim(raw_.substr(7)));
+      }
+    }
+  }
+
+  int material_index(std::string_view name) const {
+    for (size_t i = 0; i < scene_.materials.size(); ++i)
+      if (scene_.materials[i].name == name) return static_cast<int>(i);
+    fail("unknown material " + q(name) + " (materials must be defined before the blocks that use them)");
+  }
+
+  void material() {
+    const long opened = line_;
+    Material m;
+    m.name = section_name();
+    const std::string sec = "material " + q(m.name);
+    if (auto it = material_line_.find(m.name); it != material_line_.end())
+      fail("duplicate material name " + q(m.name) + " (first on line " + std::to_string(it->second) + ")");
+    material_line_[m.name] = opened;
+    Keys keys{"density", "youngs_modulus", "poisson_ratio"};
+    for (;;) {
+      next_in(sec, opened);
+      const int k = section_key(keys, sec, opened);
+      if (k < 0) break;
+      const double v = one_number();
+      if (k == 0) {
+        if (!(v > 0)) fail("density must be > 0 kg/m^3 (got " + num(v) + ")");
+        m.density = v;
+      } else if (k == 1) {
+        if (!(v > 0)) fail("youngs_modulus must be > 0 Pa (got " + num(v) + ")");
+        m.youngs_modulus = v;
+      } else {
+        if (!(v > -1 && v < 0.5)) fail("poisson_ratio must be in (-1, 0.5) (got " + num(v) + ")");
+        m.poisson_ratio = v;
+      }
+    }
+    scene_.materials.push_back(std::move(m));
+  }
+
+  void contact() {
+    once(contact_line_, "contact");
+    if (tok_.size() != 1) fail("'contact' takes no values");
+    const long opened = line_;
+    Keys keys{"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"};
+    ContactProperties& c = scene_.contact;
+    for (;;) {
+      next_in("contact", opened);
+      const int k = section_key(keys, "contact", opened);
+      if (k < 0) return;
+      const double v = one_number();
+      if (k == 0) {
+        if (!(v >= 0 && v < 90)) fail("friction_angle_deg must be in [0, 90) (got " + num(v) + ")");
+        c.friction_angle_deg = v;
+      } else {
+        if (v < 0) fail(keys.names[static_cast<size_t>(k)] + " must be >= 0 (got " + num(v) + ")");
+        (k == 1 ? c.cohesion : k == 2 ? c.normal_stiffness : c.shear_stiffness) = v;
+      }
+    }
+  }
+
+  void new_block_name(const std::string& name, long opened) {
+    if (auto it = block_line_.find(name); it != block_line_.end())
+      fail("duplicate block name " + q(name) + " (first on line " + std::to_string(it->second) + ")");
+    block_line_[name] = opened;
+  }
+
+  // After "<what> N": reads exactly N data lines; `row` handles one (tokens in tok_).
+  template <class Row>
+  void data_lines(long long n, const std::string& what, long header, const Row& row) {
+    for (long long i = 0; i < n; ++i) {
+      if (!next() || is_keyword(tok_[0]))
+        fail("expected " + std::to_string(n) + " " + what + " after line " + std::to_string(header) +
+             ", found " + std::to_string(i));
+      row(i);
+    }
+  }
+
+  void block() {
+    const long opened = line_;
+    Block b;
+    b.name = section_name();
+    const std::string sec = "block " + q(b.name);
+    new_block_name(b.name, opened);
+    Keys keys{"material", "vertices", "faces"};
+    for (;;) {
+      next_in(sec, opened);
+      const int k = section_key(keys, sec, opened);
+      if (k < 0) break;
+      if (k == 0) {
+        expect_values(1, "name");
+        b.material = material_index(tok_[1]);
+      } else if (k == 1) {
+        expect_values(1, "count");
+        const long long n = integer(tok_[1], "vertex count", 0, std::numeric_limits<int>::max());
+        b.shape.vertices.reserve(static_cast<size_t>(std::min(n, 1LL << 20)));
+        data_lines(n, "vertex lines", line_, [&](long long) {
+          if (tok_.size() != 3) fail("a vertex line needs 3 numbers (x y z), found " + std::to_string(tok_.size()));
+          b.shape.vertices.emplace_back(number(tok_[0]), number(tok_[1]), number(tok_[2]));
+        });
+      } else {
+        if (!keys.lines[1]) fail("'faces' before 'vertices' in " + sec);
+        expect_values(1, "count");
+        const long long n = integer(tok_[1], "face count", 0, std::numeric_limits<int>::max());
+        const long long nv = static_cast<long long>(b.shape.vertices.size());
+        data_lines(n, "face lines", line_, [&](long long) {
+          if (tok_.size() < 3) fail("a face needs at least 3 vertex indices, found " + std::to_string(tok_.size()));
+          std::vector<int> loop;
+          loop.reserve(tok_.size());
+          for (std::string_view t : tok_) {
+            long long v = 0;
+            if (!parse_int(t.data(), t.data() + t.size(), v)) fail("bad vertex index " + q(t) + " (expected a whole number)");
+            if (v < 0 || v >= nv)
+              fail("vertex index " + q(t) + " out of range (the block has " + std::to_string(nv) +
+                   " vertices, numbered from 0)");
+            loop.push_back(static_cast<int>(v));
+          }
+          b.shape.faces.push_back(std::move(loop));
+        });
+      }
+    }
+    if (auto d = find_defect(b.shape)) fail_at(opened, sec + ": " + *d);
+    scene_.blocks.push_back(std::move(b));
+  }
+
+  void terrain() {
+    once(terrain_line_, "terrain");
+    const long opened = line_;
+    Terrain t;
+    t.name = section_name();
+    const std::string sec = "terrain " + q(t.name);
+    new_block_name(t.name, opened);
+    Keys keys{"material", "grid", "base_z", "elevations"};
+    ObtGrid& g = t.grid;
+    for (;;) {
+      next_in(sec, opened);
+      if (!is_keyword(tok_[0]) && !tok_[0].empty() &&
+          (std::isdigit(static_cast<unsigned char>(tok_[0][0])) || tok_[0][0] == '-' || tok_[0][0] == '.') &&
+          keys.lines[3])
+        fail("too many elevation columns: the grid has ncols + 1 = " + std::to_string(g.ncols + 1));
+      const int k = section_key(keys, sec, opened);
+      if (k < 0) break;
+      if (k == 0) {
+        expect_values(1, "name");
+        t.material = material_index(tok_[1]);
+      } else if (k == 1) {
+        expect_values(7, "values (x0 y0 cell_size ncols nrows first_top_vertex start_fid)");
+        g.x0 = number(tok_[1]);
+        g.y0 = number(tok_[2]);
+        g.cell_size = number(tok_[3]);
+        if (!(g.cell_size > 0)) fail("grid cell_size must be > 0 m (got " + num(g.cell_size) + ")");
+        const long long nc = integer(tok_[4], "ncols", 1, 1000000), nr = integer(tok_[5], "nrows", 1, 1000000);
+        if ((nc + 1) * (nr + 1) > std::numeric_limits<int>::max() / 2)
+          fail("grid of " + std::to_string(nc) + " x " + std::to_string(nr) + " cells is too large");
+        g.ncols = static_cast<int>(nc);
+        g.nrows = static_cast<int>(nr);
+        if (integer(tok_[6], "first_top_vertex", 0, 0) != 0 || integer(tok_[7], "start_fid", 0, 0) != 0)
+          fail("first_top_vertex and start_fid must be 0");
+      } else if (k == 2) {
+        t.base_z = one_number();
+      } else {
+        if (!keys.lines[1]) fail("'elevations' before 'grid' in " + sec);
+        if (tok_.size() != 1) fail("'elevations' takes no values (the columns follow, one per line)");
+        const size_t per = static_cast<size_t>(g.nrows) + 1;
+        t.z.resize(static_cast<size_t>(g.vertex_count()));
+        data_lines(g.ncols + 1, "elevation columns (ncols + 1)", line_, [&](long long c) {
+          if (tok_.size() != per)
+            fail("elevation column " + std::to_string(c) + " has " + std::to_string(tok_.size()) +
+                 " values, expected nrows + 1 = " + std::to_string(per));
+          double* out = t.z.data() + static_cast<size_t>(c) * per;
+          for (size_t r = 0; r < per; ++r) out[r] = number(tok_[r]);
+        });
+      }
+    }
+    const double zmin = *std::min_element(t.z.begin(), t.z.end());
+    if (!(t.base_z < zmin))
+      fail_at(keys.lines[2], "base_z (" + num(t.base_z) + ") must be below the lowest elevation (" + num(zmin) + ")");
+    t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+    scene_.terrain = std::move(t);
+  }
+
+  int block_index(std::string_view name) const {
+    for (size_t i = 0; i < scene_.blocks.size(); ++i)
+      if (scene_.blocks[i].name == name) return static_cast<int>(i);
+    if (scene_.terrain && scene_.terrain->name == name)
+      fail(q(name) + " is the terrain, which is fixed: points belong to landslide blocks");
+    fail("unknown block " + q(name) + " (blocks must be defined before their points)");
+  }
+
+  void point(int kind) {
+    const size_t n = kind == 1 ? 7 : 4;
+    if (tok_.size() != n + 1)
+      fail(q(tok_[0]) + " needs a block name and " + std::to_string(n - 1) + " numbers (" +
+           (kind == 1 ? "x y z fx fy fz" : "x y z") + "), found " + std::to_string(tok_.size() - 1) + " values");
+    const int b = block_index(tok_[1]);
+    const Vec3 x = vec3(2);
+    if (kind == 0) scene_.fixed_points.push_back({b, x});
+    else if (kind == 1) scene_.load_points.push_back({b, x, vec3(5)});
+    else scene_.measured_points.push_back({b, x});
+  }
+};
+
+// ---- writer ----
+
+class Writer {
+ public:
+  explicit Writer(std::ostream& out) : out_(out) { buf_.reserve(kChunk + 4096); }
+  ~Writer() = default;
+
+  Writer& s(std::string_view t) {
+    buf_.append(t.data(), t.size());
+    return *this;
+  }
+  Writer& d(double v, const char* what) {
+    if (!std::isfinite(v)) throw std::invalid_argument(std::string("write_blk: non-finite ") + what);
+    append_double(buf_, v);
+    return *this;
+  }
+  Writer& i(long long v) {
+    append_int(buf_, v);
+    return *this;
+  }
+  Writer& v3(const Vec3& v, const char* what) { return d(v.x(), what).s(" ").d(v.y(), what).s(" ").d(v.z(), what); }
+  void nl() {
+    buf_ += '\n';
+    if (buf_.size() >= kChunk) flush();
+  }
+  void flush() {
+    out_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    buf_.clear();
+  }
+
+ private:
+  static constexpr size_t kChunk = 1 << 20;
+  std::ostream& out_;
+  std::string buf_;
+};
+
+const std::string& checked_name(const std::string& name, const char* what) {
+  const bool ok = !name.empty() && std::none_of(name.begin(), name.end(), [](char c) {
+    return c == '#' || std::isspace(static_cast<unsigned char>(c)) || std::iscntrl(static_cast<unsigned char>(c));
+  });
+  if (!ok) throw std::invalid_argument(std::string("write_blk: ") + what + " name '" + name +
+                                       "' cannot be written (names are one word without '#')");
+  return name;
+}
+
+std::string one_line(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (c == '\n' || c == '\r') ? ' ' : c;
+  return std::string(trim(out));
+}
+
+}  // namespace
+
+Scene parse_blk(const std::string& text, const std::string& name) { return Parser(text, name).run(); }
+
+Scene read_blk(const std::string& path) { return parse_blk(read_all(path), path == "-" ? "<stdin>" : path); }
+
+void write_blk(const Scene& sc, std::ostream& out) {
+  Writer w(out);
+  auto mat = [&](int m) -> const std::string& {
+    if (m < 0 || m >= static_cast<int>(sc.materials.size()))
+      throw std::invalid_argument("write_blk: material index " + std::to_string(m) + " out of range");
+    return sc.materials[static_cast<size_t>(m)].name;
+  };
+  auto blk = [&](int b) -> const std::string& {
+    if (b < 0 || b >= static_cast<int>(sc.blocks.size()))
+      throw std::invalid_argument("write_blk: block index " + std::to_string(b) + " out of range");
+    return sc.blocks[static_cast<size_t>(b)].name;
+  };
+  w.s(kMagic).s(" ").i(kVersion).nl();
+  w.s("# landslide-dda block file (docs/blk-format.md). SI units: m, kg, s, Pa, N; angles in degrees.").nl();
+  w.s("# Model coordinates; map coordinates = model + georeference origin.").nl();
+  w.nl();
+  w.s("georeference").nl();
+  w.s("  origin ").v3(sc.geo.origin, "georeference origin").nl();
+  const std::string wkt = one_line(sc.geo.crs_wkt);
+  w.s("  crs_wkt").s(wkt.empty() ? "" : " ").s(wkt).nl();
+  w.s("end").nl();
+  for (const Material& m : sc.materials) {
+    w.nl();
+    w.s("material ").s(checked_name(m.name, "material")).nl();
+    w.s("  density ").d(m.density, "density").nl();
+    w.s("  youngs_modulus ").d(m.youngs_modulus, "youngs_modulus").nl();
+    w.s("  poisson_ratio ").d(m.poisson_ratio, "poisson_ratio").nl();
+    w.s("end").nl();
+  }
+  w.nl();
+  w.s("contact").nl();
+  w.s("  friction_angle_deg ").d(sc.contact.friction_angle_deg, "friction_angle_deg").nl();
+  w.s("  cohesion ").d(sc.contact.cohesion, "cohesion").nl();
+  w.s("  normal_stiffness ").d(sc.contact.normal_stiffness, "normal_stiffness").nl();
+  w.s("  shear_stiffness ").d(sc.contact.shear_stiffness, "shear_stiffness").nl();
+  w.s("end").nl();
+  for (const Block& b : sc.blocks) {
+    w.nl();
+    w.s("block ").s(checked_name(b.name, "block")).nl();
+    w.s("  material ").s(mat(b.material)).nl();
+    w.s("  vertices ").i(static_cast<long long>(b.shape.vertices.size())).nl();
+    for (const Vec3& v : b.shape.vertices) w.s("    ").v3(v, "vertex coordinate").nl();
+    w.s("  faces ").i(static_cast<long long>(b.shape.faces.size())).nl();
+    for (const auto& f : b.shape.faces) {
+      w.s("   ");
+      for (int v : f) w.s(" ").i(v);
+      w.nl();
+    }
+    w.s("end").nl();
+  }
+  if (sc.terrain) {
+    const Terrain& t = *sc.terrain;
+    const ObtGrid& g = t.grid;
+    if (static_cast<long long>(t.z.size()) != static_cast<long long>(g.ncols + 1) * (g.nrows + 1))
+      throw std::invalid_argument("write_blk: terrain elevation count does not match its grid");
+    w.nl();
+    w.s("terrain ").s(checked_name(t.name, "terrain")).nl();
+    w.s("  material ").s(mat(t.material)).nl();
+    w.s("  # x0 y0 cell_size ncols nrows first_top_vertex start_fid").nl();
+    w.s("  grid ").d(g.x0, "grid x0").s(" ").d(g.y0, "grid y0").s(" ").d(g.cell_size, "cell_size");
+    w.s(" ").i(g.ncols).s(" ").i(g.nrows).s(" ").i(g.first_top_vertex).s(" ").i(g.start_fid).nl();
+    w.s("  base_z ").d(t.base_z, "base_z").nl();
+    w.s("  # one line per column x = x0 + col * cell_size, col = 0..ncols; values along y, row = 0..nrows").nl();
+    w.s("  elevations").nl();
+    const size_t per = static_cast<size_t>(g.nrows) + 1;
+    for (int c = 0; c <= g.ncols; ++c) {
+      w.s("   ");
+      const double* z = t.z.data() + static_cast<size_t>(c) * per;
+      for (size_t r = 0; r < per; ++r) w.s(" ").d(z[r], "elevation");
+      w.nl();
+    }
+    w.s("end").nl();
+  }
+  if (!sc.fixed_points.empty() || !sc.load_points.empty() || !sc.measured_points.empty()) w.nl();
+  for (const FixedPoint& p : sc.fixed_points)
+    w.s("fixed_point ").s(blk(p.block)).s(" ").v3(p.position, "fixed point").nl();
+  for (const LoadPoint& p : sc.load_points)
+    w.s("load_point ").s(blk(p.block)).s(" ").v3(p.position, "load point").s(" ").v3(p.force, "load").nl();
+  for (const MeasuredPoint& p : sc.measured_points)
+    w.s("measured_point ").s(blk(p.block)).s(" ").v3(p.position, "measured point").nl();
+  w.flush();
+  if (!out) throw InputError("write_blk: write failed");
+}
+
+void write_blk_file(const Scene& scene, const std::string& path) {
+  AtomicOutput out(path);
+  write_blk(scene, out.stream());
+  out.commit();
+}
+
+}  // namespace dda

@@ -1,0 +1,190 @@
+// Run control parser: `key value...` per line, '#' comments, line-numbered errors.
+#include "io/run_control.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <vector>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace dda {
+namespace {
+
+double parse_number(const std::string& tok, const std::string& file, long line,
+                    const std::string& key) {
+  try {
+    size_t used = 0;
+    const double v = std::stod(tok, &used);
+    if (used != tok.size() || !std::isfinite(v)) throw std::invalid_argument(tok);
+    return v;
+  } catch (const std::exception&) {
+    throw input_error(file, line, key + ": '" + tok + "' is not a number");
+  }
+}
+
+long parse_count(const std::string& tok, const std::string& file, long line, const std::string& key) {
+  const double v = parse_number(tok, file, line, key);
+  if (v != std::floor(v) || std::fabs(v) > 1e15)
+    throw input_error(file, line, key + ": '" + tok + "' is not a whole number");
+  return static_cast<long>(v);
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+RunControl parse_run_control(const std::string& text, const std::string& name) {
+  RunControl rc;
+  using Args = std::vector<std::string>;
+  struct Key {
+    size_t nargs_min, nargs_max;
+    std::function<void(const Args&, long)> set;
+  };
+  auto num = [&](const Args& a, long line, const std::string& key, size_t k) {
+    return parse_number(a[k], name, line, key);
+  };
+  auto positive = [&](const std::string& key, double& field) {
+    return Key{1, 1, [&, key](const Args& a, long line) {
+                 const double v = num(a, line, key, 0);
+                 if (!(v > 0)) throw input_error(name, line, key + " must be > 0 (got " + a[0] + ")");
+                 field = v;
+               }};
+  };
+  auto nonneg = [&](const std::string& key, double& field) {
+    return Key{1, 1, [&, key](const Args& a, long line) {
+                 const double v = num(a, line, key, 0);
+                 if (v < 0) throw input_error(name, line, key + " must be >= 0 (got " + a[0] + ")");
+                 field = v;
+               }};
+  };
+  std::map<std::string, Key> keys;
+  keys["time_step"] = positive("time_step", rc.time_step);
+  keys["min_time_step"] = nonneg("min_time_step", rc.min_time_step);
+  keys["max_displacement_ratio"] = positive("max_displacement_ratio", rc.max_displacement_ratio);
+  keys["time_step_growth"] = Key{1, 1, [&](const Args& a, long line) {
+    const double v = num(a, line, "time_step_growth", 0);
+    if (v < 1) throw input_error(name, line, "time_step_growth must be >= 1 (got " + a[0] + ")");
+    rc.time_step_growth = v;
+  }};
+  keys["time_step_cut"] = Key{1, 1, [&](const Args& a, long line) {
+    const double v = num(a, line, "time_step_cut", 0);
+    if (!(v > 1)) throw input_error(name, line, "time_step_cut must be > 1 (got " + a[0] + ")");
+    rc.time_step_cut = v;
+  }};
+  keys["time_step_rule"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "fixed") rc.time_step_rule = TimeStepRule::Fixed;
+    else if (a[0] == "automatic" || a[0] == "auto") rc.time_step_rule = TimeStepRule::Automatic;
+    else throw input_error(name, line, "time_step_rule must be 'fixed' or 'automatic' (got '" + a[0] + "')");
+  }};
+  keys["steps"] = Key{1, 1, [&](const Args& a, long line) {
+    const long v = parse_count(a[0], name, line, "steps");
+    if (v <= 0) throw input_error(name, line, "steps must be > 0 (got " + a[0] + ")");
+    rc.steps = v;
+  }};
+  keys["end_time"] = positive("end_time", rc.end_time);
+  keys["gravity"] = Key{1, 3, [&](const Args& a, long line) {
+    if (a.size() == 2) throw input_error(name, line, "gravity takes gz or gx gy gz");
+    if (a.size() == 1) rc.gravity = Vec3(0, 0, num(a, line, "gravity", 0));
+    else rc.gravity = Vec3(num(a, line, "gravity", 0), num(a, line, "gravity", 1), num(a, line, "gravity", 2));
+  }};
+  keys["dynamic_ratio"] = Key{1, 1, [&](const Args& a, long line) {
+    const double v = num(a, line, "dynamic_ratio", 0);
+    if (v < 0 || v > 1) throw input_error(name, line, "dynamic_ratio must be in [0, 1] (got " + a[0] + ")");
+    rc.dynamic_ratio = v;
+  }};
+  keys["penalty"] = positive("penalty", rc.penalty);
+  keys["shear_stiffness_ratio"] = positive("shear_stiffness_ratio", rc.shear_stiffness_ratio);
+  keys["fixed_point_penalty"] = positive("fixed_point_penalty", rc.fixed_point_penalty);
+  keys["open_close_limit"] = Key{1, 1, [&](const Args& a, long line) {
+    const long v = parse_count(a[0], name, line, "open_close_limit");
+    if (v < 1 || v > 1000) throw input_error(name, line, "open_close_limit must be in [1, 1000] (got " + a[0] + ")");
+    rc.open_close_limit = static_cast<int>(v);
+  }};
+  keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance);
+  keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio);
+  keys["solver"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "cholmod") rc.solver = SolverChoice::Cholmod;
+    else if (a[0] == "cg" || a[0] == "pcg") rc.solver = SolverChoice::BlockJacobiCG;
+    else throw input_error(name, line, "solver must be 'cholmod' or 'cg' (got '" + a[0] + "')");
+  }};
+  keys["cg_tolerance"] = positive("cg_tolerance", rc.cg_tolerance);
+  keys["output_interval"] = Key{1, 1, [&](const Args& a, long line) {
+    const long v = parse_count(a[0], name, line, "output_interval");
+    if (v < 0) throw input_error(name, line, "output_interval must be >= 0 (got " + a[0] + ")");
+    rc.output_interval = v;
+  }};
+  keys["output_time_interval"] = positive("output_time_interval", rc.output_time_interval);
+  keys["vertices_every"] = Key{1, 1, [&](const Args& a, long line) {
+    const long v = parse_count(a[0], name, line, "vertices_every");
+    if (v < 0 || v > 1000000000) throw input_error(name, line, "vertices_every must be >= 0 (got " + a[0] + ")");
+    rc.vertices_every = static_cast<int>(v);
+  }};
+
+  std::set<std::string> seen;
+  std::istringstream in(text);
+  std::string raw;
+  long line = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    const size_t hash = raw.find('#');
+    if (hash != std::string::npos) raw.erase(hash);
+    std::istringstream ls(raw);
+    std::string key;
+    if (!(ls >> key)) continue;
+    Args args;
+    for (std::string tok; ls >> tok;) args.push_back(tok);
+    const auto it = keys.find(key);
+    if (it == keys.end()) throw input_error(name, line, "unknown key '" + key + "' (see docs/run-control.md)");
+    if (!seen.insert(key).second) throw input_error(name, line, "key '" + key + "' given twice");
+    if (args.size() < it->second.nargs_min || args.size() > it->second.nargs_max)
+      throw input_error(name, line, key + ": expected " + std::to_string(it->second.nargs_min) +
+                                        (it->second.nargs_max > it->second.nargs_min
+                                             ? " to " + std::to_string(it->second.nargs_max) : std::string()) +
+                                        " value(s), got " + std::to_string(args.size()));
+    it->second.set(args, line);
+  }
+  if (seen.count("steps") && seen.count("end_time"))
+    throw InputError(name + ": give either steps or end_time, not both");
+  if (!seen.count("steps") && !seen.count("end_time"))
+    throw InputError(name + ": the run length is missing: add 'steps N' or 'end_time SECONDS'");
+  return rc;
+}
+
+RunControl read_run_control(const std::string& path) { return parse_run_control(read_all(path), path); }
+
+std::string format_run_control(const RunControl& rc) {
+  std::ostringstream o;
+  o << "time_step_rule " << (rc.time_step_rule == TimeStepRule::Fixed ? "fixed" : "automatic") << "\n";
+  o << "time_step " << fmt(rc.time_step) << "\n";
+  o << "min_time_step " << fmt(rc.min_time_step) << "\n";
+  o << "max_displacement_ratio " << fmt(rc.max_displacement_ratio) << "\n";
+  o << "time_step_growth " << fmt(rc.time_step_growth) << "\n";
+  o << "time_step_cut " << fmt(rc.time_step_cut) << "\n";
+  if (rc.steps > 0) o << "steps " << rc.steps << "\n";
+  else o << "end_time " << fmt(rc.end_time) << "\n";
+  o << "gravity " << fmt(rc.gravity.x()) << " " << fmt(rc.gravity.y()) << " " << fmt(rc.gravity.z()) << "\n";
+  o << "dynamic_ratio " << fmt(rc.dynamic_ratio) << "\n";
+  if (rc.penalty > 0) o << "penalty " << fmt(rc.penalty) << "\n";
+  if (rc.shear_stiffness_ratio > 0) o << "shear_stiffness_ratio " << fmt(rc.shear_stiffness_ratio) << "\n";
+  if (rc.fixed_point_penalty > 0) o << "fixed_point_penalty " << fmt(rc.fixed_point_penalty) << "\n";
+  o << "open_close_limit " << rc.open_close_limit << "\n";
+  if (rc.contact_tolerance > 0) o << "contact_tolerance " << fmt(rc.contact_tolerance) << "\n";
+  o << "max_penetration_ratio " << fmt(rc.max_penetration_ratio) << "\n";
+  o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
+  o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
+  o << "output_interval " << rc.output_interval << "\n";
+  if (rc.output_time_interval > 0) o << "output_time_interval " << fmt(rc.output_time_interval) << "\n";
+  o << "vertices_every " << rc.vertices_every << "\n";
+  return o.str();
+}
+
+}  // namespace dda

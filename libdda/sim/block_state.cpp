@@ -1,0 +1,63 @@
+// Block state and the exact geometry update of formulation 1.3.
+#include "sim/block_state.h"
+
+#include <cmath>
+
+namespace dda {
+
+std::vector<BlockState> initial_block_states(const Scene& scene) {
+  std::vector<BlockState> out;
+  out.reserve(scene.blocks.size());
+  for (const Block& blk : scene.blocks) {
+    BlockState b;
+    b.shape = blk.shape;
+    b.mass = mass_properties(b.shape);
+    const Material& m = scene.materials.at(static_cast<size_t>(blk.material));
+    b.density = m.density;
+    b.elasticity = elastic_matrix(m.youngs_modulus, m.poisson_ratio);
+    b.initial_centroid = b.mass.centroid;
+    out.push_back(std::move(b));
+  }
+  return out;
+}
+
+Mat3 rotation_matrix(const Vec3& r) {
+  const double th = r.norm();
+  if (th == 0) return Mat3::Identity();
+  const Vec3 k = r / th;
+  Mat3 K;
+  K << 0, -k.z(), k.y(), k.z(), 0, -k.x(), -k.y(), k.x(), 0;
+  return Mat3::Identity() + std::sin(th) * K + (1 - std::cos(th)) * K * K;
+}
+
+Vec3 rotation_vector(const Mat3& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+Mat3 strain_tensor(const Vec12& D) {
+  Mat3 e;
+  e << D(6), D(11) / 2, D(10) / 2,
+       D(11) / 2, D(7), D(9) / 2,
+       D(10) / 2, D(9) / 2, D(8);
+  return e;
+}
+
+StepMap step_map(const Vec3& centroid, const Vec12& D) {
+  StepMap m;
+  m.centroid = centroid;
+  m.translation = D.head<3>();
+  m.linear = rotation_matrix(D.segment<3>(3)) * (Mat3::Identity() + strain_tensor(D));
+  return m;
+}
+
+void apply_increment(BlockState& b, const Vec12& D) {
+  const StepMap m = step_map(b.mass.centroid, D);
+  for (Vec3& v : b.shape.vertices) v = m.apply(v);
+  b.mass = mass_properties(b.shape);
+  b.rotation = rotation_matrix(D.segment<3>(3)) * b.rotation;
+  b.stress += b.elasticity * D.segment<6>(6);
+  b.last_step = D;
+}
+
+}  // namespace dda

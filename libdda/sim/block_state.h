@@ -1,0 +1,48 @@
+#pragma once
+// The moving state of one landslide block between time steps: its current shape and mass
+// properties, velocity, accumulated stress and accumulated rotation. Plain data; the step
+// (sim/step.h) reads it and writes a new one after each converged step.
+#include <vector>
+
+#include "assembly/terms.h"
+#include "geom/polyhedron.h"
+#include "model/scene.h"
+
+namespace dda {
+
+struct BlockState {
+  Polyhedron shape;             // current vertices (model coordinates), faces unchanged
+  MassProperties mass;          // of `shape`
+  double density = 0;           // kg/m^3
+  Mat6 elasticity = Mat6::Zero();  // E of formulation 3.1
+  Vec12 velocity = Vec12::Zero();  // v0 for the next step (already times the dynamic ratio)
+  Vec6 stress = Vec6::Zero();      // accumulated stress, Voigt, tension positive (Pa)
+  Mat3 rotation = Mat3::Identity();  // accumulated rigid rotation since the start of the run
+  Vec3 initial_centroid = Vec3::Zero();
+  Vec12 last_step = Vec12::Zero();   // D of the last accepted step
+};
+
+/// The block states at the start of a run (at rest, zero stress).
+std::vector<BlockState> initial_block_states(const Scene& scene);
+
+/// Rodrigues: the exact rotation matrix of the rotation vector r (angle |r|, right-hand rule).
+Mat3 rotation_matrix(const Vec3& r);
+/// The rotation vector (axis * angle, angle in [0, pi]) of a rotation matrix.
+Vec3 rotation_vector(const Mat3& R);
+/// Symmetric strain tensor of D[6:12] (engineering shear halved off the diagonal).
+Mat3 strain_tensor(const Vec12& D);
+
+/// The point map of one step (formulation 1.3): x_new = x_c + u_c + R(r) (I + eps) (x - x_c).
+struct StepMap {
+  Vec3 centroid, translation;
+  Mat3 linear;  // R (I + eps)
+  Vec3 apply(const Vec3& x) const { return centroid + translation + linear * (x - centroid); }
+};
+StepMap step_map(const Vec3& centroid, const Vec12& D);
+
+/// Moves the block by the converged increment D: vertices by step_map (exact rotation, not the
+/// printed eq. 4), mass properties recomputed, rotation accumulated, stress += E eps.
+/// Velocity is not touched (see update_velocity in sim/step.h).
+void apply_increment(BlockState& b, const Vec12& D);
+
+}  // namespace dda

@@ -1,0 +1,34 @@
+#pragma once
+// How the simulation gets its contacts: the default finder and matcher (libdda's contact
+// detector), the derived default contact tolerance, and a simple vertex-face reference finder.
+#include <vector>
+
+#include "contact/contact.h"
+#include "model/scene.h"
+#include "sim/simulation.h"
+
+namespace dda {
+
+/// Default contact tolerance CTL (m): 2.5 x the largest displacement allowed per step, so a contact
+/// that can close during a step is detected at its start (both sides may move).
+double default_contact_tolerance(const Scene& scene, double max_displacement_ratio);
+
+/// The terrain polyhedron from its grid and elevations (terrain/obt_block.h).
+Polyhedron build_terrain_shape(const Terrain& t);
+
+/// libdda's contact detector over the scene's terrain and the given block shapes.
+ContactFinder default_contact_finder(const Scene& scene);
+/// libdda's record matcher (state and shear history carried by feature key).
+RecordMatcher default_record_matcher();
+
+/// Reference finder, vertex-face only: block vertices against the terrain's top triangles and
+/// against the faces of other blocks (both ways). Enough for blocks resting on faces; it has no
+/// edge-edge, vertex-edge or vertex-vertex contacts.
+std::vector<ContactGeometry> vertex_face_contacts(const Scene& scene, const std::vector<Polyhedron>& shapes,
+                                                  double ctl);
+/// Reference matcher: same type, blocks and features keep state, shear history, N and t;
+/// a new contact starts locked if d0 < tol_open, else open.
+std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& previous,
+                                             const std::vector<ContactGeometry>& current, double tol_open);
+
+}  // namespace dda

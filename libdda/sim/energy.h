@@ -1,0 +1,27 @@
+#pragma once
+// Energy accounting (J). Kinetic, gravitational potential and elastic strain energy are state
+// functions of the blocks; the contact spring energy is that of the last accepted step; friction
+// and damping dissipation are accumulated over the run.
+#include <vector>
+
+#include "sim/block_state.h"
+
+namespace dda {
+
+struct Energies {
+  double kinetic = 0;          // 1/2 v^T M v (translation, rotation and strain rates)
+  double potential = 0;        // -sum m g . x_c (zero at z = 0 for g along -z)
+  double elastic = 0;          // sum 1/2 V sigma^T E^-1 sigma
+  double contact = 0;          // normal and shear springs of closed contacts
+  double friction = 0;         // dissipated by sliding friction since the start
+  double damping = 0;          // removed by a dynamic ratio below 1 since the start
+  double total() const { return kinetic + potential + elastic + contact + friction + damping; }
+};
+
+double kinetic_energy(const BlockState& b);
+double potential_energy(const BlockState& b, const Vec3& gravity);
+double strain_energy(const BlockState& b);
+/// Kinetic, potential and elastic parts summed over blocks (contact, friction, damping left 0).
+Energies block_energies(const std::vector<BlockState>& blocks, const Vec3& gravity);
+
+}  // namespace dda

@@ -1,0 +1,201 @@
+// The DDA run loop: one accepted step = detect -> match -> open-close -> (cut and redo) -> update.
+#include "sim/simulation.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/contacts.h"
+
+namespace dda {
+
+double characteristic_block_size(const Scene& scene) {
+  double L = 0;
+  for (const Block& b : scene.blocks) {
+    if (b.shape.vertices.empty()) continue;
+    Vec3 lo = b.shape.vertices[0], hi = lo;
+    for (const Vec3& v : b.shape.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    L = std::max(L, (hi - lo).maxCoeff());
+  }
+  return L > 0 ? L : 1.0;
+}
+
+namespace {
+
+StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
+  StepParams p;
+  p.gravity = rc.gravity;
+  p.penalty = rc.penalty > 0 ? rc.penalty : scene.contact.normal_stiffness;
+  if (rc.shear_stiffness_ratio > 0)
+    p.shear_stiffness = rc.shear_stiffness_ratio * p.penalty;
+  else if (scene.contact.shear_stiffness > 0 && !(rc.penalty > 0))
+    p.shear_stiffness = scene.contact.shear_stiffness;
+  else if (scene.contact.shear_stiffness > 0)  // keep the scene's ratio under a penalty override
+    p.shear_stiffness = scene.contact.shear_stiffness / scene.contact.normal_stiffness * p.penalty;
+  else
+    p.shear_stiffness = p.penalty;
+  const double kPi = 3.14159265358979323846;
+  p.tan_phi = std::tan(scene.contact.friction_angle_deg * kPi / 180.0);
+  p.cohesion = scene.contact.cohesion;
+  p.fixed_point_penalty = rc.fixed_point_penalty > 0 ? rc.fixed_point_penalty : 10 * p.penalty;
+  p.dynamic_ratio = rc.dynamic_ratio;
+  p.open_close_limit = rc.open_close_limit;
+  p.close_tolerance = 0;
+  p.max_penetration = rc.max_penetration_ratio * ctl;
+  p.max_displacement = rc.max_displacement_ratio * characteristic_block_size(scene);
+  return p;
+}
+
+std::vector<TrackedPoint> track(const std::vector<FixedPoint>& pts) {
+  std::vector<TrackedPoint> out;
+  for (const auto& f : pts) out.push_back({f.block, f.position, f.position, Vec3::Zero()});
+  return out;
+}
+std::vector<TrackedPoint> track(const std::vector<LoadPoint>& pts) {
+  std::vector<TrackedPoint> out;
+  for (const auto& f : pts) out.push_back({f.block, f.position, f.position, f.force});
+  return out;
+}
+std::vector<TrackedPoint> track(const std::vector<MeasuredPoint>& pts) {
+  std::vector<TrackedPoint> out;
+  for (const auto& f : pts) out.push_back({f.block, f.position, f.position, Vec3::Zero()});
+  return out;
+}
+
+}  // namespace
+
+// The outcome of one try at a step with a given dt.
+struct Simulation::Attempt {
+  Eigen::VectorXd D;
+  std::vector<ContactRecord> contacts;
+  int iterations = 0;
+  bool converged = false;
+  double max_penetration = 0, max_displacement = 0;
+};
+
+Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder,
+                       RecordMatcher matcher)
+    : scene_(scene),
+      rc_(rc),
+      dt_control_(rc.time_step_rule == TimeStepRule::Automatic, rc.time_step,
+                  rc.min_time_step > 0 ? rc.min_time_step : rc.time_step * 1e-6, rc.time_step_growth,
+                  rc.time_step_cut) {
+  if (scene_.terrain && scene_.terrain->shape.vertices.empty())
+    scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
+  block_size_ = characteristic_block_size(scene_);
+  ctl_ = rc.contact_tolerance > 0 ? rc.contact_tolerance
+                                  : default_contact_tolerance(scene_, rc.max_displacement_ratio);
+  params_ = resolve_params(scene_, rc_, ctl_);
+  finder_ = finder ? std::move(finder) : default_contact_finder(scene_);
+  matcher_ = matcher ? std::move(matcher) : default_record_matcher();
+  solver_ = std::make_unique<Solver>(
+      rc.solver == SolverChoice::Cholmod ? SolverKind::Cholmod : SolverKind::BlockJacobiCG, rc.cg_tolerance);
+  blocks_ = initial_block_states(scene_);
+  fixed_ = track(scene_.fixed_points);
+  loads_ = track(scene_.load_points);
+  measured_ = track(scene_.measured_points);
+}
+
+Simulation::~Simulation() = default;
+
+bool Simulation::finished() const {
+  if (rc_.steps > 0) return steps_ >= rc_.steps;
+  return time_ >= rc_.end_time * (1 - 1e-12);
+}
+
+std::vector<ContactGeometry> Simulation::detect_now() const {
+  std::vector<Polyhedron> shapes;
+  for (const BlockState& b : blocks_) shapes.push_back(b.shape);
+  return finder_(shapes, ctl_);
+}
+
+Energies Simulation::energies() const {
+  Energies e = block_energies(blocks_, params_.gravity);
+  e.contact = spring_energy_;
+  e.friction = friction_work_;
+  e.damping = damping_work_;
+  return e;
+}
+
+StepReport Simulation::step() {
+  StepReport rep;
+  // Stage 1: detect contacts in the start-of-step geometry.
+  const std::vector<ContactGeometry> geometry = detect_now();
+  // Stage 2: match them to last step's records (state, shear history), new ones start locked if touching.
+  records_ = matcher_(records_, geometry, 0.0);
+  project_shear_history(records_);
+
+  // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
+  auto attempt = [&](double dt) {
+    Attempt a;
+    a.contacts = records_;
+    BlockSystem sys;
+    for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
+      assemble(sys, blocks_, a.contacts, fixed_, loads_, params_, dt);   // stage 3a
+      a.D = solver_->solve(sys);                                          // stage 3b
+      const StateUpdate u = update_contact_states(a.contacts, blocks_, a.D, params_);  // stage 3c
+      a.max_penetration = u.max_penetration;
+      if (u.changes == 0) {
+        a.converged = true;
+        break;
+      }
+    }
+    a.iterations = std::min(a.iterations, params_.open_close_limit);
+    a.max_displacement = max_vertex_displacement(blocks_, a.D);
+    return a;
+  };
+  double dt = dt_control_.current();
+  if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
+  Attempt a;
+  for (;;) {
+    a = attempt(dt);
+    std::string why;
+    if (!a.converged) why = "open-close";
+    else if (params_.max_penetration > 0 && a.max_penetration > params_.max_penetration) why = "penetration";
+    else if (params_.max_displacement > 0 && a.max_displacement > params_.max_displacement) why = "displacement";
+    if (why.empty()) break;
+    if (!dt_control_.can_cut()) {
+      rep.forced = true;
+      break;
+    }
+    rep.cut_reasons += (rep.cut_reasons.empty() ? "" : ",") + why;
+    ++rep.cuts;
+    dt_control_.cut();
+    dt = std::min(dt, dt_control_.current());
+  }
+
+  // Stage 4: accept: contact history and friction work (start-of-step geometry), then geometry,
+  // stresses and velocities.
+  spring_energy_ = 0;
+  friction_work_ += update_contact_history(a.contacts, blocks_, a.D, params_, &spring_energy_);
+  if (params_.dynamic_ratio < 1) {
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+      const BlockState& b = blocks_[i];
+      const Vec12 v1 = (2.0 / dt) * a.D.segment<12>(12 * static_cast<long>(i)) - b.velocity;
+      const Mat12 M = mass_matrix(b.density, b.mass.volume, b.mass.second_moments);
+      damping_work_ += 0.5 * (1 - params_.dynamic_ratio * params_.dynamic_ratio) * v1.dot(M * v1);
+    }
+  }
+  update_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D, dt, params_.dynamic_ratio);
+  records_ = std::move(a.contacts);
+  time_ += dt;
+  ++steps_;
+  dt_control_.accepted(a.max_displacement, params_.max_displacement);
+
+  rep.step = steps_;
+  rep.time = time_;
+  rep.dt = dt;
+  rep.open_close = a.iterations;
+  rep.max_penetration = a.max_penetration;
+  rep.max_displacement = a.max_displacement;
+  for (const ContactRecord& c : records_) {
+    if (c.state == ContactState::Open) ++rep.open;
+    else if (c.state == ContactState::Locked) ++rep.locked;
+    else ++rep.sliding;
+  }
+  return rep;
+}
+
+}  // namespace dda

@@ -1,0 +1,90 @@
+#pragma once
+// A DDA run: the scene, the run control, and the state that changes from step to step.
+// step() is the time step as a readable list of named stages (ARCHITECTURE.md).
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contact/contact.h"
+#include "io/run_control.h"
+#include "model/scene.h"
+#include "sim/block_state.h"
+#include "sim/energy.h"
+#include "sim/step.h"
+#include "sim/time_step.h"
+#include "solve/block_system.h"
+
+namespace dda {
+
+/// Contact detection as the simulation uses it: current block shapes in, basic contacts out.
+using ContactFinder =
+    std::function<std::vector<ContactGeometry>(const std::vector<Polyhedron>& shapes, double ctl)>;
+/// Matching of last step's persistent records to this step's geometry (state, shear history).
+using RecordMatcher = std::function<std::vector<ContactRecord>(
+    const std::vector<ContactRecord>& previous, const std::vector<ContactGeometry>& current,
+    double tol_open)>;
+
+/// What happened in one accepted step.
+struct StepReport {
+  long step = 0;             // 1-based number of the accepted step
+  double time = 0;           // simulated time at its end (s)
+  double dt = 0;             // step actually used (s)
+  int open_close = 0;        // open-close iterations of the accepted attempt
+  int cuts = 0;              // how often dt was cut before it was accepted
+  bool forced = false;       // accepted at the smallest dt although a check still failed
+  std::string cut_reasons;   // e.g. "open-close,penetration" for each cut, comma separated
+  double max_penetration = 0;   // m, after the accepted solve
+  double max_displacement = 0;  // m, largest vertex displacement of the step
+  int open = 0, locked = 0, sliding = 0;  // contact counts by state after the step
+};
+
+class Simulation {
+ public:
+  /// Takes copies; the scene must have passed validate_run (sim/validate_run.h).
+  /// `finder`/`matcher` default to libdda's contact detector.
+  Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder = nullptr,
+             RecordMatcher matcher = nullptr);
+  ~Simulation();
+
+  /// One accepted time step (with any dt cuts it needed).
+  StepReport step();
+  bool finished() const;
+
+  double time() const { return time_; }
+  long steps_done() const { return steps_; }
+  const Scene& scene() const { return scene_; }
+  const RunControl& run_control() const { return rc_; }
+  const StepParams& params() const { return params_; }
+  double contact_tolerance() const { return ctl_; }
+  double block_size() const { return block_size_; }
+  const std::vector<BlockState>& blocks() const { return blocks_; }
+  const std::vector<ContactRecord>& contacts() const { return records_; }
+  const std::vector<TrackedPoint>& measured_points() const { return measured_; }
+  Energies energies() const;
+
+  /// Contacts of the current geometry (for start-of-run checks), without changing the state.
+  std::vector<ContactGeometry> detect_now() const;
+
+ private:
+  struct Attempt;
+  Scene scene_;
+  RunControl rc_;
+  StepParams params_;
+  double ctl_ = 0, block_size_ = 0;
+  ContactFinder finder_;
+  RecordMatcher matcher_;
+  std::unique_ptr<Solver> solver_;
+  TimeStepControl dt_control_;
+  std::vector<BlockState> blocks_;
+  std::vector<ContactRecord> records_;
+  std::vector<TrackedPoint> fixed_, loads_, measured_;
+  double time_ = 0;
+  long steps_ = 0;
+  double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0;
+};
+
+/// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
+double characteristic_block_size(const Scene& scene);
+
+}  // namespace dda

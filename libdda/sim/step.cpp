@@ -1,0 +1,196 @@
+// The stages of one DDA time step (formulation sections 3-5).
+#include "sim/step.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dda {
+namespace {
+
+Vec12 block_D(const Eigen::VectorXd& D, int i) { return D.segment<12>(12 * i); }
+
+struct ContactMatrices {
+  Mat3x12 Ti, Tj;  // Tj is zero for the terrain
+};
+
+ContactMatrices contact_matrices(const ContactRecord& c, const std::vector<BlockState>& blocks) {
+  ContactMatrices m;
+  m.Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(c.geom.block_i)].mass.centroid);
+  if (c.geom.block_j >= 0)
+    m.Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(c.geom.block_j)].mass.centroid);
+  else
+    m.Tj.setZero();
+  return m;
+}
+
+Mat3 tangent_projector(const Vec3& n) { return Mat3::Identity() - n * n.transpose(); }
+
+}  // namespace
+
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
+              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+  const int n = static_cast<int>(blocks.size());
+  sys.reset(n);
+  for (int i = 0; i < n; ++i) {  // block terms, formulation 3.1-3.6
+    const BlockState& b = blocks[static_cast<size_t>(i)];
+    Mat12& K = sys.diag[static_cast<size_t>(i)];
+    Vec12& F = sys.rhs[static_cast<size_t>(i)];
+    add_elastic(K, b.mass.volume, b.elasticity);
+    add_initial_stress(F, b.mass.volume, b.stress);
+    add_body_force(F, b.mass.volume, b.density * p.gravity);
+    add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
+  }
+  for (const TrackedPoint& lp : loads) {
+    const BlockState& b = blocks[static_cast<size_t>(lp.block)];
+    add_point_load(sys.rhs[static_cast<size_t>(lp.block)], displacement_matrix(lp.current, b.mass.centroid),
+                   lp.force);
+  }
+  for (const TrackedPoint& fp : fixed) {
+    const BlockState& b = blocks[static_cast<size_t>(fp.block)];
+    add_fixed_point(sys.diag[static_cast<size_t>(fp.block)], sys.rhs[static_cast<size_t>(fp.block)],
+                    displacement_matrix(fp.current, b.mass.centroid), p.fixed_point_penalty,
+                    fp.original - fp.current);
+  }
+  for (const ContactRecord& c : contacts) {  // contact terms, formulation 4.2-4.6
+    if (c.state == ContactState::Open) continue;
+    const ContactMatrices m = contact_matrices(c, blocks);
+    const Vec3& nrm = c.geom.normal;
+    PairTerms t;
+    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, p.penalty, c.geom.d0);
+    if (c.state == ContactState::Locked)
+      add_shear_spring(t, m.Ti, m.Tj, nrm, p.shear_stiffness, c.shear_history);
+    else
+      add_friction(t, m.Ti, m.Tj, c.slide_dir, std::max(0.0, c.normal_force) * p.tan_phi);
+    sys.add_pair(c.geom.block_i, c.geom.block_j, t);
+  }
+}
+
+ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks,
+                             const Eigen::VectorXd& D, const StepParams& p) {
+  const ContactMatrices m = contact_matrices(c, blocks);
+  ContactEval ev;
+  ev.relative = m.Ti * block_D(D, c.geom.block_i);
+  if (c.geom.block_j >= 0) ev.relative -= m.Tj * block_D(D, c.geom.block_j);
+  const Vec3& n = c.geom.normal;
+  ev.d = c.geom.d0 + n.dot(ev.relative);  // d = d0 + e D_i - g D_j (4.1)
+  const Mat3 Pt = tangent_projector(n);
+  ev.slip = Pt * ev.relative;
+  ev.shear = Pt * (c.shear_history + ev.relative);
+  ev.normal_force = -p.penalty * ev.d;
+  return ev;
+}
+
+StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
+                                  const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
+                                  const StepParams& p) {
+  StateUpdate out;
+  for (ContactRecord& c : contacts) {
+    const ContactEval ev = evaluate_contact(c, blocks, D, p);
+    const ContactState before = c.state;
+    if (c.state == ContactState::Open) {
+      if (ev.d < -p.close_tolerance) {  // it penetrates: close, locked with a fresh shear spring
+        c.state = ContactState::Locked;
+        c.shear_history.setZero();
+        c.normal_force = ev.normal_force;
+      }
+    } else if (ev.d > 0) {  // the spring would pull: open (d = 0 counts as open)
+      c.state = ContactState::Open;
+      c.normal_force = 0;
+    } else if (c.state == ContactState::Locked) {
+      const double demand = p.shear_stiffness * ev.shear.norm();
+      const double strength = ev.normal_force * p.tan_phi + (c.has_slid ? 0.0 : p.cohesion * c.geom.area);
+      c.normal_force = ev.normal_force;
+      if (demand > strength) {
+        // Direction rule (4.5): from the locked trial's shear displacement, not the vertex increment.
+        c.state = ContactState::Sliding;
+        c.slide_dir = ev.shear.norm() > 0 ? Vec3(ev.shear.normalized()) : Vec3(Vec3::Zero());
+      }
+    } else {  // sliding: follow the slip of this iteration; a reversal locks the contact again
+      c.normal_force = ev.normal_force;
+      const double slip = ev.slip.norm();
+      if (slip > 0) {
+        const Vec3 t = ev.slip / slip;
+        if (c.slide_dir.squaredNorm() > 0 && t.dot(c.slide_dir) < 0) {
+          c.state = ContactState::Locked;
+          c.shear_history.setZero();
+        } else {
+          c.slide_dir = t;
+        }
+      }
+    }
+    if (c.state != before) ++out.changes;
+    if (c.state != ContactState::Open) out.max_penetration = std::max(out.max_penetration, -ev.d);
+  }
+  return out;
+}
+
+double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
+  double mx = 0;
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const StepMap m = step_map(blocks[i].mass.centroid, block_D(D, static_cast<int>(i)));
+    for (const Vec3& v : blocks[i].shape.vertices) mx = std::max(mx, (m.apply(v) - v).norm());
+  }
+  return mx;
+}
+
+double update_contact_history(std::vector<ContactRecord>& contacts,
+                              const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
+                              const StepParams& p, double* spring_energy) {
+  double friction_work = 0, springs = 0;
+  for (ContactRecord& c : contacts) {
+    const ContactEval ev = evaluate_contact(c, blocks, D, p);
+    switch (c.state) {
+      case ContactState::Locked:
+        c.shear_history = ev.shear;  // s0 <- P_t (s0 + T_i D_i - T_j D_j)
+        c.normal_force = ev.normal_force;
+        springs += 0.5 * p.penalty * ev.d * ev.d + 0.5 * p.shear_stiffness * ev.shear.squaredNorm();
+        break;
+      case ContactState::Sliding:
+        friction_work += std::max(0.0, c.normal_force) * p.tan_phi * ev.slip.norm();
+        c.shear_history.setZero();
+        c.has_slid = true;
+        c.normal_force = ev.normal_force;
+        springs += 0.5 * p.penalty * ev.d * ev.d;
+        break;
+      case ContactState::Open:
+        c.shear_history.setZero();
+        c.normal_force = 0;
+        break;
+    }
+    c.prev_state = c.state;
+  }
+  if (spring_energy) *spring_energy += springs;
+  return friction_work;
+}
+
+void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                   const Eigen::VectorXd& D, double dt, double dynamic_ratio) {
+  for (std::vector<TrackedPoint>* list : points) {  // points first: they use the old centroids
+    if (!list) continue;
+    for (TrackedPoint& tp : *list) {
+      const BlockState& b = blocks[static_cast<size_t>(tp.block)];
+      tp.current = step_map(b.mass.centroid, block_D(D, tp.block)).apply(tp.current);
+    }
+  }
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    BlockState& b = blocks[i];
+    const Vec12 Di = block_D(D, static_cast<int>(i));
+    apply_increment(b, Di);
+    const Vec12 v1 = (2.0 / dt) * Di - b.velocity;  // formulation 3.6
+    b.velocity = dynamic_ratio * v1;
+  }
+}
+
+void project_shear_history(std::vector<ContactRecord>& contacts) {
+  for (ContactRecord& c : contacts) {
+    const Vec3& n = c.geom.normal;
+    c.shear_history -= n * n.dot(c.shear_history);
+    if (c.slide_dir.squaredNorm() > 0) {
+      Vec3 t = c.slide_dir - n * n.dot(c.slide_dir);
+      c.slide_dir = t.norm() > 1e-12 ? Vec3(t.normalized()) : Vec3(Vec3::Zero());
+    }
+  }
+}
+
+}  // namespace dda

@@ -1,0 +1,83 @@
+#pragma once
+// The stages of one DDA time step over plain data (ARCHITECTURE.md "The step"; formulation 3-5).
+// Simulation::step (sim/simulation.h) calls them top to bottom:
+//   detect contacts -> match records -> open-close { assemble -> solve -> update_contact_states }
+//   -> (cut dt and redo if needed) -> apply increments, velocities, contact history, energies.
+#include <vector>
+
+#include "contact/contact.h"
+#include "sim/block_state.h"
+#include "solve/block_system.h"
+
+namespace dda {
+
+/// The physical settings one step uses, resolved from the scene and the run control.
+struct StepParams {
+  Vec3 gravity = Vec3(0, 0, -9.81);
+  double penalty = 1e9;          // p, N/m
+  double shear_stiffness = 1e9;  // k_s, N/m
+  double tan_phi = 0;            // tan(friction angle)
+  double cohesion = 0;           // Pa
+  double fixed_point_penalty = 1e10;  // N/m
+  double dynamic_ratio = 1;      // k_d
+  int open_close_limit = 6;
+  double close_tolerance = 0;    // an open contact closes when d < -close_tolerance (m)
+  double max_penetration = 0;    // m; a larger penetration after the loop redoes the step (0 = off)
+  double max_displacement = 0;   // m; a larger vertex displacement redoes the step (0 = off)
+};
+
+/// A fixed or loaded point that moves with its block.
+struct TrackedPoint {
+  int block = 0;
+  Vec3 original = Vec3::Zero();  // position at the start of the run
+  Vec3 current = Vec3::Zero();   // position at the start of the step
+  Vec3 force = Vec3::Zero();     // point loads only (N)
+};
+
+/// Stage "assemble": every block term (elastic, initial stress, body force, point loads, inertia,
+/// fixed points) and every closed contact (normal spring; shear spring if locked, friction pair
+/// if sliding). Terrain contacts add only to the block's own sub-matrix (formulation 4.6).
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
+              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
+
+/// The kinematics of one contact for a trial solution D (formulation 4.1-4.4).
+struct ContactEval {
+  double d = 0;              // signed normal distance after the step (negative = penetrating)
+  Vec3 relative = Vec3::Zero();  // T_i D_i - T_j D_j at the contact points
+  Vec3 slip = Vec3::Zero();      // tangential part of `relative`
+  Vec3 shear = Vec3::Zero();     // P_t (s0 + relative): shear spring elongation if locked
+  double normal_force = 0;   // -p d (compression positive)
+};
+ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks,
+                             const Eigen::VectorXd& D, const StepParams& p);
+
+/// Stage "update states": Mohr-Coulomb (formulation 5) with the sliding direction rule of 4.5.
+/// Returns the number of contacts whose state changed; also updates N and t of each record.
+struct StateUpdate {
+  int changes = 0;
+  double max_penetration = 0;  // largest -d over contacts that are closed after the update (m)
+};
+StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
+                                  const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
+                                  const StepParams& p);
+
+/// Largest vertex displacement of the step map of D over all blocks (m).
+double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
+
+/// Stage "update contact history" after a converged step: shear history s0 of locked contacts
+/// accumulates, sliding and open ones release it; returns the friction work of this step (J) and
+/// adds the spring energy stored in closed contacts to *spring_energy.
+double update_contact_history(std::vector<ContactRecord>& contacts,
+                              const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
+                              const StepParams& p, double* spring_energy);
+
+/// Stage "update geometry and velocity": moves every block (exact rotation), accumulates stress,
+/// v1 = 2 D / dt - v0, then v0(next) = k_d v1. Also moves the tracked points with their blocks.
+void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                   const Eigen::VectorXd& D, double dt, double dynamic_ratio);
+
+/// Projects a carried shear history onto the tangent plane of the (re-detected) normal.
+void project_shear_history(std::vector<ContactRecord>& contacts);
+
+}  // namespace dda

@@ -1,0 +1,227 @@
+#include "contact/records.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include "contact/detector.h"
+
+namespace dda {
+
+namespace {
+
+constexpr double kEpsAdm = 1e-3;
+
+/// Canonical key (section 7): V-F faces by coplanar cluster, V-V without plane owner.
+struct Key {
+  int bi, bj, type, owner;
+  int fa, fb, ga, gb;
+  bool operator==(const Key& o) const {
+    return bi == o.bi && bj == o.bj && type == o.type && owner == o.owner && fa == o.fa && fb == o.fb &&
+           ga == o.ga && gb == o.gb;
+  }
+};
+struct KeyHash {
+  size_t operator()(const Key& k) const {
+    size_t h = 1469598103934665603ull;
+    for (int v : {k.bi, k.bj, k.type, k.owner, k.fa, k.fb, k.ga, k.gb}) {
+      h ^= static_cast<size_t>(static_cast<unsigned>(v));
+      h *= 1099511628211ull;
+    }
+    return h;
+  }
+};
+
+int cluster_of(const ContactDetector* det, int block, int face) {
+  if (!det) return face;
+  const int c = det->face_cluster(block, face);
+  return c >= 0 ? c : face;
+}
+
+Key make_key(const ContactGeometry& g, const ContactDetector* det) {
+  Key k{g.block_i, g.block_j, static_cast<int>(g.type), g.plane_owner_i ? 1 : 0,
+        g.feature_i.a, g.feature_i.b, g.feature_j.a, g.feature_j.b};
+  if (g.type == ContactType::VertexFace) {
+    if (g.plane_owner_i) {
+      k.fa = cluster_of(det, g.block_i, g.feature_i.a);
+    } else {
+      k.ga = cluster_of(det, g.block_j, g.feature_j.a);
+    }
+  }
+  if (g.type == ContactType::VertexVertex) k.owner = 0;
+  return k;
+}
+
+/// The vertex roles of a contact: (side 0 = vertex of i, 1 = vertex of j; vertex id; the other
+/// feature on the other side).
+struct Role {
+  int side, vertex;
+  Feature other;
+};
+int roles(const ContactGeometry& g, Role out[2]) {
+  switch (g.type) {
+    case ContactType::VertexFace:
+    case ContactType::VertexEdge:
+      if (g.plane_owner_i) {
+        out[0] = {1, g.feature_j.a, g.feature_i};
+      } else {
+        out[0] = {0, g.feature_i.a, g.feature_j};
+      }
+      return 1;
+    case ContactType::VertexVertex:
+      out[0] = {0, g.feature_i.a, g.feature_j};
+      out[1] = {1, g.feature_j.a, g.feature_i};
+      return 2;
+    default:
+      return 0;
+  }
+}
+
+bool edge_has(const Feature& e, int v) { return !e.is_face && e.b >= 0 && (e.a == v || e.b == v); }
+
+/// Are features f and g of block `block` (different ones) adjacent in the sense of rule 2?
+bool adjacent(const Feature& f, const Feature& g, int block, const ContactDetector* det) {
+  const bool fv = !f.is_face && f.b < 0, gv = !g.is_face && g.b < 0;
+  const bool fe = !f.is_face && f.b >= 0, ge = !g.is_face && g.b >= 0;
+  if (fe && gv) return edge_has(f, g.a);
+  if (fv && ge) return edge_has(g, f.a);
+  if (!det) return false;
+  const Topology& t = det->block_topology(block);
+  auto face_touches_edge = [&](int face, const Feature& e) {
+    const int id = t.find_edge(e.a, e.b);
+    if (id < 0) return false;
+    return t.edge_f[id][0] == face || t.edge_f[id][1] == face ||
+           t.cluster[t.edge_f[id][0]] == t.cluster[face] || t.cluster[t.edge_f[id][1]] == t.cluster[face];
+  };
+  if (f.is_face && g.is_face) {
+    if (t.cluster[f.a] == t.cluster[g.a]) return true;
+    for (int k = t.face_offset[f.a]; k < t.face_offset[f.a + 1]; ++k) {
+      const int e = t.face_edges[k];
+      if (t.edge_f[e][0] == g.a || t.edge_f[e][1] == g.a) return true;
+    }
+    return false;
+  }
+  if (f.is_face && ge) return face_touches_edge(f.a, g);
+  if (fe && g.is_face) return face_touches_edge(g.a, f);
+  Polyhedron dummy;
+  if (f.is_face && gv) return t.face_has_vertex(dummy, f.a, g.a);
+  if (fv && g.is_face) return t.face_has_vertex(dummy, g.a, f.a);
+  return false;
+}
+
+/// Rule 2 / rule 3 relation between a previous and a current contact of the same block pair.
+bool related(const ContactGeometry& p, const ContactGeometry& c, const ContactDetector* det) {
+  if (p.block_i != c.block_i || p.block_j != c.block_j) return false;
+  Role rp[2], rc[2];
+  const int np = roles(p, rp), nc = roles(c, rc);
+  for (int a = 0; a < np; ++a)
+    for (int b = 0; b < nc; ++b) {
+      if (rp[a].side != rc[b].side || rp[a].vertex != rc[b].vertex) continue;
+      if (rp[a].other == rc[b].other) continue;  // same key up to the owner: exact rule handles it
+      const int other_block = rp[a].side == 0 ? p.block_j : p.block_i;
+      if (adjacent(rp[a].other, rc[b].other, other_block, det)) return true;
+    }
+  // Rule 3: E-E <-> V-E of an end vertex on the same other edge.
+  auto ee_ve = [](const ContactGeometry& ee, const ContactGeometry& ve) {
+    if (ee.type != ContactType::EdgeEdge || ve.type != ContactType::VertexEdge) return false;
+    if (!ve.plane_owner_i) return edge_has(ee.feature_i, ve.feature_i.a) && ee.feature_j == ve.feature_j;
+    return edge_has(ee.feature_j, ve.feature_j.a) && ee.feature_i == ve.feature_i;
+  };
+  return ee_ve(p, c) || ee_ve(c, p);
+}
+
+Vec3 rotate_shear(const Vec3& s0, const Vec3& n_old, const Vec3& n_new) {
+  if (n_old.dot(n_new) < 1 - kEpsAdm) return Vec3::Zero();
+  const Vec3 s = s0 - s0.dot(n_new) * n_new;
+  const double l = s.norm(), l0 = s0.norm();
+  return l > 0 ? Vec3(s * (l0 / l)) : Vec3::Zero();
+}
+
+void carry(ContactRecord& to, const ContactRecord& from, bool exact) {
+  to.state = from.state;
+  to.prev_state = from.prev_state;
+  to.has_slid = from.has_slid;
+  to.normal_force = from.normal_force;
+  to.slide_dir = from.slide_dir;
+  to.lock_point_j = from.lock_point_j;
+  if (exact) {
+    to.shear_history = from.shear_history;
+  } else {
+    to.shear_history = rotate_shear(from.shear_history, from.geom.normal, to.geom.normal);
+    const Vec3& n = to.geom.normal;
+    to.slide_dir = to.slide_dir - to.slide_dir.dot(n) * n;
+    if (to.slide_dir.norm() > 0) to.slide_dir.normalize();
+  }
+}
+
+}  // namespace
+
+std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previous,
+                                         const std::vector<ContactGeometry>& current, double tol_open,
+                                         const ContactDetector* detector) {
+  std::vector<ContactRecord> out(current.size());
+  std::vector<char> got(current.size(), 0), used(previous.size(), 0);
+  for (size_t k = 0; k < current.size(); ++k) out[k].geom = current[k];
+  // 1. Exact key match.
+  std::unordered_map<Key, size_t, KeyHash> index;
+  index.reserve(previous.size() * 2 + 1);
+  for (size_t p = 0; p < previous.size(); ++p) index.emplace(make_key(previous[p].geom, detector), p);
+  for (size_t k = 0; k < current.size(); ++k) {
+    auto it = index.find(make_key(current[k], detector));
+    if (it == index.end() || used[it->second]) continue;
+    used[it->second] = 1;
+    got[k] = 1;
+    carry(out[k], previous[it->second], true);
+  }
+  // 2./3. Same vertex on an adjacent feature; E-E <-> V-E. Nearest previous point first.
+  for (size_t k = 0; k < current.size(); ++k) {
+    if (got[k]) continue;
+    size_t best = previous.size();
+    double bd = std::numeric_limits<double>::infinity();
+    for (size_t p = 0; p < previous.size(); ++p) {
+      if (used[p] || !related(previous[p].geom, current[k], detector)) continue;
+      const double d = (previous[p].geom.point_i - current[k].point_i).norm();
+      if (d < bd) {
+        bd = d;
+        best = p;
+      }
+    }
+    if (best == previous.size()) continue;
+    used[best] = 1;
+    got[k] = 1;
+    carry(out[k], previous[best], false);
+  }
+  // 5. New records.
+  for (size_t k = 0; k < current.size(); ++k) {
+    if (got[k]) continue;
+    out[k].state = current[k].d0 < tol_open ? ContactState::Locked : ContactState::Open;
+    out[k].prev_state = out[k].state;
+    out[k].lock_point_j = current[k].point_j;
+  }
+  // 4. A lost record with shear history passes it to the nearest new point of the same pair and
+  // normal, only if that point has none.
+  std::vector<char> gift(current.size(), 0);
+  for (size_t p = 0; p < previous.size(); ++p) {
+    if (used[p] || previous[p].shear_history.squaredNorm() == 0) continue;
+    const ContactGeometry& g = previous[p].geom;
+    size_t best = current.size();
+    double bd = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < current.size(); ++k) {
+      if (gift[k] || current[k].block_i != g.block_i || current[k].block_j != g.block_j) continue;
+      if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
+      if (out[k].shear_history.squaredNorm() > 0) continue;
+      const double d = (current[k].point_i - g.point_i).norm();
+      if (d < bd) {
+        bd = d;
+        best = k;
+      }
+    }
+    if (best == current.size()) continue;
+    gift[best] = 1;
+    out[best].shear_history = rotate_shear(previous[p].shear_history, g.normal, current[best].normal);
+  }
+  return out;
+}
+
+}  // namespace dda

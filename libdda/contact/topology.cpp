@@ -1,0 +1,184 @@
+#include "contact/topology.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace dda {
+
+int Topology::find_edge(int a, int b) const {
+  if (a > b) std::swap(a, b);
+  if (a < 0 || a >= num_vertices) return -1;
+  for (int k = vedge_offset[a]; k < vedge_offset[a + 1]; ++k) {
+    const int e = vedges[k];
+    if (edge_v[e][0] == a && edge_v[e][1] == b) return e;
+  }
+  return -1;
+}
+
+bool Topology::face_has_edge(int f, int e) const {
+  if (f < 0 || f >= num_faces) return false;
+  for (int k = face_offset[f]; k < face_offset[f + 1]; ++k)
+    if (face_edges[k] == e) return true;
+  return false;
+}
+
+bool Topology::face_has_vertex(const Polyhedron& /*p*/, int f, int v) const {
+  if (f < 0 || f >= num_faces) return false;
+  for (int k = face_offset[f]; k < face_offset[f + 1]; ++k) {
+    const auto& ev = edge_v[face_edges[k]];
+    if (ev[0] == v || ev[1] == v) return true;
+  }
+  return false;
+}
+
+namespace {
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+}  // namespace
+
+Topology build_topology(const Polyhedron& p, double eps_ang) {
+  Topology t;
+  t.num_vertices = static_cast<int>(p.vertices.size());
+  t.num_faces = static_cast<int>(p.faces.size());
+  std::vector<Vec3> fn(p.faces.size());
+  for (int f = 0; f < t.num_faces; ++f) fn[f] = face_normal(p, f);
+
+  // Edges from the face loops.
+  std::map<std::pair<int, int>, int> index;
+  t.face_offset.assign(t.num_faces + 1, 0);
+  for (int f = 0; f < t.num_faces; ++f) {
+    const auto& loop = p.faces[f];
+    const int m = static_cast<int>(loop.size());
+    for (int k = 0; k < m; ++k) {
+      const int a = loop[k], b = loop[(k + 1) % m];
+      const std::pair<int, int> key(std::min(a, b), std::max(a, b));
+      auto it = index.find(key);
+      int e;
+      if (it == index.end()) {
+        e = static_cast<int>(t.edge_v.size());
+        index.emplace(key, e);
+        t.edge_v.push_back({key.first, key.second});
+        t.edge_f.push_back({-1, -1});
+      } else {
+        e = it->second;
+      }
+      const int slot = (a < b) ? 0 : 1;  // slot 0: the loop runs low -> high
+      if (t.edge_f[e][slot] != -1)
+        throw std::invalid_argument("build_topology: edge " + std::to_string(key.first) + "-" +
+                                    std::to_string(key.second) + " used twice in one direction");
+      t.edge_f[e][slot] = f;
+      t.face_edges.push_back(e);
+    }
+    t.face_offset[f + 1] = static_cast<int>(t.face_edges.size());
+  }
+  const int ne = t.num_edges();
+  for (int e = 0; e < ne; ++e)
+    if (t.edge_f[e][0] < 0 || t.edge_f[e][1] < 0)
+      throw std::invalid_argument("build_topology: edge " + std::to_string(t.edge_v[e][0]) + "-" +
+                                  std::to_string(t.edge_v[e][1]) + " belongs to 1 face");
+
+  // Edge classification (section 1.2).
+  t.edge_kind.resize(ne);
+  t.shortest_edge = ne ? 1e300 : 0;
+  for (int e = 0; e < ne; ++e) {
+    const Vec3& xa = p.vertices[t.edge_v[e][0]];
+    const Vec3& xb = p.vertices[t.edge_v[e][1]];
+    const Vec3 ev = xb - xa;
+    t.shortest_edge = std::min(t.shortest_edge, ev.norm());
+    const Vec3& n1 = fn[t.edge_f[e][0]];
+    const Vec3& n2 = fn[t.edge_f[e][1]];
+    if (n1.cross(n2).norm() < eps_ang && n1.dot(n2) > 0) {
+      t.edge_kind[e] = EdgeKind::Flat;
+      continue;
+    }
+    const Vec3 w2 = ev.cross(n2).normalized();  // into face 2 (its loop runs b -> a)
+    t.edge_kind[e] = n1.dot(w2) < 0 ? EdgeKind::Convex : EdgeKind::Reflex;
+  }
+
+  // Face convexity (corners turn left seen from outside).
+  t.face_convex.assign(t.num_faces, 1);
+  for (int f = 0; f < t.num_faces; ++f) {
+    const auto& loop = p.faces[f];
+    const int m = static_cast<int>(loop.size());
+    double scale = 0;
+    for (int k = 0; k < m; ++k) scale = std::max(scale, (p.vertices[loop[(k + 1) % m]] - p.vertices[loop[k]]).norm());
+    for (int k = 0; k < m; ++k) {
+      const Vec3& x0 = p.vertices[loop[(k + m - 1) % m]];
+      const Vec3& x1 = p.vertices[loop[k]];
+      const Vec3& x2 = p.vertices[loop[(k + 1) % m]];
+      if ((x1 - x0).cross(x2 - x1).dot(fn[f]) < -1e-12 * scale * scale) {
+        t.face_convex[f] = 0;
+        break;
+      }
+    }
+  }
+
+  // Vertex stars.
+  std::vector<std::vector<int>> ve(t.num_vertices), vf(t.num_vertices);
+  for (int e = 0; e < ne; ++e) {
+    ve[t.edge_v[e][0]].push_back(e);
+    ve[t.edge_v[e][1]].push_back(e);
+  }
+  for (int f = 0; f < t.num_faces; ++f)
+    for (int v : p.faces[f])
+      if (vf[v].empty() || vf[v].back() != f) vf[v].push_back(f);
+  t.vedge_offset.assign(t.num_vertices + 1, 0);
+  t.vface_offset.assign(t.num_vertices + 1, 0);
+  for (int v = 0; v < t.num_vertices; ++v) {
+    std::sort(vf[v].begin(), vf[v].end());
+    vf[v].erase(std::unique(vf[v].begin(), vf[v].end()), vf[v].end());
+    t.vedges.insert(t.vedges.end(), ve[v].begin(), ve[v].end());
+    t.vfaces.insert(t.vfaces.end(), vf[v].begin(), vf[v].end());
+    t.vedge_offset[v + 1] = static_cast<int>(t.vedges.size());
+    t.vface_offset[v + 1] = static_cast<int>(t.vfaces.size());
+  }
+
+  // Vertex classification (section 1.3). Unused vertices are flat.
+  t.vertex_kind.assign(t.num_vertices, VertexKind::Flat);
+  for (int v = 0; v < t.num_vertices; ++v) {
+    if (vf[v].empty()) continue;
+    bool flat = true;
+    const Vec3& n0 = fn[vf[v][0]];
+    for (int f : vf[v])
+      if (n0.cross(fn[f]).norm() >= eps_ang || n0.dot(fn[f]) <= 0) flat = false;
+    if (flat) continue;
+    bool convex = true;
+    for (int e : ve[v])
+      if (t.edge_kind[e] == EdgeKind::Reflex) convex = false;
+    t.vertex_kind[v] = convex ? VertexKind::Convex : VertexKind::Concave;
+  }
+
+  // Coplanar clusters over flat edges, numbered by their lowest face.
+  std::vector<int> parent(t.num_faces);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int e = 0; e < ne; ++e) {
+    if (t.edge_kind[e] != EdgeKind::Flat) continue;
+    int a = find_root(parent, t.edge_f[e][0]), b = find_root(parent, t.edge_f[e][1]);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+  t.cluster.assign(t.num_faces, -1);
+  std::vector<int> root_cluster(t.num_faces, -1);
+  for (int f = 0; f < t.num_faces; ++f) {
+    const int r = find_root(parent, f);
+    if (root_cluster[r] < 0) {
+      root_cluster[r] = static_cast<int>(t.cluster_min_face.size());
+      t.cluster_min_face.push_back(f);  // faces are visited in increasing order
+    }
+    t.cluster[f] = root_cluster[r];
+  }
+
+  const double vol = mass_properties(p).volume;
+  t.size = vol > 0 ? std::cbrt(vol) : 0;
+  return t;
+}
+
+}  // namespace dda

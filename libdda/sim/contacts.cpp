@@ -3,14 +3,20 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <tuple>
 
+#include "contact/detector.h"
+#include "contact/records.h"
 #include "terrain/obt_block.h"
 
 namespace dda {
 
 double default_contact_tolerance(const Scene& scene, double max_displacement_ratio) {
-  return 2.5 * max_displacement_ratio * characteristic_block_size(scene);
+  Scene s = scene;
+  if (s.terrain && s.terrain->shape.vertices.empty()) s.terrain->shape = build_terrain_shape(*s.terrain);
+  const ContactDetector det(s);
+  return std::max(det.default_ctl(), 2.5 * max_displacement_ratio * characteristic_block_size(scene));
 }
 
 Polyhedron build_terrain_shape(const Terrain& t) { return build_obt_polyhedron(t.grid, t.z, t.base_z); }
@@ -141,12 +147,17 @@ std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& p
   return out;
 }
 
-ContactFinder default_contact_finder(const Scene& scene) {
-  return [scene](const std::vector<Polyhedron>& shapes, double ctl) {
-    return vertex_face_contacts(scene, shapes, ctl);
+ContactHooks default_contact_hooks(const Scene& scene) {
+  auto det = std::make_shared<ContactDetector>(scene);
+  ContactHooks h;
+  h.finder = [det](const std::vector<Polyhedron>& shapes, double ctl) {
+    DetectionSettings ds;
+    ds.ctl = ctl;
+    return det->detect(shapes, ds);
   };
+  h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
+                    double tol_open) { return match_records(prev, cur, tol_open, det.get()); };
+  return h;
 }
-
-RecordMatcher default_record_matcher() { return match_by_features; }
 
 }  // namespace dda

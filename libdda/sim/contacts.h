@@ -9,17 +9,21 @@
 
 namespace dda {
 
-/// Default contact tolerance CTL (m): 2.5 x the largest displacement allowed per step, so a contact
-/// that can close during a step is detected at its start (both sides may move).
+/// Default contact tolerance CTL (m): the detector's default_ctl (0.05 of the smallest block size),
+/// but at least 2.5 x the largest displacement allowed per step, so that a contact that can close
+/// during a step is detected at its start (both sides may move).
 double default_contact_tolerance(const Scene& scene, double max_displacement_ratio);
 
 /// The terrain polyhedron from its grid and elevations (terrain/obt_block.h).
 Polyhedron build_terrain_shape(const Terrain& t);
 
-/// libdda's contact detector over the scene's terrain and the given block shapes.
-ContactFinder default_contact_finder(const Scene& scene);
-/// libdda's record matcher (state and shear history carried by feature key).
-RecordMatcher default_record_matcher();
+/// libdda's contact detector (contact/detector.h) and record matcher (contact/records.h) over
+/// the scene, sharing one detector (the matcher uses its adjacency and OBT clusters).
+struct ContactHooks {
+  ContactFinder finder;
+  RecordMatcher matcher;
+};
+ContactHooks default_contact_hooks(const Scene& scene);
 
 /// Reference finder, vertex-face only: block vertices against the terrain's top triangles and
 /// against the faces of other blocks (both ways). Enough for blocks resting on faces; it has no

@@ -88,8 +88,14 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   ctl_ = rc.contact_tolerance > 0 ? rc.contact_tolerance
                                   : default_contact_tolerance(scene_, rc.max_displacement_ratio);
   params_ = resolve_params(scene_, rc_, ctl_);
-  finder_ = finder ? std::move(finder) : default_contact_finder(scene_);
-  matcher_ = matcher ? std::move(matcher) : default_record_matcher();
+  if (!finder || !matcher) {
+    ContactHooks h = default_contact_hooks(scene_);
+    finder_ = finder ? std::move(finder) : std::move(h.finder);
+    matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
+  } else {
+    finder_ = std::move(finder);
+    matcher_ = std::move(matcher);
+  }
   solver_ = std::make_unique<Solver>(
       rc.solver == SolverChoice::Cholmod ? SolverKind::Cholmod : SolverKind::BlockJacobiCG, rc.cg_tolerance);
   blocks_ = initial_block_states(scene_);

@@ -107,13 +107,16 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
         c.slide_dir = ev.shear.norm() > 0 ? Vec3(ev.shear.normalized()) : Vec3(Vec3::Zero());
       }
     } else {  // sliding: follow the slip of this iteration; a reversal locks the contact again
+      const double friction = std::max(0.0, c.normal_force) * p.tan_phi;  // as assembled
       c.normal_force = ev.normal_force;
       const double slip = ev.slip.norm();
       if (slip > 0) {
         const Vec3 t = ev.slip / slip;
         if (c.slide_dir.squaredNorm() > 0 && t.dot(c.slide_dir) < 0) {
+          // Locks again. The new shear spring starts preloaded with the friction force the
+          // contact was carrying, so the force on the blocks is continuous (practical).
           c.state = ContactState::Locked;
-          c.shear_history.setZero();
+          c.shear_history = (friction / p.shear_stiffness) * c.slide_dir;
         } else {
           c.slide_dir = t;
         }

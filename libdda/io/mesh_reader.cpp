@@ -1,0 +1,393 @@
+#include "io/mesh_reader.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <numeric>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "util/atomic_file.h"
+#include "util/error.h"
+
+namespace dda {
+
+namespace {
+
+std::string fmt_num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+Vec3 from_file(const Vec3& f, bool y_up) { return y_up ? Vec3(f.x(), -f.z(), f.y()) : f; }
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string extension_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return lower(path.substr(dot + 1));
+}
+
+inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+/// Header comments of an OBJ: the leading block of comment/blank lines only.
+std::optional<GridSidecar> header_grid_of(std::string_view text, const std::string& name) {
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    size_t i = pos;
+    while (i < end && is_space(text[i])) ++i;
+    if (i < end && text[i] != '#') break;
+    pos = end + 1;
+  }
+  return parse_obj_grid_comments(std::string(text.substr(0, std::min(pos, text.size()))), name);
+}
+
+/// A read-only view of a whole file: mmap for regular files, else read into memory.
+class FileView {
+ public:
+  explicit FileView(const std::string& path) {
+    if (path != "-") {
+      const int fd = ::open(path.c_str(), O_RDONLY);
+      if (fd < 0) throw InputError(path + ": cannot open file for reading");
+      struct stat st {};
+      if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+        void* m = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE, fd, 0);
+        if (m != MAP_FAILED) {
+          map_ = m;
+          size_ = static_cast<size_t>(st.st_size);
+          ::madvise(m, size_, MADV_SEQUENTIAL);
+        }
+      }
+      ::close(fd);
+      if (map_) return;
+    }
+    data_ = read_all(path);
+  }
+  ~FileView() {
+    if (map_) ::munmap(map_, size_);
+  }
+  FileView(const FileView&) = delete;
+  FileView& operator=(const FileView&) = delete;
+  std::string_view text() const {
+    return map_ ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(data_);
+  }
+
+ private:
+  void* map_ = nullptr;
+  size_t size_ = 0;
+  std::string data_;
+};
+
+/// True if every coordinate is what printing a float with 9 significant digits gives (as assimp's
+/// exporter and other single-precision tools write) and some are not doubles of floats already:
+/// then the file's values are floats, and rounding them back to float recovers them exactly.
+bool float_written(const std::vector<Vec3>& verts) {
+  bool rounded = false;
+  for (const Vec3& v : verts)
+    for (int k = 0; k < 3; ++k) {
+      const double d = v[k];
+      const float f = static_cast<float>(d);
+      if (static_cast<double>(f) == d) continue;
+      if (!std::isfinite(f)) return false;
+      const double unit = std::pow(10.0, std::floor(std::log10(std::abs(static_cast<double>(f)))) - 8);
+      if (std::abs(d - static_cast<double>(f)) > 0.5 * unit * (1 + 1e-9)) return false;
+      rounded = true;
+    }
+  return rounded;
+}
+
+// A face of the native parser before objects are split: global 0-based vertex indices.
+struct RawObject {
+  std::string name;
+  std::vector<std::string> materials;
+  std::vector<int> offsets{0};
+  std::vector<int> verts;  // global 0-based
+  std::vector<int> lines;
+};
+
+}  // namespace
+
+Vec3 Mesh::to_file(const Vec3& m) const { return y_up ? Vec3(m.x(), m.z(), -m.y()) : m; }
+
+std::string Mesh::describe_vertex(const MeshObject& o, int v) const {
+  const Vec3 p = to_file(o.vertices[static_cast<size_t>(v)]);
+  const std::string at = "(" + fmt_num(p.x()) + " " + fmt_num(p.y()) + " " + fmt_num(p.z()) + ")";
+  const int n = o.vertex_number.empty() ? 0 : o.vertex_number[static_cast<size_t>(v)];
+  if (n <= 0) return "object " + o.name + ": vertex at " + at;
+  std::string s = "vertex " + std::to_string(n);
+  if (static_cast<size_t>(n) <= vertex_line.size())
+    s += " (line " + std::to_string(vertex_line[static_cast<size_t>(n) - 1]) + ")";
+  return s + " at " + at;
+}
+
+std::string Mesh::describe_face(const MeshObject& o, int f) const {
+  const int line = o.face_line.empty() ? 0 : o.face_line[static_cast<size_t>(f)];
+  std::string s = "object " + o.name + ": face " + std::to_string(f + 1);
+  if (line > 0) s += " (line " + std::to_string(line) + ")";
+  return s;
+}
+
+Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
+  Mesh mesh;
+  mesh.source = name;
+  mesh.y_up = y_up;
+  mesh.relative_precision = std::numeric_limits<double>::epsilon();
+  mesh.header_grid = header_grid_of(text, name);
+
+  std::vector<Vec3> verts;
+  std::vector<RawObject> raw(1);
+  // Typical asc2obj output: ~28 bytes per vertex line, ~24 per face line, 2 faces per vertex.
+  verts.reserve(text.size() / 80 + 16);
+  mesh.vertex_line.reserve(text.size() / 80 + 16);
+  raw.back().verts.reserve(text.size() / 20);
+  raw.back().offsets.reserve(text.size() / 60);
+  raw.back().lines.reserve(text.size() / 60);
+  std::string current_material;
+  bool named_by_o = false;
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  int line = 0;
+  std::vector<int> face;
+
+  auto start_object = [&](std::string obj_name, bool by_o) {
+    if (raw.back().offsets.size() > 1) {
+      raw.emplace_back();
+      named_by_o = false;
+    }
+    if (by_o || !named_by_o || raw.back().name.empty()) raw.back().name = std::move(obj_name);
+    named_by_o = named_by_o || by_o;
+  };
+
+  while (p < end) {
+    ++line;
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+    if (!eol) eol = end;
+    const char* q = p;
+    while (q < eol && is_space(*q)) ++q;
+    const char* const line_end = eol;
+    p = eol + 1;
+    if (q >= line_end || *q == '#') continue;
+    const char* kw = q;
+    while (q < line_end && !is_space(*q)) ++q;
+    const std::string_view key(kw, static_cast<size_t>(q - kw));
+    auto rest = [&]() {
+      const char* a = q;
+      while (a < line_end && is_space(*a)) ++a;
+      const char* b = line_end;
+      while (b > a && is_space(b[-1])) --b;
+      return std::string(a, static_cast<size_t>(b - a));
+    };
+    if (key == "v") {
+      double c[3];
+      for (double& x : c) {
+        while (q < line_end && is_space(*q)) ++q;
+        if (q < line_end && *q == '+') ++q;
+        const auto r = std::from_chars(q, line_end, x);
+        if (r.ec != std::errc() || (r.ptr < line_end && !is_space(*r.ptr)))
+          throw input_error(name, line, "bad vertex: expected \"v x y z\" with three numbers");
+        q = r.ptr;
+      }
+      if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
+        throw input_error(name, line, "vertex coordinate is not a finite number");
+      verts.emplace_back(c[0], c[1], c[2]);
+      mesh.vertex_line.push_back(line);
+    } else if (key == "f") {
+      face.clear();
+      while (true) {
+        while (q < line_end && is_space(*q)) ++q;
+        if (q >= line_end) break;
+        long idx = 0;
+        const auto r = std::from_chars(q, line_end, idx);
+        if (r.ec != std::errc() || idx == 0)
+          throw input_error(name, line, "bad face: expected vertex numbers like \"f 1 2 3\" or \"f 1/1/1 ...\"");
+        q = r.ptr;
+        while (q < line_end && !is_space(*q)) ++q;  // skip /vt/vn
+        const long n = static_cast<long>(verts.size());
+        const long g = idx > 0 ? idx - 1 : n + idx;
+        if (g < 0 || g >= n)
+          throw input_error(name, line, "face refers to vertex " + std::to_string(idx) + " but only " +
+                                            std::to_string(n) + " vertices are defined before it");
+        face.push_back(static_cast<int>(g));
+      }
+      if (face.size() < 3) throw input_error(name, line, "face has fewer than 3 vertices");
+      RawObject& o = raw.back();
+      o.verts.insert(o.verts.end(), face.begin(), face.end());
+      o.offsets.push_back(static_cast<int>(o.verts.size()));
+      o.lines.push_back(line);
+      if (std::find(o.materials.begin(), o.materials.end(), current_material) == o.materials.end())
+        o.materials.push_back(current_material);
+    } else if (key == "o") {
+      start_object(rest(), true);
+    } else if (key == "g") {
+      start_object(rest(), false);
+    } else if (key == "usemtl") {
+      current_material = rest();
+    }
+    // vt, vn, vp, s, mtllib, l, p, curves: not geometry we use.
+  }
+
+  if (float_written(verts)) {
+    for (Vec3& v : verts) v = v.cast<float>().cast<double>();
+    mesh.relative_precision = std::numeric_limits<float>::epsilon();
+  }
+  for (size_t i = 0; i < verts.size(); ++i) verts[i] = from_file(verts[i], y_up);
+
+  // Per object: the vertices it uses, in file order.
+  const size_t nonempty = static_cast<size_t>(std::count_if(raw.begin(), raw.end(), [](const RawObject& r) { return r.offsets.size() > 1; }));
+  std::vector<int> local(verts.size(), -1);
+  int unnamed = 0;
+  for (RawObject& r : raw) {
+    if (r.offsets.size() <= 1) continue;
+    MeshObject o;
+    o.name = r.name.empty() ? (unnamed++ == 0 ? std::string("unnamed") : "unnamed" + std::to_string(unnamed))
+                            : r.name;
+    for (const std::string& m : r.materials)
+      if (!m.empty()) o.materials.push_back(m);
+    o.face_offsets = std::move(r.offsets);
+    o.face_line = std::move(r.lines);
+    std::vector<int> used;
+    for (int g : r.verts)
+      if (local[static_cast<size_t>(g)] < 0) {
+        local[static_cast<size_t>(g)] = 0;
+        used.push_back(g);
+      }
+    std::sort(used.begin(), used.end());
+    if (nonempty == 1 && used.size() == verts.size()) {
+      o.vertices = std::move(verts);
+      o.vertex_number.resize(used.size());
+      std::iota(o.vertex_number.begin(), o.vertex_number.end(), 1);
+      o.face_vertices = std::move(r.verts);
+    } else {
+      o.vertices.reserve(used.size());
+      o.vertex_number.reserve(used.size());
+      for (size_t i = 0; i < used.size(); ++i) {
+        local[static_cast<size_t>(used[i])] = static_cast<int>(i);
+        o.vertices.push_back(verts[static_cast<size_t>(used[i])]);
+        o.vertex_number.push_back(used[i] + 1);
+      }
+      o.face_vertices.resize(r.verts.size());
+      for (size_t k = 0; k < r.verts.size(); ++k) o.face_vertices[k] = local[static_cast<size_t>(r.verts[k])];
+    }
+    for (int g : used) local[static_cast<size_t>(g)] = -1;
+    mesh.objects.push_back(std::move(o));
+  }
+  return mesh;
+}
+
+namespace {
+
+void collect_node(const aiScene* s, const aiNode* node, const aiMatrix4x4& parent, Mesh& mesh, bool y_up) {
+  const aiMatrix4x4 t = parent * node->mTransformation;
+  if (node->mNumMeshes > 0) {
+    MeshObject o;
+    o.name = node->mName.length > 0 ? node->mName.C_Str() : "unnamed";
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+      const aiMesh* m = s->mMeshes[node->mMeshes[k]];
+      if (k == 0 && node->mNumMeshes == 1 && node == s->mRootNode && m->mName.length > 0) o.name = m->mName.C_Str();
+      if (m->mMaterialIndex < s->mNumMaterials) {
+        aiString mn;
+        s->mMaterials[m->mMaterialIndex]->Get(AI_MATKEY_NAME, mn);
+        const std::string n = mn.C_Str();
+        if (!n.empty() && n != AI_DEFAULT_MATERIAL_NAME &&
+            std::find(o.materials.begin(), o.materials.end(), n) == o.materials.end())
+          o.materials.push_back(n);
+      }
+      const int base = static_cast<int>(o.vertices.size());
+      for (unsigned i = 0; i < m->mNumVertices; ++i) {
+        const aiVector3D v = t * m->mVertices[i];
+        o.vertices.push_back(from_file(Vec3(v.x, v.y, v.z), y_up));
+        o.vertex_number.push_back(0);
+      }
+      for (unsigned f = 0; f < m->mNumFaces; ++f) {
+        const aiFace& face = m->mFaces[f];
+        if (face.mNumIndices < 3) continue;  // points and lines
+        for (unsigned i = 0; i < face.mNumIndices; ++i)
+          o.face_vertices.push_back(base + static_cast<int>(face.mIndices[i]));
+        o.face_offsets.push_back(static_cast<int>(o.face_vertices.size()));
+        o.face_line.push_back(0);
+      }
+    }
+    if (o.face_count() > 0) mesh.objects.push_back(std::move(o));
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collect_node(s, node->mChildren[c], t, mesh, y_up);
+}
+
+Mesh from_assimp_scene(const aiScene* s, const std::string& name, bool y_up) {
+  Mesh mesh;
+  mesh.source = name;
+  mesh.y_up = y_up;
+  mesh.relative_precision = std::numeric_limits<float>::epsilon();
+  if (s->mRootNode) collect_node(s, s->mRootNode, aiMatrix4x4(), mesh, y_up);
+  return mesh;
+}
+
+constexpr unsigned kImportFlags = 0;  // no post-processing: we weld and check ourselves
+
+}  // namespace
+
+Mesh import_with_assimp(const std::string& data, const std::string& name, const std::string& hint, bool y_up) {
+  Assimp::Importer imp;
+  const aiScene* s = imp.ReadFileFromMemory(data.data(), data.size(), kImportFlags, hint.c_str());
+  if (!s) throw InputError(name + ": cannot read mesh (assimp: " + imp.GetErrorString() + ")");
+  Mesh mesh = from_assimp_scene(s, name, y_up);
+  if (lower(hint) == "obj") mesh.header_grid = header_grid_of(data, name);
+  return mesh;
+}
+
+Mesh read_mesh(const std::string& path, const MeshReadOptions& opt) {
+  const bool is_stdin = path == "-";
+  const std::string name = is_stdin ? "<stdin>" : path;
+  std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : (is_stdin ? "obj" : extension_of(path));
+  const bool native = opt.reader == MeshReaderKind::Native ||
+                      (opt.reader == MeshReaderKind::Auto && ext == "obj");
+  if (native) {
+    const FileView view(path);
+    return parse_obj(view.text(), name, opt.y_up);
+  }
+  if (is_stdin) return import_with_assimp(read_all(path), name, ext, opt.y_up);
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw InputError(path + ": cannot open file for reading");
+  }
+  Assimp::Importer imp;
+  const aiScene* s = imp.ReadFile(path, kImportFlags);
+  if (!s) throw InputError(path + ": cannot read mesh (assimp: " + imp.GetErrorString() + ")");
+  Mesh mesh = from_assimp_scene(s, name, opt.y_up);
+  if (ext == "obj") {
+    // Only the leading comment block matters for the dda- header.
+    std::ifstream in(path, std::ios::binary);
+    std::string head, l;
+    while (std::getline(in, l)) {
+      head += l;
+      head += '\n';
+      size_t i = 0;
+      while (i < l.size() && is_space(l[i])) ++i;
+      if (i < l.size() && l[i] != '#') break;
+    }
+    mesh.header_grid = header_grid_of(head, name);
+  }
+  return mesh;
+}
+
+}  // namespace dda

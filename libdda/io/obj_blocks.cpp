@@ -1,0 +1,308 @@
+#include "io/obj_blocks.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+#include "io/grid_sidecar.h"
+#include "util/error.h"
+
+namespace dda {
+
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+/// BLK names are one word without '#'.
+std::string blk_name(const std::string& n) {
+  std::string s;
+  for (char c : n) s += (c == '#' || std::isspace(static_cast<unsigned char>(c)) || std::iscntrl(static_cast<unsigned char>(c))) ? '_' : c;
+  return s.empty() ? "unnamed" : s;
+}
+
+std::string unique_name(const std::string& want, std::set<std::string>& used) {
+  std::string n = want;
+  for (int k = 2; used.count(n); ++k) n = want + "_" + std::to_string(k);
+  used.insert(n);
+  return n;
+}
+
+struct Vec3Less {
+  bool operator()(const Vec3& a, const Vec3& b) const {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  }
+};
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[static_cast<size_t>(i)] != i) i = parent[static_cast<size_t>(i)] = parent[static_cast<size_t>(parent[static_cast<size_t>(i)])];
+  return i;
+}
+
+/// Merges edge-adjacent coplanar faces into one polygon where the union has a single simple
+/// boundary loop; leaves the faces alone otherwise.
+void merge_coplanar_faces(Polyhedron& p) {
+  const int nf = static_cast<int>(p.faces.size());
+  if (nf < 2) return;
+  std::vector<Vec3> n(static_cast<size_t>(nf));
+  std::vector<double> d(static_cast<size_t>(nf));
+  double L = 0;
+  for (const Vec3& v : p.vertices) L = std::max(L, (v - p.vertices[0]).norm());
+  for (int f = 0; f < nf; ++f) {
+    n[static_cast<size_t>(f)] = face_normal(p, f);
+    d[static_cast<size_t>(f)] = n[static_cast<size_t>(f)].dot(p.vertices[static_cast<size_t>(p.faces[static_cast<size_t>(f)][0])]);
+  }
+  std::map<std::pair<int, int>, int> edge_face;  // directed edge -> face
+  for (int f = 0; f < nf; ++f) {
+    const auto& loop = p.faces[static_cast<size_t>(f)];
+    for (size_t i = 0; i < loop.size(); ++i) edge_face[{loop[i], loop[(i + 1) % loop.size()]}] = f;
+  }
+  std::vector<int> parent(static_cast<size_t>(nf));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& [e, f] : edge_face) {
+    const auto it = edge_face.find({e.second, e.first});
+    if (it == edge_face.end()) continue;
+    const int g = it->second;
+    const Vec3& a = n[static_cast<size_t>(f)];
+    const Vec3& b = n[static_cast<size_t>(g)];
+    if (a.norm() == 0 || b.norm() == 0) continue;
+    if (a.dot(b) > 1 - 1e-12 && std::abs(d[static_cast<size_t>(f)] - d[static_cast<size_t>(g)]) <= 1e-12 * L)
+      parent[static_cast<size_t>(find_root(parent, f))] = find_root(parent, g);
+  }
+  std::map<int, std::vector<int>> groups;
+  for (int f = 0; f < nf; ++f) groups[find_root(parent, f)].push_back(f);
+  if (groups.size() == static_cast<size_t>(nf)) return;
+  std::vector<std::vector<int>> faces;
+  for (auto& [root, members] : groups) {
+    if (members.size() == 1) {
+      faces.push_back(p.faces[static_cast<size_t>(members[0])]);
+      continue;
+    }
+    std::set<std::pair<int, int>> edges;
+    for (int f : members) {
+      const auto& loop = p.faces[static_cast<size_t>(f)];
+      for (size_t i = 0; i < loop.size(); ++i) edges.insert({loop[i], loop[(i + 1) % loop.size()]});
+    }
+    std::map<int, int> next;
+    bool simple = true;
+    for (const auto& e : edges)
+      if (!edges.count({e.second, e.first})) simple = simple && next.emplace(e.first, e.second).second;
+    std::vector<int> loop;
+    if (simple && !next.empty()) {
+      int v = next.begin()->first;
+      do {
+        loop.push_back(v);
+        const auto it = next.find(v);
+        if (it == next.end()) { simple = false; break; }
+        v = it->second;
+      } while (v != loop.front() && loop.size() <= next.size());
+      simple = simple && v == loop.front() && loop.size() == next.size();
+    }
+    if (simple) {
+      faces.push_back(std::move(loop));
+    } else {
+      for (int f : members) faces.push_back(p.faces[static_cast<size_t>(f)]);
+    }
+  }
+  p.faces = std::move(faces);
+}
+
+std::array<double, 3> parse_values(const std::string& s, const std::string& what, size_t count) {
+  std::array<double, 3> out{0, 0, 0};
+  size_t pos = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const size_t end = i + 1 < count ? s.find(',', pos) : s.size();
+    if (end == std::string::npos) throw InputError(what + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + s + "'");
+    const std::string tok = s.substr(pos, end - pos);
+    double v = 0;
+    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v);
+    if (tok.empty() || r.ec != std::errc() || r.ptr != tok.data() + tok.size() || !std::isfinite(v))
+      throw InputError(what + ": '" + tok + "' is not a number (expected " + std::to_string(count) + " comma-separated numbers)");
+    out[i] = v;
+    pos = end + 1;
+  }
+  return out;
+}
+
+bool is_terrain_name(const std::string& n) { return lower(n).rfind("terrain", 0) == 0; }
+
+}  // namespace
+
+Material parse_material_values(const std::string& name, const std::string& values, const std::string& what) {
+  const auto v = parse_values(values, what, 3);
+  Material m{name, v[0], v[1], v[2]};
+  if (!(m.density > 0)) throw InputError(what + ": density must be > 0 (kg/m^3)");
+  if (!(m.youngs_modulus > 0)) throw InputError(what + ": Young's modulus must be > 0 (Pa)");
+  if (!(m.poisson_ratio >= 0 && m.poisson_ratio < 0.5)) throw InputError(what + ": Poisson's ratio must be in [0, 0.5)");
+  return m;
+}
+
+Polyhedron block_shape_from_object(const Mesh& mesh, const MeshObject& o, bool merge_coplanar) {
+  const std::string where = mesh.source + ": object " + o.name + ": ";
+  Polyhedron p;
+  std::map<Vec3, int, Vec3Less> index;
+  std::vector<int> remap(o.vertices.size(), -1);
+  for (int f = 0; f < o.face_count(); ++f) {
+    std::vector<int> loop;
+    for (int i = 0; i < o.face_size(f); ++i) {
+      const int v = o.face(f)[i];
+      int& r = remap[static_cast<size_t>(v)];
+      if (r < 0) {
+        const auto [it, added] = index.emplace(o.vertices[static_cast<size_t>(v)], static_cast<int>(p.vertices.size()));
+        if (added) p.vertices.push_back(o.vertices[static_cast<size_t>(v)]);
+        r = it->second;
+      }
+      loop.push_back(r);
+    }
+    p.faces.push_back(std::move(loop));
+  }
+  if (auto defect = find_defect(p)) throw InputError(where + "not a valid block: " + *defect);
+  if (merge_coplanar) {
+    Polyhedron merged = p;
+    merge_coplanar_faces(merged);
+    if (!find_defect(merged)) p = std::move(merged);
+  }
+  return p;
+}
+
+Scene obj_to_scene(const ObjToBlkOptions& opt) {
+  if (opt.terrain_path.empty()) throw InputError("no terrain file given");
+  if (opt.terrain_path == "-" && opt.blocks_path == "-")
+    throw InputError("only one of the terrain and the blocks file can be read from stdin");
+  Scene scene;
+  Mesh tm = read_mesh(opt.terrain_path, opt.read);
+
+  // The grid descriptor: --grid, else the header comments, else the sidecar beside the file.
+  std::optional<GridSidecar> desc;
+  if (!opt.grid_path.empty()) {
+    desc = read_grid_sidecar(opt.grid_path);
+  } else if (tm.header_grid) {
+    desc = tm.header_grid;
+  } else if (opt.auto_sidecar && opt.terrain_path != "-") {
+    const std::string sc = grid_sidecar_path(opt.terrain_path);
+    if (std::ifstream(sc).good()) desc = read_grid_sidecar(sc);
+  }
+  GridRecoveryOptions rec = opt.recovery;
+  if (desc) {
+    rec.grid = desc->grid;
+    rec.base_z = desc->base_z;
+    scene.geo = desc->geo;
+  }
+
+  if (tm.objects.empty()) throw InputError(tm.source + ": no faces: the file holds no mesh (empty OBJ?)");
+  int ti = -1;
+  if (!opt.terrain_object.empty()) {
+    for (size_t i = 0; i < tm.objects.size() && ti < 0; ++i)
+      if (tm.objects[i].name == opt.terrain_object) ti = static_cast<int>(i);
+    if (ti < 0) throw InputError(tm.source + ": no object named '" + opt.terrain_object + "' (--terrain-object)");
+  } else {
+    for (size_t i = 0; i < tm.objects.size() && ti < 0; ++i)
+      if (is_terrain_name(tm.objects[i].name)) ti = static_cast<int>(i);
+    if (ti < 0 && tm.objects.size() == 1) ti = 0;
+    if (ti < 0) {
+      std::string names;
+      for (const auto& o : tm.objects) names += (names.empty() ? "" : ", ") + o.name;
+      throw InputError(tm.source + ": cannot tell which object is the terrain (objects: " + names +
+                       "); name it 'terrain' or pass --terrain-object NAME");
+    }
+  }
+
+  // Materials in order of first use; unknown names get the default properties.
+  auto material_index = [&](const std::string& raw) {
+    const std::string name = blk_name(raw);
+    for (size_t i = 0; i < scene.materials.size(); ++i)
+      if (scene.materials[i].name == name) return static_cast<int>(i);
+    Material m = opt.default_material;
+    for (const Material& given : opt.materials)
+      if (given.name == raw || given.name == name) m = given;
+    m.name = name;
+    scene.materials.push_back(m);
+    return static_cast<int>(scene.materials.size()) - 1;
+  };
+  auto object_material = [&](const Mesh& m, const MeshObject& o, const std::string& fallback) {
+    if (o.materials.size() > 1) {
+      std::string list;
+      for (const auto& n : o.materials) list += (list.empty() ? "" : ", ") + n;
+      throw InputError(m.source + ": object " + o.name + ": uses several materials (" + list +
+                       "); a block has one material");
+    }
+    return material_index(o.materials.empty() ? fallback : o.materials[0]);
+  };
+
+  std::set<std::string> used_names;
+  Terrain terrain = recover_terrain(tm, tm.objects[static_cast<size_t>(ti)], rec);
+  terrain.name = unique_name(blk_name(terrain.name), used_names);
+  terrain.material = object_material(tm, tm.objects[static_cast<size_t>(ti)], opt.terrain_material);
+
+  auto add_blocks = [&](const Mesh& m, int skip) {
+    for (size_t i = 0; i < m.objects.size(); ++i) {
+      if (static_cast<int>(i) == skip) continue;
+      const MeshObject& o = m.objects[i];
+      Block b;
+      b.shape = block_shape_from_object(m, o, opt.merge_coplanar);
+      b.material = object_material(m, o, opt.default_material.name);
+      b.name = unique_name(blk_name(o.name), used_names);
+      scene.blocks.push_back(std::move(b));
+    }
+  };
+  add_blocks(tm, ti);
+  if (!opt.blocks_path.empty()) {
+    const Mesh bm = read_mesh(opt.blocks_path, opt.read);
+    if (bm.objects.empty()) throw InputError(bm.source + ": no faces: the blocks file holds no mesh");
+    add_blocks(bm, -1);
+  }
+  scene.terrain = std::move(terrain);
+  scene.contact = opt.contact;
+  {
+    const ContactProperties& c = scene.contact;
+    if (!(c.friction_angle_deg >= 0 && c.friction_angle_deg < 90)) throw InputError("--friction-angle must be in [0, 90) degrees");
+    if (!(c.cohesion >= 0)) throw InputError("--cohesion must be >= 0 (Pa)");
+    if (!(c.normal_stiffness > 0)) throw InputError("--normal-stiffness must be > 0 (N/m)");
+    if (!(c.shear_stiffness >= 0)) throw InputError("--shear-stiffness must be >= 0 (N/m; 0 = same as normal)");
+  }
+
+  // Points: by block name or 0-based index; the point must lie in the block's bounding box.
+  auto resolve = [&](const PointSpec& s, const char* what) {
+    int b = -1;
+    for (size_t i = 0; i < scene.blocks.size(); ++i)
+      if (scene.blocks[i].name == s.block) b = static_cast<int>(i);
+    if (b < 0 && !s.block.empty() && std::all_of(s.block.begin(), s.block.end(), ::isdigit)) {
+      const long k = std::stol(s.block);
+      if (k < static_cast<long>(scene.blocks.size())) b = static_cast<int>(k);
+    }
+    if (b < 0) {
+      std::string names;
+      for (const auto& bl : scene.blocks) names += (names.empty() ? "" : ", ") + bl.name;
+      throw InputError(std::string("--") + what + ": unknown block '" + s.block + "' (blocks: " +
+                       (names.empty() ? "none" : names) + ")");
+    }
+    const auto& vs = scene.blocks[static_cast<size_t>(b)].shape.vertices;
+    Vec3 lo = vs[0], hi = vs[0];
+    for (const Vec3& v : vs) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    const double slack = 1e-9 * (hi - lo).norm();
+    if (((s.position - lo).array() < -slack).any() || ((s.position - hi).array() > slack).any())
+      throw InputError(std::string("--") + what + ": the point is outside block '" + s.block + "' (its box is " +
+                       std::to_string(lo.x()) + ".." + std::to_string(hi.x()) + ", " + std::to_string(lo.y()) + ".." +
+                       std::to_string(hi.y()) + ", " + std::to_string(lo.z()) + ".." + std::to_string(hi.z()) +
+                       " in model coordinates)");
+    return b;
+  };
+  for (const auto& s : opt.fixed_points) scene.fixed_points.push_back({resolve(s, "fixed-point"), s.position});
+  for (const auto& s : opt.load_points) scene.load_points.push_back({resolve(s, "load-point"), s.position, s.force});
+  for (const auto& s : opt.measured_points) scene.measured_points.push_back({resolve(s, "measured-point"), s.position});
+  return scene;
+}
+
+}  // namespace dda

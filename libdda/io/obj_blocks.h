@@ -1,0 +1,49 @@
+#pragma once
+// OBJ (or any assimp mesh) -> Scene: the library call behind obj2blk (docs/obj2blk.md).
+// The terrain object becomes the canonical OBT (terrain/grid_recovery.h); every other object, in
+// the terrain file or in a separate blocks file, becomes a landslide block.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/mesh_reader.h"
+#include "model/scene.h"
+#include "terrain/grid_recovery.h"
+
+namespace dda {
+
+/// A point option: block name (or 0-based block index), model position, force (load points).
+struct PointSpec {
+  std::string block;
+  Vec3 position = Vec3::Zero();
+  Vec3 force = Vec3::Zero();
+};
+
+struct ObjToBlkOptions {
+  std::string terrain_path;           // "-" = stdin
+  std::string blocks_path;            // optional second file of blocks ("-" = stdin)
+  MeshReadOptions read;               // reader, --y-up, format hint (applies to both files)
+  std::string grid_path;              // --grid: a sidecar JSON with the grid descriptor
+  bool auto_sidecar = true;           // look for "<terrain>.grid.json" beside the terrain file
+  GridRecoveryOptions recovery;       // cell size, tolerance, resample (grid/base filled in here)
+  std::string terrain_object;         // the terrain object's name; empty = automatic
+  std::string terrain_material = "terrain";  // used when the terrain object has no usemtl
+  std::vector<Material> materials;    // --material NAME=density,E,nu
+  Material default_material{"default", 2500, 5e9, 0.3};  // the paper's Table 2
+  ContactProperties contact{15, 0, 2e10, 0};              // the paper's Table 2
+  std::vector<PointSpec> fixed_points, load_points, measured_points;
+  bool merge_coplanar = true;         // merge coplanar neighbouring block faces into polygons
+};
+
+/// Reads, recovers, checks and assembles the scene. Throws InputError naming the file and the
+/// object / vertex / face at fault. Writes nothing.
+Scene obj_to_scene(const ObjToBlkOptions& options);
+
+/// One landslide block from a mesh object: vertices welded by position, optional coplanar merge,
+/// then dda::find_defect; throws "file: object NAME: defect".
+Polyhedron block_shape_from_object(const Mesh& mesh, const MeshObject& object, bool merge_coplanar);
+
+/// Parses "density,E,nu" (three numbers separated by commas); throws InputError naming `what`.
+Material parse_material_values(const std::string& name, const std::string& values, const std::string& what);
+
+}  // namespace dda

@@ -1,0 +1,106 @@
+// obj2blk: terrain OBJ (+ landslide blocks) -> BLK. See docs/obj2blk.md.
+//   obj2blk terrain.obj [--blocks blocks.obj] -o site.blk [options]
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "io/blk.h"
+#include "io/obj_blocks.h"
+#include "util/error.h"
+#include "util/tool_main.h"
+
+namespace {
+
+dda::Vec3 parse_vec(const std::string& s, const std::string& what) {
+  std::array<double, 3> v{};
+  size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const size_t end = i < 2 ? s.find(',', pos) : s.size();
+    if (end == std::string::npos) throw dda::InputError(what + ": expected x,y,z, got '" + s + "'");
+    const std::string tok = s.substr(pos, end - pos);
+    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v[static_cast<size_t>(i)]);
+    if (tok.empty() || r.ec != std::errc() || r.ptr != tok.data() + tok.size() || !std::isfinite(v[static_cast<size_t>(i)]))
+      throw dda::InputError(what + ": '" + tok + "' is not a number (expected x,y,z)");
+    pos = end + 1;
+  }
+  return {v[0], v[1], v[2]};
+}
+
+// "BLOCK:x,y,z" or, with a force, "BLOCK:x,y,z:fx,fy,fz".
+dda::PointSpec parse_point(const std::string& s, bool with_force, const std::string& what) {
+  const std::string form = with_force ? "BLOCK:x,y,z:fx,fy,fz" : "BLOCK:x,y,z";
+  const size_t a = s.find(':');
+  if (a == std::string::npos || a == 0) throw dda::InputError(what + ": expected " + form + ", got '" + s + "'");
+  dda::PointSpec p;
+  p.block = s.substr(0, a);
+  const size_t b = s.find(':', a + 1);
+  if (with_force != (b != std::string::npos)) throw dda::InputError(what + ": expected " + form + ", got '" + s + "'");
+  p.position = parse_vec(s.substr(a + 1, with_force ? b - a - 1 : std::string::npos), what);
+  if (with_force) p.force = parse_vec(s.substr(b + 1), what);
+  return p;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "obj2blk: the terrain OBJ written by asc2obj (possibly edited and re-saved by Blender, MeshLab, "
+      "3ds Max...) plus landslide blocks -> a BLK block file. The ordered grid is recovered from the "
+      "geometry; every object other than the terrain is a landslide block. See docs/obj2blk.md.",
+      "obj2blk"};
+  dda::ObjToBlkOptions o;
+  std::string output, reader = "auto";
+  std::vector<std::string> materials, fixed, loads, measured;
+  std::string default_material;
+  bool no_sidecar = false, no_merge = false;
+  app.add_option("terrain", o.terrain_path, "terrain mesh (OBJ, or any format assimp reads; - = stdin)")->required();
+  app.add_option("--blocks", o.blocks_path, "a second mesh file whose objects are landslide blocks (- = stdin)");
+  app.add_option("-o,--output", output, "output BLK file (- = stdout); written whole or not at all")->required();
+  app.add_option("--grid", o.grid_path, "grid sidecar JSON (default: the OBJ's dda- comments, else <terrain>.grid.json)");
+  app.add_flag("--no-sidecar", no_sidecar, "do not look for <terrain>.grid.json beside the terrain file");
+  app.add_flag("--y-up", o.read.y_up, "the files are Y-up (Blender's default OBJ export): model (x, y, z) = (x, -z, y) of the file");
+  app.add_option("--reader", reader, "auto (native OBJ parser for .obj, assimp otherwise), native or assimp")
+      ->check(CLI::IsMember({"auto", "native", "assimp"}));
+  app.add_option("--format", o.read.format_hint, "format (file extension) of a file read from stdin; default obj");
+  app.add_option("--terrain-object", o.terrain_object, "name of the terrain object (default: the one named terrain*, or the only one)");
+  app.add_option("--cell-size", o.recovery.cell_size, "cell size when the file has no grid descriptor (default: from the top edges)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--tolerance", o.recovery.tolerance, "how far a top vertex may be from its grid node, in cells (default 1e-3)")
+      ->check(CLI::Range(1e-9, 0.49));
+  app.add_flag("--resample", o.recovery.resample, "re-sample an edited top surface onto the grid by vertical ray casting");
+  app.add_option("--material", materials, "NAME=density,E,nu: properties of the usemtl material NAME (kg/m^3, Pa, -); repeatable");
+  app.add_option("--default-material", default_material, "density,E,nu for blocks without a --material (default 2500,5e9,0.3)");
+  app.add_option("--terrain-material", o.terrain_material, "material name of the terrain when it has no usemtl (default terrain)");
+  app.add_option("--friction-angle", o.contact.friction_angle_deg, "contact friction angle, degrees (default 15)");
+  app.add_option("--cohesion", o.contact.cohesion, "contact cohesion, Pa (default 0)");
+  app.add_option("--normal-stiffness", o.contact.normal_stiffness, "contact normal spring stiffness, N/m (default 2e10)");
+  app.add_option("--shear-stiffness", o.contact.shear_stiffness, "contact shear spring stiffness, N/m (default 0 = same as normal)");
+  app.add_option("--fixed-point", fixed, "BLOCK:x,y,z (model coordinates); repeatable");
+  app.add_option("--load-point", loads, "BLOCK:x,y,z:fx,fy,fz (model coordinates, N); repeatable");
+  app.add_option("--measured-point", measured, "BLOCK:x,y,z (model coordinates); repeatable");
+  app.add_flag("--no-merge", no_merge, "keep the blocks' triangles (default: merge coplanar neighbours into polygons)");
+
+  return dda::run_tool(app, argc, argv, [&] {
+    o.auto_sidecar = !no_sidecar;
+    o.merge_coplanar = !no_merge;
+    o.read.reader = reader == "native" ? dda::MeshReaderKind::Native
+                    : reader == "assimp" ? dda::MeshReaderKind::Assimp : dda::MeshReaderKind::Auto;
+    for (const std::string& m : materials) {
+      const size_t eq = m.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw dda::InputError("--material: expected NAME=density,E,nu, got '" + m + "'");
+      o.materials.push_back(dda::parse_material_values(m.substr(0, eq), m.substr(eq + 1), "--material " + m.substr(0, eq)));
+    }
+    if (!default_material.empty())
+      o.default_material = dda::parse_material_values("default", default_material, "--default-material");
+    for (const auto& s : fixed) o.fixed_points.push_back(parse_point(s, false, "--fixed-point"));
+    for (const auto& s : loads) o.load_points.push_back(parse_point(s, true, "--load-point"));
+    for (const auto& s : measured) o.measured_points.push_back(parse_point(s, false, "--measured-point"));
+    const dda::Scene scene = dda::obj_to_scene(o);
+    dda::write_blk_file(scene, output);
+  });
+}

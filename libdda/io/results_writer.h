@@ -1,0 +1,32 @@
+#pragma once
+// Streams a run's results as JSON Lines (docs/results-format.md): a header, one "step" line per
+// accepted step, a "frame" line per output time, and an "end" line. Each frame is flushed, so an
+// interrupted run keeps every frame written so far (the file is not written through AtomicOutput
+// on purpose; a missing "end" line marks an incomplete run).
+#include <fstream>
+#include <string>
+
+#include "sim/simulation.h"
+
+namespace dda {
+
+class ResultsWriter {
+ public:
+  /// Creates (truncates) the file; throws InputError if it cannot be opened.
+  explicit ResultsWriter(const std::string& path);
+  /// Scene summary (blocks with faces and start vertices, terrain grid), run control, settings.
+  void header(const Simulation& sim, const std::string& scene_file, const std::string& control_file);
+  void step(const StepReport& r);
+  /// One output time; vertices of every block if `with_vertices`.
+  void frame(const Simulation& sim, long frame_number, bool with_vertices);
+  /// Last line: status "complete", "interrupted" or "failed: ...", wall-clock seconds.
+  void finish(const Simulation& sim, const std::string& status, double wall_seconds);
+  const std::string& path() const { return path_; }
+
+ private:
+  void line(const std::string& s, bool flush);
+  std::string path_;
+  std::ofstream out_;
+};
+
+}  // namespace dda

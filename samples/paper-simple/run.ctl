@@ -1,0 +1,10 @@
+# Run control of the paper's simple model test (Table 1), docs/run-control.md.
+# Material and joint properties (rho 2000, E 1 GPa, nu 0.3, c 0, phi 10, k = 1e6 kN/m) are in site.blk.
+time_step_rule fixed
+time_step 5e-4        # s (Table 1)
+steps 5600            # Table 1: 2.8 s
+gravity -9.8          # m/s^2 along z (Table 1)
+dynamic_ratio 1       # fully dynamic
+open_close_limit 6
+output_interval 20    # a frame every 0.01 s
+vertices_every 1

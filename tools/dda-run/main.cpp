@@ -1,0 +1,118 @@
+// dda-run: runs a 3D-DDA simulation of a scene (BLK) under a run control file and streams the
+// results (docs/results-format.md).
+//
+// Sample run:
+//   dda-run samples/paper-simple/site.blk samples/paper-simple/run.ctl -o results.ddr
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "io/blk.h"
+#include "io/results_writer.h"
+#include "io/run_control.h"
+#include "sim/simulation.h"
+#include "sim/validate_run.h"
+#include "util/tool_main.h"
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_signal(int) { g_interrupted = true; }
+
+bool frame_due(const dda::RunControl& rc, const dda::Simulation& sim, double& next_time) {
+  if (sim.finished()) return true;
+  if (rc.output_time_interval > 0) {
+    if (sim.time() + 1e-12 >= next_time) {
+      while (next_time <= sim.time() + 1e-12) next_time += rc.output_time_interval;
+      return true;
+    }
+    return false;
+  }
+  return rc.output_interval > 0 && sim.steps_done() % rc.output_interval == 0;
+}
+
+std::string fmt_seconds(double s) {
+  char buf[32];
+  if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 7200) std::snprintf(buf, sizeof buf, "%.1f min", s / 60);
+  else std::snprintf(buf, sizeof buf, "%.1f h", s / 3600);
+  return buf;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Runs a 3D-DDA landslide simulation: scene (BLK) + run control -> results (JSON Lines)",
+               "dda-run"};
+  std::string blk_path, ctl_path, out_path = "results.ddr";
+  bool quiet = false;
+  app.add_option("scene", blk_path, "scene file (.blk)")->required();
+  app.add_option("control", ctl_path, "run control file (docs/run-control.md)")->required();
+  app.add_option("-o,--output", out_path, "results file, JSON Lines (docs/results-format.md)")->capture_default_str();
+  app.add_flag("-q,--quiet", quiet, "no progress line on stderr");
+  return dda::run_tool(app, argc, argv, [&] {
+    using Clock = std::chrono::steady_clock;
+    // 1. read and check everything before the results file is created
+    const dda::Scene scene = dda::read_blk(blk_path);
+    const dda::RunControl rc = dda::read_run_control(ctl_path);
+    dda::validate_scene_for_run(scene, rc, blk_path);
+    dda::Simulation sim(scene, rc);
+
+    // 2. stream the results
+    dda::ResultsWriter out(out_path);
+    out.header(sim, blk_path, ctl_path);
+    long frame = 0, frames_with_vertices = 0;
+    auto write_frame = [&](bool last) {
+      const bool verts = last || frame == 0 || (rc.vertices_every > 0 && frame % rc.vertices_every == 0);
+      out.frame(sim, frame++, verts);
+      frames_with_vertices += verts;
+    };
+    write_frame(false);
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    const auto t0 = Clock::now();
+    auto last_progress = t0;
+    double next_time = rc.output_time_interval;
+    const bool tty_progress = !quiet;
+    std::string status = "complete";
+    try {
+      while (!sim.finished()) {
+        if (g_interrupted) {
+          status = "interrupted";
+          break;
+        }
+        const dda::StepReport r = sim.step();
+        out.step(r);
+        const bool last = sim.finished();
+        if (frame_due(rc, sim, next_time)) write_frame(last);
+        const auto now = Clock::now();
+        if (tty_progress && (std::chrono::duration<double>(now - last_progress).count() > 0.25 || last)) {
+          last_progress = now;
+          const double wall = std::chrono::duration<double>(now - t0).count();
+          const double rate = wall > 0 ? sim.steps_done() / wall : 0;
+          double frac = rc.steps > 0 ? double(sim.steps_done()) / rc.steps : sim.time() / rc.end_time;
+          frac = std::min(1.0, std::max(frac, 1e-12));
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "\rdda-run: step %ld%s  t = %.4f s  dt = %.2e s  %.0f steps/s  ETA %s   ",
+                        sim.steps_done(), rc.steps > 0 ? ("/" + std::to_string(rc.steps)).c_str() : "",
+                        sim.time(), r.dt, rate, fmt_seconds(wall * (1 - frac) / frac).c_str());
+          std::cerr << buf << std::flush;
+        }
+      }
+    } catch (const std::exception& e) {
+      if (tty_progress) std::cerr << "\n";
+      out.finish(sim, std::string("failed: ") + e.what(),
+                 std::chrono::duration<double>(Clock::now() - t0).count());
+      throw;
+    }
+    if (status != "complete") write_frame(true);
+    out.finish(sim, status, std::chrono::duration<double>(Clock::now() - t0).count());
+    if (tty_progress) std::cerr << "\n";
+    if (status != "complete") throw dda::InputError("interrupted at step " + std::to_string(sim.steps_done()) +
+                                                    "; " + out_path + " holds the frames so far");
+  });
+}

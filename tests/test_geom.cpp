@@ -3,6 +3,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -256,4 +258,31 @@ TEST_CASE("find_defect: self-intersection (two overlapping cubes in one block)",
   CHECK(defect(p) == "self-intersecting: faces 1 and 8 cross");
   // Separated by 1 m the same two cubes are valid.
   CHECK(defect(merge(unit_cube(), box(Vec3(2, 0, 0), Vec3(3, 1, 1)))) == "(valid)");
+}
+
+TEST_CASE("find_defect: a 24 x 16 UV sphere at map coordinates (~400 faces) is valid and checked fast; "
+          "pushing one vertex through the far side is caught", "[geom]") {
+  const int nu = 24, nv = 16;
+  const double pi = 3.14159265358979323846;
+  const Vec3 c(1756000, 5917000, 150);
+  Polyhedron p;
+  p.vertices.push_back(c + Vec3(0, 0, -10));  // south pole 0
+  for (int j = 1; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const double th = -pi / 2 + pi * j / nv, ph = 2 * pi * i / nu;
+      p.vertices.push_back(c + 10 * Vec3(std::cos(th) * std::cos(ph), std::cos(th) * std::sin(ph), std::sin(th)));
+    }
+  p.vertices.push_back(c + Vec3(0, 0, 10));  // north pole
+  const int north = static_cast<int>(p.vertices.size()) - 1;
+  auto ring = [&](int j, int i) { return 1 + (j - 1) * nu + (i % nu); };
+  for (int i = 0; i < nu; ++i) p.faces.push_back({0, ring(1, i + 1), ring(1, i)});
+  for (int j = 1; j + 1 < nv; ++j)
+    for (int i = 0; i < nu; ++i) p.faces.push_back({ring(j, i), ring(j, i + 1), ring(j + 1, i + 1), ring(j + 1, i)});
+  for (int i = 0; i < nu; ++i) p.faces.push_back({north, ring(nv - 1, i), ring(nv - 1, i + 1)});
+  REQUIRE(p.faces.size() == 2 * 24 + 14 * 24);
+  const auto t0 = std::chrono::steady_clock::now();
+  CHECK(defect(p) == "(valid)");
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 0.5);
+  p.vertices[static_cast<size_t>(north)] = c + Vec3(0, 0, -15);  // the north cap now pierces the south cap
+  CHECK(defect(p).rfind("self-intersecting: faces ", 0) == 0);
 }

@@ -157,12 +157,25 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
 
   std::vector<Vec3> verts;
   std::vector<RawObject> raw(1);
-  // Typical asc2obj output: ~28 bytes per vertex line, ~24 per face line, 2 faces per vertex.
-  verts.reserve(text.size() / 80 + 16);
-  mesh.vertex_line.reserve(text.size() / 80 + 16);
-  raw.back().verts.reserve(text.size() / 20);
-  raw.back().offsets.reserve(text.size() / 60);
-  raw.back().lines.reserve(text.size() / 60);
+  {
+    // Count "v " and "f " lines first (a fast scan) so that the big arrays are allocated once.
+    size_t nv = 0, nfc = 0;
+    for (size_t i = 0; i < text.size();) {
+      const char c = text[i];
+      if (i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+        nv += c == 'v';
+        nfc += c == 'f';
+      }
+      const size_t e = text.find('\n', i);
+      if (e == std::string_view::npos) break;
+      i = e + 1;
+    }
+    verts.reserve(nv);
+    mesh.vertex_line.reserve(nv);
+    raw.back().verts.reserve(3 * nfc);
+    raw.back().offsets.reserve(nfc + 1);
+    raw.back().lines.reserve(nfc);
+  }
   std::string current_material;
   bool named_by_o = false;
   const char* p = text.data();
@@ -272,13 +285,13 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
         local[static_cast<size_t>(g)] = 0;
         used.push_back(g);
       }
-    std::sort(used.begin(), used.end());
-    if (nonempty == 1 && used.size() == verts.size()) {
+    if (nonempty == 1 && used.size() == verts.size()) {  // the usual terrain file: keep as is
       o.vertices = std::move(verts);
       o.vertex_number.resize(used.size());
       std::iota(o.vertex_number.begin(), o.vertex_number.end(), 1);
       o.face_vertices = std::move(r.verts);
     } else {
+      std::sort(used.begin(), used.end());
       o.vertices.reserve(used.size());
       o.vertex_number.reserve(used.size());
       for (size_t i = 0; i < used.size(); ++i) {

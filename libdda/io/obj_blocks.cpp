@@ -239,7 +239,16 @@ Scene obj_to_scene(const ObjToBlkOptions& opt) {
   };
 
   std::set<std::string> used_names;
-  Terrain terrain = recover_terrain(tm, tm.objects[static_cast<size_t>(ti)], rec);
+  Terrain terrain;
+  if (opt.build_terrain_shape) {
+    terrain = recover_terrain(tm, tm.objects[static_cast<size_t>(ti)], rec);
+  } else {
+    RecoveredGrid r = recover_grid(tm, tm.objects[static_cast<size_t>(ti)], rec);
+    terrain.name = tm.objects[static_cast<size_t>(ti)].name;
+    terrain.grid = r.grid;
+    terrain.z = std::move(r.z);
+    terrain.base_z = r.base_z;
+  }
   terrain.name = unique_name(blk_name(terrain.name), used_names);
   terrain.material = object_material(tm, tm.objects[static_cast<size_t>(ti)], opt.terrain_material);
 

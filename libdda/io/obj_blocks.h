@@ -33,6 +33,8 @@ struct ObjToBlkOptions {
   ContactProperties contact{15, 0, 2e10, 0};              // the paper's Table 2
   std::vector<PointSpec> fixed_points, load_points, measured_points;
   bool merge_coplanar = true;         // merge coplanar neighbouring block faces into polygons
+  bool build_terrain_shape = true;    // false: leave Terrain::shape empty (writing a BLK needs
+                                      // only grid, z and base_z; saves time on big grids)
 };
 
 /// Reads, recovers, checks and assembles the scene. Throws InputError naming the file and the

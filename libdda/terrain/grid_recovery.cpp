@@ -79,23 +79,26 @@ RecoveredGrid recover_grid(const Mesh& mesh, const MeshObject& o, const GridReco
   std::vector<uint8_t> cls(static_cast<size_t>(nf), kIgnored);
   double side_area[6] = {0, 0, 0, 0, 0, 0};
   int top_count = 0, first_zero = -1, zero_count = 0;
-  const double area_eps = 1e-12 * L * L + 4 * eps_c * L;
   for (int f = 0; f < nf; ++f) {
     const int* fv = o.face(f);
     const int k = o.face_size(f);
     Vec3 A = Vec3::Zero();
     bool on[6] = {false, false, true, true, true, true};
     bool at_base = true;
+    double e2 = 0;
     for (int i = 0; i < k; ++i) {
       const Vec3 a = o.vertices[static_cast<size_t>(fv[i])] - lo;
       const Vec3 b = o.vertices[static_cast<size_t>(fv[(i + 1) % k])] - lo;
       A += 0.5 * a.cross(b);
+      e2 = std::max(e2, (b - a).squaredNorm());
       on[kSouth] = on[kSouth] && a.y() <= side_tol;
       on[kEast] = on[kEast] && (hi.x() - lo.x()) - a.x() <= side_tol;
       on[kNorth] = on[kNorth] && (hi.y() - lo.y()) - a.y() <= side_tol;
       on[kWest] = on[kWest] && a.x() <= side_tol;
       at_base = at_base && a.z() <= eps_c;
     }
+    // Zero area relative to the face's own size (rounding of the coordinates included).
+    const double area_eps = 1e-12 * e2 + 2 * eps_c * std::sqrt(e2);
     if (A.norm() <= area_eps) {
       if (first_zero < 0) first_zero = f;
       ++zero_count;
@@ -282,7 +285,8 @@ RecoveredGrid recover_grid(const Mesh& mesh, const MeshObject& o, const GridReco
         const Vec3& b = o.vertices[static_cast<size_t>(fv[i])];
         const Vec3& c = o.vertices[static_cast<size_t>(fv[i + 1])];
         const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-        if (std::abs(det) <= area_eps) continue;
+        const double e2 = std::max({(b - a).head<2>().squaredNorm(), (c - a).head<2>().squaredNorm(), (c - b).head<2>().squaredNorm()});
+        if (std::abs(det) <= 2e-12 * e2 + 4 * eps_c * std::sqrt(e2)) continue;
         const double bx0 = std::min({a.x(), b.x(), c.x()}), bx1 = std::max({a.x(), b.x(), c.x()});
         const double by0 = std::min({a.y(), b.y(), c.y()}), by1 = std::max({a.y(), b.y(), c.y()});
         const int ca = std::max(0, static_cast<int>(std::ceil((bx0 - g.x0 - tol) / dl)));

@@ -87,6 +87,7 @@ int main(int argc, char** argv) {
   return dda::run_tool(app, argc, argv, [&] {
     o.auto_sidecar = !no_sidecar;
     o.merge_coplanar = !no_merge;
+    o.build_terrain_shape = false;  // write_blk needs grid, z and base_z only
     o.read.reader = reader == "native" ? dda::MeshReaderKind::Native
                     : reader == "assimp" ? dda::MeshReaderKind::Assimp : dda::MeshReaderKind::Auto;
     for (const std::string& m : materials) {

@@ -89,3 +89,32 @@ TEST_CASE("a free block spun 10 full turns about a skewed axis keeps volume and 
   CHECK(total.norm() < 1e-6);
   CHECK(b.velocity.segment<3>(3).isApprox(omega * axis, 1e-9));
 }
+
+TEST_CASE("automatic time step keeps the displacement per step under the limit and falls exactly", "[sim]") {
+  // Physical fact: free fall is exact at any dt, so a varying dt must still give z0 - g t^2 / 2;
+  // the automatic rule shrinks dt as the block speeds up (displacement per step <= limit).
+  Scene s = table1_scene(10);
+  s.blocks.push_back({"b", 0, box(Vec3(0, 0, 0), Vec3(1, 1, 1))});
+  RunControl rc;
+  rc.time_step_rule = TimeStepRule::Automatic;
+  rc.time_step = 0.01;
+  rc.max_displacement_ratio = 0.002;  // 2 mm per step for the 1 m cube
+  rc.end_time = 1.0;
+  Simulation sim(s, rc);
+  const double z0 = sim.blocks()[0].mass.centroid.z();
+  double dt_first = 0, dt_last = 0, worst = 0;
+  long cuts = 0;
+  while (!sim.finished()) {
+    const StepReport r = sim.step();
+    if (r.step == 1) dt_first = r.dt;
+    if (!sim.finished()) dt_last = r.dt;
+    worst = std::max(worst, r.max_displacement);
+    cuts += r.cuts;
+  }
+  CAPTURE(dt_first, dt_last, worst, cuts, sim.steps_done());
+  CHECK(worst <= 0.002);
+  CHECK(dt_last < 0.5 * dt_first);               // faster block, smaller steps
+  CHECK(dt_last == Approx(0.001 / 9.81).epsilon(0.2));  // about half the limit / speed
+  CHECK(sim.time() == Approx(1.0).epsilon(1e-12));
+  CHECK((z0 - sim.blocks()[0].mass.centroid.z()) == Approx(9.81 / 2).epsilon(1e-9));
+}

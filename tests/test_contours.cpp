@@ -1,0 +1,140 @@
+// Stage 1, contours -> DEM (scripts/contours2dem.sh): the Maunga Whau DEM turned into contours at
+// interval h (gdal_contour) and back must have RMSE <= h/4 and max error <= h against the original,
+// inside the convex hull of the contour vertices.
+#include <catch2/catch.hpp>
+
+#include <gdal.h>
+#include <ogrsf_frmts.h>
+
+#include <cmath>
+#include <memory>
+
+#include "io/raster.h"
+#include "raster_test_util.h"
+
+using namespace dda_test;
+
+namespace {
+
+struct Accuracy {
+  double rmse = 0, max = 0;
+  long n = 0, nodata = 0;
+};
+
+void add_points(OGRGeometryH g, OGRMultiPoint& pts) {
+  for (int i = 0; i < OGR_G_GetGeometryCount(g); ++i) add_points(OGR_G_GetGeometryRef(g, i), pts);
+  for (int i = 0; i < OGR_G_GetPointCount(g); ++i) {
+    OGRPoint p(OGR_G_GetX(g, i), OGR_G_GetY(g, i));
+    pts.addGeometry(&p);
+  }
+}
+
+/// Compares `dem` (may have NODATA outside the hull) with `orig` at the pixel centres of `orig`
+/// lying inside the convex hull of every vertex of `contours`.
+Accuracy compare(const std::string& orig, const std::string& dem, const std::string& contours) {
+  GDALAllRegister();
+  const dda::Raster a = dda::read_raster(orig, {});
+  GDALDatasetH ds = GDALOpen(dem.c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  double gt[6];
+  GDALGetGeoTransform(ds, gt);
+  const int nx = GDALGetRasterXSize(ds), ny = GDALGetRasterYSize(ds);
+  std::vector<double> b(static_cast<size_t>(nx) * ny);
+  GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+  REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, nx, ny, b.data(), nx, ny, GDT_Float64, 0, 0) == CE_None);
+  int has_nd = 0;
+  const double nd = GDALGetRasterNoDataValue(band, &has_nd);
+  GDALClose(ds);
+
+  std::unique_ptr<GDALDataset> vs(GDALDataset::Open(contours.c_str(), GDAL_OF_VECTOR));
+  REQUIRE(vs);
+  OGRMultiPoint pts;
+  for (auto&& layer : vs->GetLayers())
+    for (auto&& f : *layer) {
+      const OGRGeometry* g = f->GetGeometryRef();
+      if (!g) continue;
+      add_points(OGRGeometry::ToHandle(const_cast<OGRGeometry*>(g)), pts);
+    }
+  std::unique_ptr<OGRGeometry> hull(pts.ConvexHull());
+  REQUIRE(hull);
+  Accuracy acc;
+  double se = 0;
+  for (int r = 0; r < a.nrows; ++r)
+    for (int c = 0; c < a.ncols; ++c) {
+      const double x = a.centre_x(c), y = a.centre_y(r);
+      OGRPoint p(x, y);
+      if (!hull->Contains(&p) && !hull->Touches(&p)) continue;
+      const int bc = static_cast<int>(std::floor((x - gt[0]) / gt[1]));
+      const int br = static_cast<int>(std::floor((y - gt[3]) / gt[5]));
+      REQUIRE(bc >= 0);
+      REQUIRE(br >= 0);
+      REQUIRE(bc < nx);
+      REQUIRE(br < ny);
+      const double v = b[static_cast<size_t>(br) * nx + bc];
+      if ((has_nd && v == nd) || !std::isfinite(v)) {
+        ++acc.nodata;
+        continue;
+      }
+      const double e = v - a.at(r, c);
+      se += e * e;
+      acc.max = std::max(acc.max, std::fabs(e));
+      ++acc.n;
+    }
+  acc.rmse = std::sqrt(se / std::max(1L, acc.n));
+  return acc;
+}
+
+}  // namespace
+
+TEST_CASE("contours2dem: Maunga Whau contours at 10 m and 5 m back to a DEM within RMSE h/4, max h",
+          "[contours]") {
+  TempDir tmp;
+  const std::string orig = src("samples/maunga-whau/dem.asc");
+  for (double h : {10.0, 5.0}) {
+    const std::string hs = std::to_string(static_cast<int>(h));
+    const std::string cont = tmp / ("c" + hs + ".gpkg");
+    REQUIRE(run("gdal_contour -q -a ELEV -i " + hs + " '" + orig + "' '" + cont + "'", tmp).code == 0);
+    for (const char* ext : {".tif", ".asc"}) {
+      const std::string dem = tmp / ("dem" + hs + ext);
+      const Run r = run(src("scripts/contours2dem.sh") + " -q '" + cont + "' '" + dem + "' --attr ELEV --cell-size 10", tmp);
+      INFO(r.err);
+      REQUIRE(r.code == 0);
+      const Accuracy acc = compare(orig, dem, cont);
+      WARN("h = " << h << " m (" << ext << "): RMSE " << acc.rmse << " m = " << acc.rmse / h << " h, max "
+                  << acc.max << " m = " << acc.max / h << " h over " << acc.n << " pixels");
+      CHECK(acc.n > 4000);
+      CHECK(acc.nodata == 0);
+      CHECK(acc.rmse <= h / 4);
+      CHECK(acc.max <= h);
+      // The CRS is kept.
+      GDALDatasetH ds = GDALOpen(dem.c_str(), GA_ReadOnly);
+      REQUIRE(ds);
+      CHECK(std::string(GDALGetProjectionRef(ds)).find("New Zealand Transverse Mercator") != std::string::npos);
+      GDALClose(ds);
+    }
+  }
+}
+
+TEST_CASE("contours2dem: one-line errors, exit codes, no output", "[contours]") {
+  TempDir tmp;
+  const std::string orig = src("samples/maunga-whau/dem.asc");
+  const std::string cont = tmp / "c.gpkg";
+  REQUIRE(run("gdal_contour -q -a ELEV -i 20 '" + orig + "' '" + cont + "'", tmp).code == 0);
+  const std::string tool = src("scripts/contours2dem.sh");
+  Run r = run(tool + " '" + tmp / "none.gpkg" + "' '" + tmp / "o.tif" + "'", tmp);
+  CHECK(r.code == 1);
+  CHECK(r.err == "contours2dem: error: " + tmp / "none.gpkg" + ": no such file\n");
+  r = run(tool + " '" + cont + "' '" + tmp / "o.tif" + "' --attr HEIGHT", tmp);
+  CHECK(r.code == 1);
+  CHECK(r.err.find("no numeric attribute 'HEIGHT'") != std::string::npos);
+  CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  CHECK(run(tool + " '" + cont + "' '" + tmp / "o.png" + "'", tmp).code == 2);
+  CHECK(run(tool + " '" + cont + "' '" + tmp / "o.tif" + "' --cell-size -3", tmp).code == 2);
+  CHECK_FALSE(exists(tmp / "o.tif"));
+  // Geometry Z instead of an attribute (as DXF contours carry it): gdal_contour -3d.
+  const std::string c3 = tmp / "c3.gpkg";
+  REQUIRE(run("gdal_contour -q -3d -i 20 '" + orig + "' '" + c3 + "'", tmp).code == 0);
+  CHECK(run(tool + " -q '" + c3 + "' '" + tmp / "z.asc" + "'", tmp).code == 0);
+  CHECK(exists(tmp / "z.asc"));
+  CHECK(exists(tmp / "z.prj"));
+}

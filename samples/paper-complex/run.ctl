@@ -1,0 +1,11 @@
+# Run control of the paper's complex example (Table 2), docs/run-control.md.
+# Material and joint properties (rho 2500, E 5 GPa, nu 0.3, c 0, phi 15, k = 2e7 kN/m) are in site.blk.
+time_step_rule fixed
+time_step 2e-4        # s (Table 2)
+steps 132000          # Table 2: 26.4 s
+gravity -9.8          # m/s^2 along z
+dynamic_ratio 1
+open_close_limit 6
+solver cg             # inertia dominates the diagonal: block-Jacobi CG, CHOLMOD fallback
+output_interval 500   # a frame every 0.1 s
+vertices_every 1

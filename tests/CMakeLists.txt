@@ -16,3 +16,12 @@ endforeach()
 catch_discover_tests(dda_tests TEST_SPEC "~[slow]" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 catch_discover_tests(dda_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " PROPERTIES LABELS slow
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# The sample pipelines end to end, through Makefile.pipeline, into the build tree.
+foreach(site paper-simple maunga-whau)
+  add_test(NAME "pipeline: ${site}"
+    COMMAND make -s -f Makefile.pipeline SITE=samples/${site} BIN=${CMAKE_BINARY_DIR}/bin
+            OUT=${CMAKE_BINARY_DIR}/pipeline/${site}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties("pipeline: ${site}" PROPERTIES LABELS "pipeline;nosan")
+endforeach()

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include "contact/narrow_phase.h"
@@ -80,6 +81,8 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
   for (const Block& b : scene.blocks) {
     m.topo.push_back(build_topology(b.shape));
     const Topology& t = m.topo.back();
+    if (!(t.size > 0))
+      throw std::invalid_argument("ContactDetector: block " + b.name + ": volume is not positive");
     ctl = std::min({ctl, 0.05 * t.size, 0.25 * t.shortest_edge});
   }
   if (scene.terrain) {

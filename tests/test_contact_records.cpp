@@ -1,0 +1,143 @@
+// match_records (contact-detection.md section 7): state and shear history carried across steps.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "contact/detector.h"
+#include "contact/records.h"
+#include "terrain/obt_block.h"
+
+using namespace dda;
+
+namespace {
+
+Polyhedron cube(double s, const Vec3& lo) {
+  Polyhedron p;
+  p.vertices = {{0, 0, 0}, {s, 0, 0}, {s, s, 0}, {0, s, 0}, {0, 0, s}, {s, 0, s}, {s, s, s}, {0, s, s}};
+  for (Vec3& v : p.vertices) v += lo;
+  p.faces = {{3, 2, 1, 0}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  return p;
+}
+
+Scene flat_scene() {
+  Scene s;
+  Terrain t;
+  t.grid.ncols = 4;
+  t.grid.nrows = 4;
+  t.grid.cell_size = 0.5;
+  t.z.assign(static_cast<size_t>(t.grid.vertex_count()), 0.0);
+  t.base_z = -1;
+  t.shape = build_obt_polyhedron(t.grid, t.z, t.base_z);
+  s.terrain = t;
+  Block b;
+  b.name = "cube";
+  b.shape = cube(0.8, Vec3(0.3, 0.3, 0));
+  s.blocks.push_back(b);
+  return s;
+}
+
+const ContactGeometry* vertex_contact(const std::vector<ContactGeometry>& cs, int v) {
+  for (const auto& c : cs)
+    if (c.type == ContactType::VertexFace && !c.plane_owner_i && c.feature_i.a == v) return &c;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("match_records: exact key match carries state and shear history", "[contact][records]") {
+  const Scene scene = flat_scene();
+  const ContactDetector det(scene);
+  const double ctl = det.default_ctl();
+  std::vector<Polyhedron> cur = {scene.blocks[0].shape};
+  const auto c0 = det.detect(cur, DetectionSettings{});
+  REQUIRE(c0.size() == 4);
+  auto r0 = match_records({}, c0, 0.1 * ctl, &det);
+  REQUIRE(r0.size() == 4);
+  for (auto& r : r0) {
+    CHECK(r.state == ContactState::Locked);  // new, d0 = 0 < tol_open
+    r.shear_history = Vec3(1e-4, 2e-4, 0);
+    r.normal_force = 123;
+    r.state = ContactState::Sliding;
+    r.has_slid = true;
+    r.slide_dir = Vec3(1, 0, 0);
+  }
+  // Small move inside the same faces.
+  for (Vec3& v : cur[0].vertices) v += Vec3(1e-3, 0, 0.1 * ctl);
+  const auto c1 = det.detect(cur, DetectionSettings{});
+  REQUIRE(c1.size() == 4);
+  const auto r1 = match_records(r0, c1, 0.05 * ctl, &det);
+  for (const auto& r : r1) {
+    CHECK(r.state == ContactState::Sliding);
+    CHECK(r.has_slid);
+    CHECK(r.normal_force == 123);
+    CHECK((r.shear_history - Vec3(1e-4, 2e-4, 0)).norm() < 1e-15);
+    CHECK(r.geom.d0 == Approx(0.1 * ctl));
+  }
+  // Without history, a new contact at d0 = 0.1 CTL > tol_open starts open.
+  const auto r2 = match_records({}, c1, 0.05 * ctl, &det);
+  for (const auto& r : r2) CHECK(r.state == ContactState::Open);
+}
+
+TEST_CASE("match_records: a V-F moving to the neighbouring face of the same cluster keeps its record",
+          "[contact][records]") {
+  const Scene scene = flat_scene();
+  const ContactDetector det(scene);
+  std::vector<Polyhedron> cur = {scene.blocks[0].shape};
+  const auto c0 = det.detect(cur, DetectionSettings{});
+  const ContactGeometry* a = vertex_contact(c0, 0);
+  REQUIRE(a);
+  // Vertex 0 at (0.3, 0.3): cell (0, 0), triangle 0 (below the diagonal: x >= y) -> face 0 or 1.
+  const int f_before = a->feature_j.a;
+  auto r0 = match_records({}, c0, 0.0, &det);
+  for (auto& r : r0) r.shear_history = Vec3(3e-4, -1e-4, 0);
+  // Move so that vertex 0 crosses the cell diagonal (and a grid line) onto another triangle.
+  for (Vec3& v : cur[0].vertices) v += Vec3(-0.1, 0.15, 0);
+  const auto c1 = det.detect(cur, DetectionSettings{});
+  const ContactGeometry* b = vertex_contact(c1, 0);
+  REQUIRE(b);
+  CHECK(b->feature_j.a != f_before);
+  CHECK(det.face_cluster(kTerrain, b->feature_j.a) == det.face_cluster(kTerrain, f_before));
+  const auto r1 = match_records(r0, c1, 0.0, &det);
+  for (const auto& r : r1)
+    if (r.geom.feature_i.a == 0) CHECK((r.shear_history - Vec3(3e-4, -1e-4, 0)).norm() < 1e-15);
+}
+
+TEST_CASE("match_records: same vertex on an adjacent feature, E-E to V-E, hull loss", "[contact][records]") {
+  ContactRecord prev;
+  prev.geom.type = ContactType::VertexEdge;
+  prev.geom.block_i = 0;
+  prev.geom.block_j = 1;
+  prev.geom.feature_i = Feature{4, -1, false};
+  prev.geom.feature_j = Feature{2, 7, false};
+  prev.geom.normal = Vec3::UnitZ();
+  prev.shear_history = Vec3(1e-3, 0, 0);
+  prev.state = ContactState::Locked;
+  // V-E becomes V-V at the edge's end 7, with a normal tilted by more than eps_adm: s0 is dropped,
+  // the state kept.
+  ContactGeometry vv = prev.geom;
+  vv.type = ContactType::VertexVertex;
+  vv.feature_j = Feature{7, -1, false};
+  vv.normal = Vec3(0.1, 0, 1).normalized();
+  auto r = match_records({prev}, {vv}, 0.0);
+  REQUIRE(r.size() == 1);
+  CHECK(r[0].state == ContactState::Locked);
+  CHECK(r[0].shear_history.norm() == 0);
+  // Same normal: s0 kept (projected, length preserved).
+  vv.normal = Vec3::UnitZ();
+  r = match_records({prev}, {vv}, 0.0);
+  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
+  // E-E whose crossing runs off the end vertex 4 of edge 4-5 of i becomes the V-E of vertex 4.
+  ContactRecord ee = prev;
+  ee.geom.type = ContactType::EdgeEdge;
+  ee.geom.feature_i = Feature{4, 5, false};
+  r = match_records({ee}, {prev.geom}, 0.0);
+  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
+  // An unrelated new contact of the same pair and normal inherits a lost record's s0 (rule 4).
+  ContactGeometry other = prev.geom;
+  other.type = ContactType::VertexFace;
+  other.feature_i = Feature{1, -1, false};
+  other.feature_j = Feature{3, -1, true};
+  r = match_records({prev}, {other}, 0.0);
+  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
+  CHECK(r[0].state == ContactState::Open);  // new contact: d0 = 0 is not < tol_open = 0
+}

@@ -18,7 +18,7 @@ catch_discover_tests(dda_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " PROPERTIE
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # The sample pipelines end to end, through Makefile.pipeline, into the build tree.
-foreach(site paper-simple maunga-whau)
+foreach(site paper-simple maunga-whau maunga-whau-contours)
   add_test(NAME "pipeline: ${site}"
     COMMAND make -s -f Makefile.pipeline SITE=samples/${site} BIN=${CMAKE_BINARY_DIR}/bin
             OUT=${CMAKE_BINARY_DIR}/pipeline/${site}

@@ -1,0 +1,73 @@
+// Block geometry for post-processing: shapes at a frame, vertical thickness, plan outlines.
+#include <cmath>
+#include <map>
+
+#include "post/post_process.h"
+#include "sim/block_state.h"
+
+namespace dda {
+
+std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t block) {
+  const ResultsBlockFrame& b = f.blocks.at(block);
+  if (!b.vertices.empty()) return b.vertices;
+  const ResultsBlockInfo& info = r.blocks.at(block);
+  const Mat3 R = rotation_matrix(b.rotation);
+  std::vector<Vec3> out;
+  out.reserve(info.vertices.size());
+  for (const Vec3& v : info.vertices) out.push_back(b.centroid + R * (v - info.centroid));
+  return out;
+}
+
+double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces,
+                          double x, double y, double zmin) {
+  // A vertical line exactly through a vertex or an edge would be counted twice or not at all;
+  // shift it by a tiny amount that no model geometry is aligned with.
+  x += 1.1e-7 * (1 + std::abs(x));
+  y += 0.7e-7 * (1 + std::abs(y));
+  // Each triangle of a fan (signed, so non-convex planar faces work) crossed by the line at height
+  // z contributes +max(z, zmin) if it faces up (the line leaves the solid) and -max(z, zmin) if it
+  // faces down: the sum is the inside length above zmin.
+  double sum = 0;
+  for (const auto& face : faces) {
+    if (face.size() < 3) continue;
+    const Vec3& a = vertices[static_cast<size_t>(face[0])];
+    for (size_t k = 1; k + 1 < face.size(); ++k) {
+      const Vec3& b = vertices[static_cast<size_t>(face[k])];
+      const Vec3& c = vertices[static_cast<size_t>(face[k + 1])];
+      const double area = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+      if (area == 0) continue;
+      const double wa = (b.x() - x) * (c.y() - y) - (c.x() - x) * (b.y() - y);
+      const double wb = (c.x() - x) * (a.y() - y) - (a.x() - x) * (c.y() - y);
+      const double wc = (a.x() - x) * (b.y() - y) - (b.x() - x) * (a.y() - y);
+      const bool inside = area > 0 ? (wa >= 0 && wb >= 0 && wc >= 0) : (wa <= 0 && wb <= 0 && wc <= 0);
+      if (!inside) continue;
+      const double z = (wa * a.z() + wb * b.z() + wc * c.z()) / area;
+      sum += (area > 0 ? 1.0 : -1.0) * std::max(z, zmin);
+    }
+  }
+  return std::max(sum, 0.0);
+}
+
+std::vector<std::pair<int, int>> footprint_edges(const std::vector<Vec3>& vertices,
+                                                 const std::vector<std::vector<int>>& faces) {
+  Polyhedron p{vertices, faces};
+  std::vector<bool> up(faces.size());
+  std::map<std::pair<int, int>, size_t> edge_face;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    up[f] = face_normal(p, static_cast<int>(f)).z() > 1e-9;
+    for (size_t k = 0; k < faces[f].size(); ++k)
+      edge_face[{faces[f][k], faces[f][(k + 1) % faces[f].size()]}] = f;
+  }
+  std::vector<std::pair<int, int>> out;
+  for (size_t f = 0; f < faces.size(); ++f) {
+    if (!up[f]) continue;
+    for (size_t k = 0; k < faces[f].size(); ++k) {
+      const int a = faces[f][k], b = faces[f][(k + 1) % faces[f].size()];
+      const auto it = edge_face.find({b, a});
+      if (it == edge_face.end() || !up[it->second]) out.emplace_back(a, b);
+    }
+  }
+  return out;
+}
+
+}  // namespace dda

@@ -1,0 +1,300 @@
+// dda-post: results file -> VTK animation, CSV tables, summary.json, GeoTIFF rasters, plan PNG.
+#include "post/post_process.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/blk.h"
+#include "io/raster.h"
+#include "post/canvas.h"
+#include "post/post_internal.h"
+#include "util/atomic_file.h"
+#include "util/error.h"
+#include "util/number_format.h"
+
+namespace dda {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string num(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
+
+json jnum(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json jvec(const Vec3& v) { return json::array({jnum(v.x()), jnum(v.y()), jnum(v.z())}); }
+
+void make_dir(const std::string& d) {
+  std::error_code ec;
+  fs::create_directories(d, ec);
+  if (ec || !fs::is_directory(d)) throw InputError(d + ": cannot create the output directory (" + ec.message() + ")");
+}
+
+}  // namespace
+
+namespace post {
+
+Tracks compute_tracks(const Results& r) {
+  Tracks t;
+  const size_t nb = r.blocks.size(), nf = r.frames.size();
+  t.centroid.assign(nb, std::vector<Vec3>(nf));
+  t.speed.assign(nb, std::vector<double>(nf));
+  for (size_t f = 0; f < nf; ++f)
+    for (size_t b = 0; b < nb; ++b) {
+      t.centroid[b][f] = r.frames[f].blocks[b].centroid;
+      t.speed[b][f] = r.frames[f].blocks[b].velocity.head<3>().norm();
+    }
+  return t;
+}
+
+std::vector<size_t> selected_frames(size_t n, int every) {
+  std::vector<size_t> out;
+  if (every < 1) every = 1;
+  for (size_t k = 0; k < n; ++k)
+    if (k % static_cast<size_t>(every) == 0 || k + 1 == n) out.push_back(k);
+  return out;
+}
+
+}  // namespace post
+
+namespace {
+
+void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_t>& sel, const std::string& dir,
+                PostReport& rep) {
+  const Vec3 o = r.origin;
+  {
+    const std::string p = dir + "/blocks.csv";
+    AtomicOutput out(p);
+    std::ostream& s = out.stream();
+    s << "time,frame,block,x,y,z,dx,dy,dz,displacement,horizontal_displacement,speed\n";
+    for (size_t f : sel)
+      for (size_t b = 0; b < r.blocks.size(); ++b) {
+        const Vec3 c = t.centroid[b][f], d = c - r.blocks[b].centroid;
+        s << num(r.frames[f].time) << ',' << r.frames[f].frame << ',' << r.blocks[b].name << ',' << num(c.x() + o.x())
+          << ',' << num(c.y() + o.y()) << ',' << num(c.z() + o.z()) << ',' << num(d.x()) << ',' << num(d.y()) << ','
+          << num(d.z()) << ',' << num(d.norm()) << ',' << num(std::hypot(d.x(), d.y())) << ',' << num(t.speed[b][f])
+          << '\n';
+      }
+    out.commit();
+    rep.written.push_back(p);
+  }
+  {
+    const std::string p = dir + "/energy.csv";
+    AtomicOutput out(p);
+    std::ostream& s = out.stream();
+    s << "time,frame,kinetic,potential,elastic,contact,friction,damping,total\n";
+    for (const ResultsFrame& f : r.frames) {
+      const ResultsEnergy& e = f.energy;
+      s << num(f.time) << ',' << f.frame << ',' << num(e.kinetic) << ',' << num(e.potential) << ',' << num(e.elastic)
+        << ',' << num(e.contact) << ',' << num(e.friction) << ',' << num(e.damping) << ',' << num(e.total) << '\n';
+    }
+    out.commit();
+    rep.written.push_back(p);
+  }
+  {
+    const std::string p = dir + "/steps.csv";
+    AtomicOutput out(p);
+    std::ostream& s = out.stream();
+    s << "step,time,dt,open_close,cuts,forced,max_penetration,max_displacement,open,locked,sliding\n";
+    for (const ResultsStep& st : r.steps)
+      s << st.step << ',' << num(st.time) << ',' << num(st.dt) << ',' << st.open_close << ',' << st.cuts << ','
+        << (st.forced ? 1 : 0) << ',' << num(st.max_penetration) << ',' << num(st.max_displacement) << ',' << st.open
+        << ',' << st.locked << ',' << st.sliding << '\n';
+    out.commit();
+    rep.written.push_back(p);
+  }
+}
+
+json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, const post::Deposit* dep) {
+  const Vec3 o = r.origin;
+  const size_t nb = r.blocks.size(), nf = r.frames.size();
+  json s;
+  s["results_file"] = opt.results;
+  s["scene_file"] = opt.scene.empty() ? json(nullptr) : json(opt.scene);
+  s["status"] = r.complete ? "complete" : "interrupted";
+  s["end_status"] = r.complete ? json(r.status) : json(nullptr);
+  double sim_time = nf ? r.frames.back().time : 0;
+  long steps = nf ? r.frames.back().step : 0;
+  if (!r.steps.empty()) {
+    sim_time = std::max(sim_time, r.steps.back().time);
+    steps = std::max(steps, r.steps.back().step);
+  }
+  s["simulated_time"] = sim_time;
+  s["last_frame_time"] = nf ? json(r.frames.back().time) : json(nullptr);
+  s["steps"] = steps;
+  s["frames"] = nf;
+  s["wall_seconds"] = r.complete ? json(r.wall_seconds) : json(nullptr);
+  s["number_of_blocks"] = nb;
+  s["origin"] = jvec(o);
+  s["coordinates"] = "map (model + origin) unless named *_model";
+
+  json blocks = json::array();
+  double best_runout = -1, best_speed = -1, best_speed_time = 0, best_drop = -HUGE_VAL;
+  std::string runout_block, speed_block, drop_block;
+  double mass_total = 0;
+  Vec3 com0 = Vec3::Zero(), com1 = Vec3::Zero();
+  for (size_t b = 0; b < nb; ++b) {
+    const ResultsBlockInfo& info = r.blocks[b];
+    const Vec3 c0 = info.centroid;
+    double runout = 0, vmax = 0, tvmax = nf ? r.frames[0].time : 0;
+    for (size_t f = 0; f < nf; ++f) {
+      const Vec3 d = t.centroid[b][f] - c0;
+      runout = std::max(runout, std::hypot(d.x(), d.y()));
+      if (t.speed[b][f] > vmax) { vmax = t.speed[b][f]; tvmax = r.frames[f].time; }
+    }
+    const Vec3 c1 = nf ? t.centroid[b][nf - 1] : c0;
+    const double drop = c0.z() - c1.z(), horiz = std::hypot(c1.x() - c0.x(), c1.y() - c0.y());
+    json jb;
+    jb["index"] = b;
+    jb["name"] = info.name;
+    jb["volume"] = info.volume;
+    jb["mass"] = info.mass;
+    jb["start_centroid"] = jvec(c0 + o);
+    jb["final_centroid"] = jvec(c1 + o);
+    jb["run_out"] = runout;
+    jb["final_horizontal_displacement"] = horiz;
+    jb["vertical_drop"] = drop;
+    jb["travel_angle_deg"] = horiz > 0 ? json(std::atan2(drop, horiz) * 180 / M_PI) : json(nullptr);
+    jb["max_speed"] = vmax;
+    jb["max_speed_time"] = tvmax;
+    jb["final_speed"] = nf ? t.speed[b][nf - 1] : 0.0;
+    blocks.push_back(jb);
+    if (runout > best_runout) { best_runout = runout; runout_block = info.name; }
+    if (vmax > best_speed) { best_speed = vmax; best_speed_time = tvmax; speed_block = info.name; }
+    if (drop > best_drop) { best_drop = drop; drop_block = info.name; }
+    mass_total += info.mass;
+    com0 += info.mass * c0;
+    com1 += info.mass * c1;
+  }
+  json ov;
+  if (nb) {
+    ov["run_out"] = {{"value", best_runout}, {"block", runout_block}};
+    ov["max_speed"] = {{"value", best_speed}, {"block", speed_block}, {"time", best_speed_time}};
+    ov["max_vertical_drop"] = {{"value", best_drop}, {"block", drop_block}};
+    if (mass_total > 0) {
+      com0 /= mass_total;
+      com1 /= mass_total;
+      const double h = std::hypot(com1.x() - com0.x(), com1.y() - com0.y()), dz = com0.z() - com1.z();
+      ov["centre_of_mass"] = {{"start", jvec(com0 + o)}, {"final", jvec(com1 + o)}, {"horizontal_travel", h},
+                              {"vertical_drop", dz},
+                              {"travel_angle_deg", h > 0 ? json(std::atan2(dz, h) * 180 / M_PI) : json(nullptr)}};
+    }
+    // deposit extent: bounding box of the final block shapes
+    Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+    for (size_t b = 0; b < nb; ++b) {
+      const std::vector<Vec3> v = nf ? frame_vertices(r, r.frames.back(), b) : r.blocks[b].vertices;
+      for (const Vec3& p : v) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+    }
+    ov["deposit_extent"] = {{"xmin", lo.x() + o.x()}, {"ymin", lo.y() + o.y()}, {"xmax", hi.x() + o.x()},
+                            {"ymax", hi.y() + o.y()}, {"zmin", lo.z() + o.z()}, {"zmax", hi.z() + o.z()},
+                            {"length_x", hi.x() - lo.x()}, {"length_y", hi.y() - lo.y()}};
+  }
+  {
+    double pen = 0, tpen = 0;
+    long spen = 0;
+    for (const ResultsStep& st : r.steps)
+      if (st.max_penetration > pen) { pen = st.max_penetration; tpen = st.time; spen = st.step; }
+    ov["max_penetration"] = {{"value", pen}, {"step", spen}, {"time", tpen},
+                             {"contact_tolerance", r.contact_tolerance}};
+  }
+  if (nf >= 1) {
+    const ResultsEnergy& e0 = r.frames.front().energy;
+    const ResultsEnergy& e1 = r.frames.back().energy;
+    const double drop = e0.potential - e1.potential, drift = e1.total - e0.total;
+    json en = {{"first_frame_total", e0.total}, {"last_frame_total", e1.total}, {"potential_drop", drop},
+               {"total_drift", drift}};
+    const double scale = std::max({std::abs(e0.total), std::abs(e0.potential), 1.0});
+    if (drop > 1e-9 * scale) {
+      const double frac = drift / drop;
+      en["drift_fraction_of_potential_drop"] = frac;
+      en["check"] = std::abs(frac) <= 0.05 ? "ok (|drift| <= 5% of the potential drop)"
+                                           : "LARGE: |drift| > 5% of the potential drop; check the time step / penalty";
+    } else {
+      en["drift_fraction_of_potential_drop"] = nullptr;
+      en["check"] = "not applicable: no potential energy was released";
+    }
+    ov["energy_balance"] = en;
+  }
+  if (dep) {
+    ov["deposit_raster"] = {{"max_thickness", dep->max_thickness}, {"volume_above_terrain", dep->volume},
+                            {"cells_covered", dep->cells_covered}, {"cell_size", dep->cell_size}};
+  }
+  s["overall"] = ov;
+  s["blocks"] = blocks;
+  return s;
+}
+
+}  // namespace
+
+PostReport post_process(const PostOptions& opt) {
+  PostReport rep;
+  const Results r = read_results(opt.results);
+  if (!r.complete)
+    rep.warnings.push_back(opt.results + ": no end line: the run was interrupted; post-processing the " +
+                           std::to_string(r.frames.size()) + " frames written");
+  else if (r.status != "complete")
+    rep.warnings.push_back(opt.results + ": the run ended with status '" + r.status + "'");
+  if (r.frames.empty()) rep.warnings.push_back(opt.results + ": no frames: only the summary and the tables are written");
+
+  std::optional<Scene> scene;
+  if (!opt.scene.empty()) {
+    scene = read_blk(opt.scene);
+    if (scene->blocks.size() != r.blocks.size())
+      rep.warnings.push_back(opt.scene + ": has " + std::to_string(scene->blocks.size()) + " blocks, the results " +
+                             std::to_string(r.blocks.size()) + ": is it the scene of this run?");
+    if (!scene->terrain) {
+      rep.warnings.push_back(opt.scene + ": no terrain: no rasters and no hillshade");
+    } else if (r.has_terrain) {
+      const ObtGrid& g = scene->terrain->grid;
+      if (g.ncols != r.terrain_ncols || g.nrows != r.terrain_nrows || std::abs(g.x0 - r.terrain_x0) > 1e-6 ||
+          std::abs(g.y0 - r.terrain_y0) > 1e-6 || std::abs(g.cell_size - r.terrain_cell_size) > 1e-9)
+        rep.warnings.push_back(opt.scene + ": terrain grid differs from the one in " + opt.results +
+                               ": is it the scene of this run?");
+    }
+    if ((scene->geo.origin - r.origin).norm() > 1e-6)
+      rep.warnings.push_back(opt.scene + ": georeference origin differs from the one in " + opt.results +
+                             "; the results' origin is used for the blocks");
+  }
+  const Terrain* terrain = scene && scene->terrain ? &*scene->terrain : nullptr;
+
+  make_dir(opt.outdir);
+  const post::Tracks tracks = post::compute_tracks(r);
+  const std::vector<size_t> sel = post::selected_frames(r.frames.size(), opt.every);
+
+  make_dir(opt.outdir + "/csv");
+  write_csvs(r, tracks, sel, opt.outdir + "/csv", rep);
+
+  if (opt.vtk) {
+    make_dir(opt.outdir + "/vtk");
+    post::write_vtk(r, tracks, sel, terrain, scene ? scene->geo.origin : r.origin, opt.map_coords,
+                    opt.outdir + "/vtk", rep);
+  }
+
+  std::optional<post::Deposit> dep;
+  if (terrain) {
+    make_dir(opt.outdir + "/raster");
+    std::string wkt = scene->geo.crs_wkt.empty() ? r.crs_wkt : scene->geo.crs_wkt;
+    if (wkt.empty()) rep.warnings.push_back(opt.scene + ": no CRS: the GeoTIFFs have no coordinate system");
+    dep = post::write_rasters(r, tracks, *terrain, scene->geo.origin, wkt, opt.outdir + "/raster", rep);
+  }
+  if (opt.png) {
+    make_dir(opt.outdir + "/png");
+    post::write_plan_png(r, tracks, terrain, opt.png_max_size, opt.outdir + "/png/plan.png", rep);
+  }
+
+  {
+    const std::string p = opt.outdir + "/summary.json";
+    json s = summarize(opt, r, tracks, dep ? &*dep : nullptr);
+    s["warnings"] = rep.warnings;
+    AtomicOutput out(p);
+    out.stream() << s.dump(2) << '\n';
+    out.commit();
+    rep.written.push_back(p);
+  }
+  return rep;
+}
+
+}  // namespace dda

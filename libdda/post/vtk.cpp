@@ -1,0 +1,170 @@
+// VTK XML PolyData (.vtp, ASCII) frames, a .pvd time collection, centroid paths and the terrain.
+#include <cmath>
+#include <cstdio>
+
+#include "post/post_internal.h"
+#include "util/atomic_file.h"
+#include "util/number_format.h"
+
+namespace dda::post {
+namespace {
+
+struct Array {
+  std::string name, type;  // type Float64 / Int32
+  int components = 1;
+  std::vector<double> values;
+};
+
+struct Poly {
+  std::vector<Vec3> points;
+  std::vector<std::vector<long>> cells;  // polygons, or polylines if `lines`
+  bool lines = false;
+  std::vector<Array> cell_data, point_data;
+};
+
+void write_array(std::ostream& s, const Array& a) {
+  s << "        <DataArray type=\"" << a.type << "\" Name=\"" << a.name << "\" NumberOfComponents=\"" << a.components
+    << "\" format=\"ascii\">\n          ";
+  std::string buf;
+  for (size_t k = 0; k < a.values.size(); ++k) {
+    buf.clear();
+    if (a.type == "Int32") append_int(buf, static_cast<long long>(a.values[k]));
+    else append_double(buf, a.values[k]);
+    s << buf << ((k + 1) % 12 == 0 ? "\n          " : " ");
+  }
+  s << "\n        </DataArray>\n";
+}
+
+void write_vtp(const std::string& path, const Poly& p, PostReport& rep) {
+  AtomicOutput out(path);
+  std::ostream& s = out.stream();
+  size_t nconn = 0;
+  for (const auto& c : p.cells) nconn += c.size();
+  s << "<?xml version=\"1.0\"?>\n"
+       "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+       "  <PolyData>\n"
+    << "    <Piece NumberOfPoints=\"" << p.points.size() << "\" NumberOfVerts=\"0\" NumberOfLines=\""
+    << (p.lines ? p.cells.size() : 0) << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << (p.lines ? 0 : p.cells.size())
+    << "\">\n";
+  s << "      <PointData>\n";
+  for (const Array& a : p.point_data) write_array(s, a);
+  s << "      </PointData>\n      <CellData>\n";
+  for (const Array& a : p.cell_data) write_array(s, a);
+  s << "      </CellData>\n      <Points>\n";
+  Array pts{"Points", "Float64", 3, {}};
+  pts.values.reserve(p.points.size() * 3);
+  for (const Vec3& v : p.points) pts.values.insert(pts.values.end(), {v.x(), v.y(), v.z()});
+  write_array(s, pts);
+  const char* section = p.lines ? "Lines" : "Polys";
+  s << "      </Points>\n      <" << section << ">\n";
+  s << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ";
+  size_t k = 0;
+  for (const auto& c : p.cells)
+    for (long i : c) s << i << (++k % 16 == 0 ? "\n          " : " ");
+  s << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n          ";
+  size_t off = 0;
+  k = 0;
+  for (const auto& c : p.cells) {
+    off += c.size();
+    s << off << (++k % 16 == 0 ? "\n          " : " ");
+  }
+  s << "\n        </DataArray>\n      </" << section << ">\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
+  (void)nconn;
+  out.commit();
+  rep.written.push_back(path);
+}
+
+double von_mises(const Vec6& s) {  // Voigt [sx sy sz tyz tzx txy]
+  const double a = s(0) - s(1), b = s(1) - s(2), c = s(2) - s(0);
+  return std::sqrt(0.5 * (a * a + b * b + c * c) + 3 * (s(3) * s(3) + s(4) * s(4) + s(5) * s(5)));
+}
+
+}  // namespace
+
+void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const Terrain* terrain,
+               const Vec3& terrain_origin, bool map_coords, const std::string& dir, PostReport& rep) {
+  const Vec3 shift = map_coords ? r.origin : Vec3::Zero();
+  const size_t nb = r.blocks.size();
+  bool rebuilt_note = false;
+  std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+  for (size_t f : sel) {
+    const ResultsFrame& fr = r.frames[f];
+    if (!fr.has_vertices()) rebuilt_note = true;
+    Poly p;
+    Array id{"block_id", "Int32", 1, {}}, speed{"speed", "Float64", 1, {}}, vel{"velocity", "Float64", 3, {}},
+        disp{"displacement", "Float64", 3, {}}, stress{"stress", "Float64", 6, {}}, vm{"von_mises", "Float64", 1, {}};
+    for (size_t b = 0; b < nb; ++b) {
+      const long base = static_cast<long>(p.points.size());
+      for (const Vec3& v : frame_vertices(r, fr, b)) p.points.push_back(v + shift);
+      const ResultsBlockFrame& bf = fr.blocks[b];
+      const Vec3 d = bf.centroid - r.blocks[b].centroid;
+      for (const auto& face : r.blocks[b].faces) {
+        std::vector<long> c;
+        for (int i : face) c.push_back(base + i);
+        p.cells.push_back(std::move(c));
+        id.values.push_back(static_cast<double>(b));
+        speed.values.push_back(t.speed[b][f]);
+        vel.values.insert(vel.values.end(), {bf.velocity(0), bf.velocity(1), bf.velocity(2)});
+        disp.values.insert(disp.values.end(), {d.x(), d.y(), d.z()});
+        for (int k = 0; k < 6; ++k) stress.values.push_back(bf.stress(k));
+        vm.values.push_back(von_mises(bf.stress));
+      }
+    }
+    p.cell_data = {id, speed, vel, disp, stress, vm};
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%06ld.vtp", fr.frame);
+    write_vtp(dir + "/" + name, p, rep);
+    pvd += "    <DataSet timestep=\"" + format_double(fr.time) + "\" group=\"\" part=\"0\" file=\"" + name + "\"/>\n";
+  }
+  pvd += "  </Collection>\n</VTKFile>\n";
+  {
+    AtomicOutput out(dir + "/blocks.pvd");
+    out.stream() << pvd;
+    out.commit();
+    rep.written.push_back(dir + "/blocks.pvd");
+  }
+  if (rebuilt_note)
+    rep.warnings.push_back(dir + ": some frames have no vertices in the results: block shapes rebuilt rigidly from "
+                           "the start shape, centroid and rotation (strain not shown)");
+  if (!r.frames.empty()) {  // centroid paths, one polyline per block, all frames
+    Poly p;
+    p.lines = true;
+    Array id{"block_id", "Int32", 1, {}}, speed{"speed", "Float64", 1, {}}, time{"time", "Float64", 1, {}};
+    for (size_t b = 0; b < nb; ++b) {
+      std::vector<long> c;
+      for (size_t f = 0; f < r.frames.size(); ++f) {
+        c.push_back(static_cast<long>(p.points.size()));
+        p.points.push_back(t.centroid[b][f] + shift);
+        speed.values.push_back(t.speed[b][f]);
+        time.values.push_back(r.frames[f].time);
+      }
+      p.cells.push_back(std::move(c));
+      id.values.push_back(static_cast<double>(b));
+    }
+    p.cell_data = {id};
+    p.point_data = {speed, time};
+    write_vtp(dir + "/trajectories.vtp", p, rep);
+  }
+  if (terrain) {  // top surface of the OBT
+    const ObtGrid& g = terrain->grid;
+    const Vec3 ts = map_coords ? terrain_origin : Vec3::Zero();
+    Poly p;
+    Array elev{"elevation", "Float64", 1, {}};
+    for (int c = 0; c <= g.ncols; ++c)
+      for (int q = 0; q <= g.nrows; ++q) {
+        const double z = terrain->z[static_cast<size_t>(c) * (g.nrows + 1) + q];
+        p.points.push_back(Vec3(g.vertex_x(c), g.vertex_y(q), z) + ts);
+        elev.values.push_back(z + terrain_origin.z());
+      }
+    auto v = [&](int c, int q) { return static_cast<long>(c) * (g.nrows + 1) + q; };
+    for (int c = 0; c < g.ncols; ++c)
+      for (int q = 0; q < g.nrows; ++q) {
+        p.cells.push_back({v(c, q), v(c + 1, q), v(c + 1, q + 1)});
+        p.cells.push_back({v(c, q), v(c + 1, q + 1), v(c, q + 1)});
+      }
+    p.point_data = {elev};
+    write_vtp(dir + "/terrain.vtp", p, rep);
+  }
+}
+
+}  // namespace dda::post

@@ -1,0 +1,31 @@
+// dda-post: turns a dda-run results file into files to look at (docs/post-outputs.md).
+#include <iostream>
+
+#include "post/post_process.h"
+#include "util/tool_main.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"dda-post: post-process a dda-run results file into ParaView files (vtk/), CSV tables (csv/),\n"
+               "summary.json, and with --scene GeoTIFF rasters (raster/) and a plan-view picture (png/plan.png).",
+               "dda-post"};
+  dda::PostOptions opt;
+  bool no_vtk = false, no_png = false, quiet = false;
+  app.add_option("results", opt.results, "results file written by dda-run (.ddr)")->required();
+  app.add_option("-o,--output", opt.outdir, "output directory (created)")->required();
+  app.add_option("--scene", opt.scene, "BLK of the run: terrain for the rasters, the picture and vtk/terrain.vtp");
+  app.add_option("--every", opt.every, "VTK frames and blocks.csv rows: every Nth frame (the last always)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_flag("--no-vtk", no_vtk, "do not write vtk/");
+  app.add_flag("--no-png", no_png, "do not write png/plan.png");
+  app.add_flag("--map-coords", opt.map_coords, "VTK points in map coordinates (origin added; see the precision note)");
+  app.add_option("--png-size", opt.png_max_size, "longest side of the map in plan.png (pixels)")
+      ->check(CLI::Range(64, 20000))->capture_default_str();
+  app.add_flag("-q,--quiet", quiet, "no summary line on stderr");
+  return dda::run_tool(app, argc, argv, [&] {
+    opt.vtk = !no_vtk;
+    opt.png = !no_png;
+    const dda::PostReport rep = dda::post_process(opt);
+    for (const std::string& w : rep.warnings) std::cerr << "dda-post: warning: " << w << "\n";
+    if (!quiet) std::cerr << "dda-post: wrote " << rep.written.size() << " files into " << opt.outdir << "\n";
+  });
+}

@@ -275,8 +275,8 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
     MeshObject o;
     o.name = r.name.empty() ? (unnamed++ == 0 ? std::string("unnamed") : "unnamed" + std::to_string(unnamed))
                             : r.name;
-    for (const std::string& m : r.materials)
-      if (!m.empty()) o.materials.push_back(m);
+    for (const std::string& m : r.materials)  // assimp's exporter names "no material" so
+      if (!m.empty() && m != AI_DEFAULT_MATERIAL_NAME) o.materials.push_back(m);
     o.face_offsets = std::move(r.offsets);
     o.face_line = std::move(r.lines);
     std::vector<int> used;

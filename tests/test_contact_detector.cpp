@@ -261,3 +261,31 @@ TEST_CASE("two stacked cubes, offset: the contact polygon's corners only", "[con
   CHECK(got.size() <= 8);
   CHECK(det.detect_plain(cur, DetectionSettings{}).size() == got.size());
 }
+
+TEST_CASE("aligned stacked cubes and a cube flush with a box edge keep their corners when penetrating",
+          "[contact][detector]") {
+  Scene scene;
+  Block b;
+  b.shape = box(1, 1, 1);
+  scene.blocks.push_back(b);
+  b.shape = box(2, 1, 1);
+  scene.blocks.push_back(b);
+  const ContactDetector det(scene);
+  const double ctl = det.default_ctl();
+  for (double gap : {0.3, 1e-4, 0.0, -1e-4, -0.3}) {
+    for (double dx : {0.0, 0.4}) {  // 0: all four corners on the lower block's corners/edge; 0.4: two on its edge
+      INFO("gap " << gap << " dx " << dx);
+      std::vector<Polyhedron> cur = {posed(box(1, 1, 1), Mat3::Identity(), Vec3(dx, 0, 1 + gap * ctl)), box(2, 1, 1)};
+      const auto got = det.detect(cur, DetectionSettings{});
+      const auto plain = det.detect_plain(cur, DetectionSettings{});
+      for (const auto& c : got) UNSCOPED_INFO(describe(c) << " n " << c.normal.transpose());
+      REQUIRE(got.size() == 4);
+      REQUIRE(plain.size() == 4);
+      for (const auto& c : got) {
+        INFO(describe(c));
+        CHECK((c.normal - Vec3::UnitZ()).norm() < 1e-9);
+        CHECK(c.d0 == Approx(gap * ctl).margin(1e-12));
+      }
+    }
+  }
+}

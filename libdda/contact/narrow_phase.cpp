@@ -134,9 +134,10 @@ inline bool star_side(const BlockFrame& A, int p, const Vec3& n, double sign, do
   return true;
 }
 
-/// Closed polygon test for the foot y on face f, excluding feet within eps_pos of a non-flat
-/// boundary edge or vertex (those are V-E / V-V territory).
-bool foot_interior(const BlockFrame& F, int f, const Vec3& y, const NarrowTolerances& tol) {
+/// Closed polygon test for the foot y on face f. Feet within eps_pos of a convex boundary edge or
+/// a convex vertex are V-E / V-V territory and excluded, unless the vertex penetrates (then no V-E /
+/// V-V exists and the face is the constraint). Feet on reflex or flat edges stay V-F.
+bool foot_interior(const BlockFrame& F, int f, const Vec3& y, bool penetrating, const NarrowTolerances& tol) {
   const Polyhedron& P = *F.shape;
   const Topology& T = *F.topo;
   const auto& loop = P.faces[f];
@@ -175,11 +176,12 @@ bool foot_interior(const BlockFrame& F, int f, const Vec3& y, const NarrowTolera
     inside = in || onb;
   }
   if (!inside) return false;
+  if (penetrating) return true;
   const int off = T.face_offset[f];
   for (int k = 0; k < m; ++k) {
     const int v = loop[k];
-    if (T.vertex_kind[v] != VertexKind::Flat && (P.vertices[v] - y).squaredNorm() <= ep2) return false;
-    if (T.edge_kind[T.face_edges[off + k]] != EdgeKind::Flat &&
+    if (T.vertex_kind[v] == VertexKind::Convex && (P.vertices[v] - y).squaredNorm() <= ep2) return false;
+    if (T.edge_kind[T.face_edges[off + k]] == EdgeKind::Convex &&
         seg_dist2(y, P.vertices[v], P.vertices[loop[(k + 1) % m]]) <= ep2)
       return false;
   }
@@ -201,16 +203,14 @@ struct Cnd {
 };
 
 /// Chooses: an admissible parallel-edge normal overrides; else the admissible candidate with the
-/// largest d (first on ties); else the largest d of all (fallback).
+/// largest d (first on ties). -1 if no candidate separates locally: then the pair is not a V-E / V-V
+/// contact (the vertex is inside the other block's corner, and a V-F or E-E describes it).
 int choose(const std::vector<Cnd>& c) {
   for (size_t k = 0; k < c.size(); ++k)
     if (c[k].kind == 2 && c[k].adm) return static_cast<int>(k);
   int best = -1;
   for (size_t k = 0; k < c.size(); ++k)
     if (c[k].adm && c[k].kind != 2 && (best < 0 || c[k].d > c[best].d)) best = static_cast<int>(k);
-  if (best >= 0) return best;
-  for (size_t k = 0; k < c.size(); ++k)
-    if (best < 0 || c[k].d > c[best].d) best = static_cast<int>(k);
   return best;
 }
 
@@ -233,8 +233,9 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
     if (u.cross(ev).norm() >= tol.eps_ang * u.norm() * ev.norm()) continue;
     if (TA.edge_kind[ea] != EdgeKind::Convex) continue;
     const Vec3 perp = r - r.dot(eh) * eh;
-    const Vec3 n = perp.norm() > tol.eps_pos ? Vec3(perp.normalized())
-                                             : Vec3((edge_mid_normal(B, e) - edge_mid_normal(A, ea)).normalized());
+    const Vec3 mid = edge_mid_normal(B, e) - edge_mid_normal(A, ea);
+    if (perp.norm() <= tol.eps_pos && mid.norm() < 1e-9) continue;
+    const Vec3 n = perp.norm() > tol.eps_pos ? Vec3(perp.normalized()) : Vec3(mid.normalized());
     const bool adm = okB(n) && in_cone(A, ea, -n, ea_);
     out.push_back({n, n.dot(r), adm, 2, false, -1, ea, e});
   }
@@ -286,11 +287,12 @@ void vv_candidates(const BlockFrame& A, int p, const BlockFrame& B, int q, const
       const Vec3 v = B.shape->vertices[other_end(TB, eb, q)] - Q;
       if (u.cross(v).norm() >= tol.eps_ang * u.norm() * v.norm()) continue;
       if (TA.edge_kind[ea] != EdgeKind::Convex || TB.edge_kind[eb] != EdgeKind::Convex) continue;
+      if (u.dot(v) <= 0) continue;  // the edges leave the common point in opposite directions: no overlap
       const Vec3 vh = v.normalized();
       const Vec3 perp = r - r.dot(vh) * vh;
-      const Vec3 n = perp.norm() > tol.eps_pos
-                         ? Vec3(perp.normalized())
-                         : Vec3((edge_mid_normal(B, eb) - edge_mid_normal(A, ea)).normalized());
+      const Vec3 mid = edge_mid_normal(B, eb) - edge_mid_normal(A, ea);
+      if (perp.norm() <= tol.eps_pos && mid.norm() < 1e-9) continue;
+      const Vec3 n = perp.norm() > tol.eps_pos ? Vec3(perp.normalized()) : Vec3(mid.normalized());
       const bool adm = in_cone(B, eb, n, ea_) && in_cone(A, ea, -n, ea_);
       out.push_back({n, n.dot(r), adm, 2, false, -1, ea, eb});
     }
@@ -369,7 +371,7 @@ void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowToleranc
       const double d = n.dot(P) - FB.face_off[f];
       if (d < -ctl || d > ctl) return;
       const Vec3 y = P - d * n;
-      if (!foot_interior(FB, f, y, tol)) return;
+      if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
       if (!star_side(FA, p, n, +1, tol.eps_adm)) return;
       const int cl = TB.cluster[f];
       for (size_t k = first; k < S.cands.size(); ++k) {
@@ -424,7 +426,9 @@ void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowToleranc
       edge_wedge(FB, e, w1, w2, evv);
       if (r.dot(w1) > tol.eps_pos || r.dot(w2) > tol.eps_pos) return;
       ve_candidates(FA, p, FB, e, q, tol, S.cnd);
-      const Cnd& ch = S.cnd[choose(S.cnd)];
+      const int pick = choose(S.cnd);
+      if (pick < 0) return;
+      const Cnd& ch = S.cnd[pick];
       Cand c;
       c.rank = kRankVE;
       c.g.type = ContactType::VertexEdge;
@@ -464,7 +468,9 @@ void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowToleranc
         if ((-r).dot(u) > tol.eps_pos * u.norm()) return;
       }
       vv_candidates(FA, p, FB, qv, tol, S.cnd);
-      const Cnd& ch = S.cnd[choose(S.cnd)];
+      const int pick = choose(S.cnd);
+      if (pick < 0) return;
+      const Cnd& ch = S.cnd[pick];
       Cand c;
       c.rank = kRankVV;
       c.g.type = ContactType::VertexVertex;

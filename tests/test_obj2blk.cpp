@@ -33,13 +33,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
+struct TmpDir {  // removed when the test program exits
+  fs::path path = fs::temp_directory_path() / ("dda_obj2blk_" + std::to_string(::getpid()));
+  TmpDir() { fs::create_directories(path); }
+  ~TmpDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
 fs::path tmp_dir() {
-  static const fs::path d = [] {
-    fs::path p = fs::temp_directory_path() / ("dda_obj2blk_" + std::to_string(::getpid()));
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
+  static const TmpDir d;
+  return d.path;
 }
 
 std::string tmp(const std::string& name) { return (tmp_dir() / name).string(); }

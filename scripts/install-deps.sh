@@ -4,7 +4,7 @@
 set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
-      libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy time)
+      libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy time bc)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <iterator>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "util/error.h"
@@ -15,6 +16,14 @@ AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
     to_stdout_ = true;
     return;
   }
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    // A device or pipe (/dev/null, a FIFO): it cannot be replaced by a rename; write to it.
+    direct_ = true;
+    file_.open(path, std::ios::binary);
+    if (!file_) throw InputError(path + ": cannot open output for writing");
+    return;
+  }
   tmp_ = path + ".tmp." + std::to_string(::getpid());
   file_.open(tmp_, std::ios::binary | std::ios::trunc);
   if (!file_) throw InputError(path + ": cannot create output file (check the directory exists and is writable)");
@@ -23,7 +32,7 @@ AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
 }
 
 AtomicOutput::~AtomicOutput() {
-  if (!to_stdout_ && !committed_) {
+  if (!to_stdout_ && !direct_ && !committed_) {
     file_.close();
     std::remove(tmp_.c_str());
   }
@@ -40,6 +49,10 @@ void AtomicOutput::commit() {
   file_.flush();
   if (!file_) throw InputError(path_ + ": write failed (disk full?)");
   file_.close();
+  if (direct_) {
+    committed_ = true;
+    return;
+  }
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     throw InputError(path_ + ": cannot rename temporary output onto the target");
   committed_ = true;

@@ -1,6 +1,7 @@
 #pragma once
 // Output files appear whole or not at all: write to a temporary beside the target, then rename.
-// The path "-" means standard output (written directly, for Unix pipes).
+// The path "-" means standard output (written directly, for Unix pipes); a target that exists and
+// is not a regular file (/dev/null, a FIFO) is also written directly.
 #include <fstream>
 #include <ostream>
 #include <string>
@@ -22,7 +23,7 @@ class AtomicOutput {
  private:
   std::string path_, tmp_;
   std::ofstream file_;
-  bool to_stdout_ = false, committed_ = false;
+  bool to_stdout_ = false, direct_ = false, committed_ = false;
 };
 
 /// Reads a whole file ("-" = standard input) into a string; throws InputError if unreadable.

@@ -27,6 +27,10 @@ find_package(nlohmann_json REQUIRED)
 
 add_subdirectory(libdda)
 add_subdirectory(tools)
+option(DDA_BUILD_BENCH "Build the benchmark programs in bench/" ON)
+if(DDA_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
 
 if(DDA_BUILD_TESTS)
   enable_testing()

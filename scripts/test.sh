@@ -8,6 +8,6 @@ bash scripts/install-deps.sh
 bash scripts/build.sh
 ctest --test-dir build -LE slow --output-on-failure -j"$(nproc)"
 echo "== sanitizer build (ASan + UBSan) =="
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON >/dev/null
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON -DDDA_BUILD_BENCH=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" --output-on-failure -j"$(nproc)"

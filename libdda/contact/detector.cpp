@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "contact/narrow_phase.h"
+#include "terrain/obt_block.h"
 
 namespace dda {
 
@@ -90,6 +91,9 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
     m.has_terrain = true;
     m.grid = tr.grid;
     m.terrain_shape = tr.shape;
+    if (m.terrain_shape.faces.empty()) m.terrain_shape = build_obt_polyhedron(tr.grid, tr.z, tr.base_z);
+    if (static_cast<int>(m.terrain_shape.faces.size()) < m.grid.start_fid + m.grid.triangle_count())
+      throw std::invalid_argument("ContactDetector: terrain shape has fewer faces than its grid");
     m.terrain_topo = build_topology(m.terrain_shape);
     m.terrain_frame.prepare(m.terrain_shape, m.terrain_topo);
     const ObtGrid& g = m.grid;

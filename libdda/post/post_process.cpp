@@ -18,7 +18,7 @@
 namespace dda {
 namespace {
 
-using json = nlohmann::json;
+using json = nlohmann::ordered_json;  // keys in the order written, for people reading the file
 namespace fs = std::filesystem;
 
 std::string num(double v) { return std::isfinite(v) ? format_double(v) : std::string(); }
@@ -129,7 +129,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
   s["wall_seconds"] = r.complete ? json(r.wall_seconds) : json(nullptr);
   s["number_of_blocks"] = nb;
   s["origin"] = jvec(o);
-  s["coordinates"] = "map (model + origin) unless named *_model";
+  s["coordinates"] = "map (model + origin), metres";
 
   json blocks = json::array();
   double best_runout = -1, best_speed = -1, best_speed_time = 0, best_drop = -HUGE_VAL;

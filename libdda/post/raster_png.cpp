@@ -105,7 +105,7 @@ std::string fmt(double v) {
 }
 
 Rgb ramp(double t) {  // elevation tint, low green -> tan -> brown -> near white
-  static const double stops[][4] = {{0, 110, 160, 95}, {0.35, 205, 200, 135}, {0.7, 165, 125, 90}, {1, 245, 245, 240}};
+  static const double stops[][4] = {{0, 150, 190, 130}, {0.35, 225, 215, 160}, {0.7, 195, 165, 130}, {1, 250, 250, 245}};
   t = std::clamp(t, 0.0, 1.0);
   for (int k = 0; k < 3; ++k)
     if (t <= stops[k + 1][0]) {
@@ -188,7 +188,7 @@ void write_plan_png(const Results& r, const Tracks& t, const Terrain* terrain, i
         const double z = sample(terrain->z, X, Y), sh = sample(shade, X, Y);
         zimg[static_cast<size_t>(y) * mw + x] = z;
         const Rgb base = ramp(zhi > zlo ? (z - zlo) / (zhi - zlo) : 0.3);
-        const double k = 0.35 + 0.65 * sh / std::max(L.z(), 1e-9) * 0.85;
+        const double k = std::min(1.15, 0.45 + 0.6 * sh / std::max(L.z(), 1e-9));  // 1.05 on flat ground
         Rgb c;
         for (int i = 0; i < 3; ++i) c[i] = static_cast<uint8_t>(std::clamp(base[i] * k, 0.0, 255.0));
         cv.set(x, y, c);

@@ -1,0 +1,391 @@
+// dda-post: a hand-written results file (the JSON lines ResultsWriter writes) of two boxes on a
+// flat terrain; one is translated by a known vector, the other stays. [post]
+#include <gdal.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+
+#include "io/blk.h"
+#include "io/raster.h"
+#include "post/post_process.h"
+#include "raster_test_util.h"
+#include "sim/block_state.h"
+#include "terrain/obt_block.h"
+
+using dda::Vec3;
+using json = nlohmann::json;
+using namespace dda_test;
+
+namespace {
+
+const Vec3 kOrigin(500000, 4000000, 100);
+const Vec3 kT(4.5, 6.5, 0);  // translation of block A over the run
+const int kFrames = 11;
+
+dda::Polyhedron box(const Vec3& lo, const Vec3& hi) {
+  dda::Polyhedron p;
+  for (int k = 0; k < 8; ++k)
+    p.vertices.emplace_back(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+  p.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  return p;
+}
+
+json jv(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+const dda::Polyhedron kA = box({2, 2, 0}, {6, 6, 1});          // 4 x 4 x 1, moves by kT
+const dda::Polyhedron kB = box({11.5, 1.5, 0}, {13.5, 3.5, 2});  // 2 x 2 x 2, stays
+
+/// Writes the results file; `with_end` false = an interrupted run; `corrupt` puts a bad line inside.
+void write_results(const std::string& path, bool with_end = true, bool corrupt = false) {
+  std::ofstream out(path);
+  json h;
+  h["type"] = "header";
+  h["format"] = "dda-results";
+  h["version"] = 1;
+  h["program"] = "landslide-dda test";
+  h["scene_file"] = "site.blk";
+  h["control_file"] = "run.ctl";
+  h["origin"] = jv(kOrigin);
+  h["crs_wkt"] = "";
+  json blocks = json::array();
+  const dda::Polyhedron* shapes[2] = {&kA, &kB};
+  const char* names[2] = {"A", "B"};
+  for (int b = 0; b < 2; ++b) {
+    const dda::MassProperties m = dda::mass_properties(*shapes[b]);
+    json verts = json::array();
+    for (const Vec3& v : shapes[b]->vertices) verts.push_back(jv(v));
+    blocks.push_back({{"name", names[b]}, {"material", 0}, {"volume", m.volume}, {"mass", 2000 * m.volume},
+                      {"centroid", jv(m.centroid)}, {"vertices", verts}, {"faces", shapes[b]->faces}});
+  }
+  h["blocks"] = blocks;
+  h["terrain"] = {{"name", "terrain"}, {"x0", 0}, {"y0", 0}, {"cell_size", 1}, {"ncols", 20}, {"nrows", 20},
+                  {"triangles", 800}};
+  h["settings"] = {{"contact_tolerance", 0.01}};
+  h["run_control"] = "";
+  h["measured_points"] = json::array();
+  out << h.dump() << "\n";
+  for (int k = 0; k < kFrames; ++k) {
+    const double s = k / 10.0, time = 0.1 * k;
+    if (k > 0) {
+      json st = {{"type", "step"}, {"step", k}, {"time", time}, {"dt", 0.1}, {"open_close", 2}, {"cuts", 0},
+                 {"max_penetration", 1e-4 * k}, {"max_displacement", 0.01}, {"contacts", {3, 2, 1}}};
+      out << st.dump() << "\n";
+    }
+    if (corrupt && k == 5) out << "{\"type\": \"frame\", this is not json\n";
+    json f = {{"type", "frame"}, {"frame", k}, {"step", k}, {"time", time}};
+    json fb = json::array();
+    for (int b = 0; b < 2; ++b) {
+      const Vec3 shift = b == 0 ? Vec3(s * kT) : Vec3::Zero();
+      const dda::Polyhedron& p = *shapes[b];
+      const Vec3 v = (b == 0 && k > 0 && k < 10) ? Vec3(kT / 1.0) : Vec3::Zero();
+      json jb = {{"D", std::vector<double>(12, 0.0)},
+                 {"centroid", jv(dda::mass_properties(p).centroid + shift)},
+                 {"velocity", {v.x(), v.y(), v.z(), 0, 0, 0, 0, 0, 0, 0, 0, 0}},
+                 {"rotation", {0, 0, 0}},
+                 {"stress", {-1000.0 * b, 0, 0, 0, 0, 0}}};
+      if (k % 2 == 0) {  // odd frames carry no vertices: rebuilt by dda-post
+        json verts = json::array();
+        for (const Vec3& x : p.vertices) verts.push_back(jv(x + shift));
+        jb["vertices"] = verts;
+      }
+      fb.push_back(jb);
+    }
+    f["blocks"] = fb;
+    f["contacts"] = {{"open", 3}, {"locked", 2}, {"sliding", 1}};
+    // potential falls by 1000 J, the total drifts by +10 J (1 %)
+    f["energy"] = {{"kinetic", 0}, {"potential", 1000 * (1 - s)}, {"elastic", 0}, {"contact", 0},
+                   {"friction", 1000 * s}, {"damping", 0}, {"total", 1000 + 10 * s}};
+    f["measured_points"] = json::array();
+    out << f.dump() << "\n";
+  }
+  if (with_end) out << json({{"type", "end"}, {"status", "complete"}, {"steps", 10}, {"time", 1.0}, {"wall_seconds", 2.5}}).dump() << "\n";
+}
+
+void write_scene(const std::string& path) {
+  dda::Scene sc;
+  sc.geo.origin = kOrigin;
+  sc.geo.crs_wkt = dda::crs_to_wkt("EPSG:32633");
+  sc.materials.push_back({"rock", 2000, 1e9, 0.3});
+  sc.contact = {30, 0, 1e9, 0};
+  sc.blocks.push_back({"A", 0, kA});
+  sc.blocks.push_back({"B", 0, kB});
+  dda::Terrain t;
+  t.grid.x0 = 0; t.grid.y0 = 0; t.grid.cell_size = 1; t.grid.ncols = 20; t.grid.nrows = 20;
+  t.z.assign(static_cast<size_t>(t.grid.vertex_count()), 0.0);
+  t.base_z = -5;
+  t.shape = dda::build_obt_polyhedron(t.grid, t.z, t.base_z);
+  sc.terrain = t;
+  dda::write_blk_file(sc, path);
+}
+
+struct Vtp {
+  long points = -1, polys = -1, lines = -1, conn = 0, offsets = 0;
+  std::vector<double> xyz;
+};
+
+/// Minimal VTK XML PolyData reader (ASCII): the Piece counts, the Points and the Polys/Lines arrays.
+Vtp read_vtp(const std::string& text) {
+  Vtp v;
+  std::smatch m;
+  if (std::regex_search(text, m, std::regex("NumberOfPoints=\"(\\d+)\""))) v.points = std::stol(m[1]);
+  if (std::regex_search(text, m, std::regex("NumberOfPolys=\"(\\d+)\""))) v.polys = std::stol(m[1]);
+  if (std::regex_search(text, m, std::regex("NumberOfLines=\"(\\d+)\""))) v.lines = std::stol(m[1]);
+  auto array_text = [&](const std::string& after, const std::string& name) {
+    const size_t a = text.find(after);
+    if (a == std::string::npos) return std::string();
+    const size_t b = text.find("Name=\"" + name + "\"", a);
+    if (b == std::string::npos) return std::string();
+    const size_t c = text.find('>', b) + 1, d = text.find("</DataArray>", c);
+    return text.substr(c, d - c);
+  };
+  auto count = [](const std::string& s) {
+    std::istringstream in(s);
+    long n = 0;
+    std::string w;
+    while (in >> w) ++n;
+    return n;
+  };
+  const bool lines = text.find("<Lines>") != std::string::npos;
+  v.conn = count(array_text(lines ? "<Lines>" : "<Polys>", "connectivity"));
+  v.offsets = count(array_text(lines ? "<Lines>" : "<Polys>", "offsets"));
+  std::istringstream in(array_text("<Points>", "Points"));
+  for (double x; in >> x;) v.xyz.push_back(x);
+  return v;
+}
+
+long count_lines(const std::string& path) {
+  std::ifstream in(path);
+  long n = 0;
+  for (std::string s; std::getline(in, s);) ++n;
+  return n;
+}
+
+struct Band {
+  int w = 0, h = 0;
+  double gt[6] = {0};
+  std::vector<double> z;
+  double nodata = 0;
+  std::string wkt;
+  double at_model(double x, double y) const {  // pixel containing model (x, y)
+    const int c = static_cast<int>(std::floor((x + kOrigin.x() - gt[0]) / gt[1]));
+    const int r = static_cast<int>(std::floor((y + kOrigin.y() - gt[3]) / gt[5]));
+    return z[static_cast<size_t>(r) * w + c];
+  }
+};
+
+Band read_tif(const std::string& path) {
+  GDALAllRegister();
+  Band b;
+  GDALDatasetH ds = GDALOpen(path.c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  b.w = GDALGetRasterXSize(ds);
+  b.h = GDALGetRasterYSize(ds);
+  GDALGetGeoTransform(ds, b.gt);
+  b.wkt = GDALGetProjectionRef(ds);
+  GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+  b.nodata = GDALGetRasterNoDataValue(band, nullptr);
+  b.z.resize(static_cast<size_t>(b.w) * b.h);
+  REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, b.w, b.h, b.z.data(), b.w, b.h, GDT_Float64, 0, 0) == CE_None);
+  GDALClose(ds);
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("post: geometry helpers", "[post]") {
+  const dda::Polyhedron p = box({0, 0, 1}, {2, 3, 4});
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 1, 1, -10) == Approx(3));
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 1, 1, 2.5) == Approx(1.5));
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 1, 1, 5) == Approx(0));
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 3, 1, -10) == Approx(0));
+  // a line through a vertex / an edge is counted once
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 0, 0, -10) == Approx(3));
+  CHECK(dda::vertical_thickness(p.vertices, p.faces, 1, 0, -10) == Approx(3));
+  CHECK(dda::footprint_edges(p.vertices, p.faces).size() == 4);
+
+  // rebuilt vertices of a block rotated by 90 degrees about z and moved
+  dda::Results r;
+  dda::ResultsBlockInfo bi;
+  bi.vertices = p.vertices;
+  bi.faces = p.faces;
+  bi.centroid = dda::mass_properties(p).centroid;
+  r.blocks.push_back(bi);
+  dda::ResultsFrame f;
+  dda::ResultsBlockFrame bf;
+  bf.centroid = bi.centroid + Vec3(10, 0, 0);
+  bf.rotation = Vec3(0, 0, M_PI / 2);
+  f.blocks.push_back(bf);
+  const auto v = dda::frame_vertices(r, f, 0);
+  const Vec3 d0 = p.vertices[1] - bi.centroid;  // (+1, -1.5, -1.5)
+  CHECK((v[1] - (bf.centroid + Vec3(-d0.y(), d0.x(), d0.z()))).norm() < 1e-12);
+}
+
+TEST_CASE("post: library call on a translated box", "[post]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk", out = dir / "out";
+  write_results(res);
+  write_scene(blk);
+  dda::PostOptions opt;
+  opt.results = res;
+  opt.outdir = out;
+  opt.scene = blk;
+  opt.png_max_size = 800;
+  const dda::PostReport rep = dda::post_process(opt);
+  INFO((rep.warnings.empty() ? std::string() : rep.warnings[0]));
+  CHECK(rep.warnings.size() == 1);  // odd frames rebuilt from the start shapes
+
+  SECTION("vtk") {
+    for (int k = 0; k < kFrames; ++k) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/vtk/frame_%06d.vtp", k);
+      const Vtp v = read_vtp(slurp(out + name));
+      CHECK(v.points == 16);
+      CHECK(v.polys == 12);
+      CHECK(v.conn == 48);
+      CHECK(v.offsets == 12);
+      REQUIRE(v.xyz.size() == 48);
+      // vertex 7 of block A (hi corner) at this frame, whether stored or rebuilt
+      const Vec3 want = Vec3(6, 6, 1) + k / 10.0 * kT;
+      CHECK(std::abs(v.xyz[21] - want.x()) < 1e-9);
+      CHECK(std::abs(v.xyz[22] - want.y()) < 1e-9);
+      CHECK(std::abs(v.xyz[23] - want.z()) < 1e-9);
+    }
+    const std::string pvd = slurp(out + "/vtk/blocks.pvd");
+    long n = 0;
+    for (size_t p = pvd.find("<DataSet"); p != std::string::npos; p = pvd.find("<DataSet", p + 1)) ++n;
+    CHECK(n == kFrames);
+    CHECK(pvd.find("timestep=\"0.5\"") != std::string::npos);
+    const Vtp t = read_vtp(slurp(out + "/vtk/terrain.vtp"));
+    CHECK(t.points == 21 * 21);
+    CHECK(t.polys == 800);
+    CHECK(t.conn == 2400);
+    const Vtp tr = read_vtp(slurp(out + "/vtk/trajectories.vtp"));
+    CHECK(tr.points == 2 * kFrames);
+    CHECK(tr.lines == 2);
+  }
+  SECTION("csv") {
+    CHECK(count_lines(out + "/csv/blocks.csv") == 1 + kFrames * 2);
+    CHECK(count_lines(out + "/csv/energy.csv") == 1 + kFrames);
+    CHECK(count_lines(out + "/csv/steps.csv") == 1 + 10);
+    std::ifstream in(out + "/csv/blocks.csv");
+    std::string header, first;
+    std::getline(in, header);
+    std::getline(in, first);
+    CHECK(header == "time,frame,block,x,y,z,dx,dy,dz,displacement,horizontal_displacement,speed");
+    CHECK(first == "0,0,A,500004,4000004,100.5,0,0,0,0,0,0");
+  }
+  SECTION("summary") {
+    const json s = json::parse(slurp(out + "/summary.json"));
+    CHECK(s["status"] == "complete");
+    CHECK(s["number_of_blocks"] == 2);
+    CHECK(s["steps"] == 10);
+    CHECK(s["simulated_time"].get<double>() == Approx(1.0));
+    CHECK(s["wall_seconds"].get<double>() == 2.5);
+    const json& a = s["blocks"][0];
+    CHECK(a["run_out"].get<double>() == Approx(kT.norm()).epsilon(1e-12));
+    CHECK(a["max_speed"].get<double>() == Approx(kT.norm()));
+    CHECK(a["max_speed_time"].get<double>() == Approx(0.1));
+    CHECK(a["final_centroid"][0].get<double>() == Approx(500000 + 4 + 4.5).epsilon(1e-14));
+    CHECK(a["final_centroid"][1].get<double>() == Approx(4000000 + 4 + 6.5).epsilon(1e-14));
+    CHECK(a["vertical_drop"].get<double>() == Approx(0).margin(1e-12));
+    CHECK(s["blocks"][1]["run_out"].get<double>() == 0);
+    const json& o = s["overall"];
+    CHECK(o["run_out"]["block"] == "A");
+    CHECK(o["max_penetration"]["value"].get<double>() == Approx(1e-3));
+    CHECK(o["max_penetration"]["step"] == 10);
+    CHECK(o["energy_balance"]["drift_fraction_of_potential_drop"].get<double>() == Approx(0.01));
+    CHECK(o["deposit_extent"]["xmin"].get<double>() == Approx(500000 + 6.5).epsilon(1e-14));
+    CHECK(o["deposit_extent"]["xmax"].get<double>() == Approx(500000 + 13.5).epsilon(1e-14));
+    CHECK(o["deposit_extent"]["ymax"].get<double>() == Approx(4000000 + 12.5).epsilon(1e-14));
+    CHECK(o["deposit_raster"]["volume_above_terrain"].get<double>() == Approx(16 + 8));
+  }
+  SECTION("rasters") {
+    const Band t = read_tif(out + "/raster/deposit_thickness.tif");
+    CHECK(t.w == 21);
+    CHECK(t.h == 21);
+    CHECK(t.gt[0] == Approx(500000 - 0.5));
+    CHECK(t.gt[3] == Approx(4000000 + 20.5));
+    CHECK(t.wkt.find("UTM zone 33N") != std::string::npos);
+    // block A ended on [6.5, 10.5] x [8.5, 12.5], 1 m thick; B on [11.5, 13.5] x [1.5, 3.5], 2 m
+    CHECK(t.at_model(8, 10) == Approx(1));
+    CHECK(t.at_model(7, 9) == Approx(1));
+    CHECK(t.at_model(10, 12) == Approx(1));
+    CHECK(t.at_model(6, 10) == 0);
+    CHECK(t.at_model(12, 2) == Approx(2));
+    CHECK(t.at_model(4, 4) == 0);  // where A started
+    long covered = 0;
+    for (double z : t.z) covered += z > 0;
+    CHECK(covered == 16 + 4);
+    const Band v = read_tif(out + "/raster/max_speed.tif");
+    CHECK(v.at_model(6.25, 7.25) == Approx(kT.norm()));
+    CHECK(v.at_model(18, 18) == v.nodata);
+    CHECK(v.at_model(12.6, 2.6) != v.nodata);  // B's centroid: speed 0
+    CHECK(v.at_model(12.6, 2.6) == 0);
+  }
+  SECTION("png") {
+    GDALAllRegister();
+    GDALDatasetH ds = GDALOpen((out + "/png/plan.png").c_str(), GA_ReadOnly);
+    REQUIRE(ds);
+    CHECK(GDALGetRasterXSize(ds) == 800);
+    CHECK(GDALGetRasterYSize(ds) == 800 + 64);
+    CHECK(GDALGetRasterCount(ds) == 3);
+    GDALClose(ds);
+  }
+}
+
+TEST_CASE("post: dda-post binary", "[post]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  SECTION("complete run, every 3rd frame, map coordinates") {
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' --every 3 --map-coords", dir);
+    INFO(r.err);
+    CHECK(r.code == 0);
+    for (const char* f : {"vtk/blocks.pvd", "vtk/terrain.vtp", "csv/blocks.csv", "csv/energy.csv", "csv/steps.csv",
+                          "summary.json", "raster/deposit_thickness.tif", "raster/max_speed.tif", "png/plan.png"})
+      CHECK(exists(dir / "o/" + f));
+    CHECK(exists(dir / "o/vtk/frame_000009.vtp"));
+    CHECK(exists(dir / "o/vtk/frame_000010.vtp"));  // the last frame always
+    CHECK_FALSE(exists(dir / "o/vtk/frame_000001.vtp"));
+    CHECK(count_lines(dir / "o/csv/blocks.csv") == 1 + 5 * 2);  // frames 0 3 6 9 10
+    const Vtp v = read_vtp(slurp(dir / "o/vtk/frame_000000.vtp"));
+    REQUIRE(v.xyz.size() == 48);
+    CHECK(v.xyz[0] == 500002);
+    CHECK(v.xyz[1] == 4000002);
+  }
+  SECTION("no scene, no vtk") {
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o2" + "' --no-vtk", dir);
+    CHECK(r.code == 0);
+    CHECK(exists(dir / "o2/summary.json"));
+    CHECK(exists(dir / "o2/png/plan.png"));
+    CHECK_FALSE(exists(dir / "o2/vtk"));
+    CHECK_FALSE(exists(dir / "o2/raster"));
+  }
+  SECTION("interrupted run: warning, status interrupted") {
+    const std::string cut = dir / "cut.ddr";
+    write_results(cut, false);
+    const Run r = run(bin("dda-post") + " '" + cut + "' -o '" + dir / "o3" + "'", dir);
+    CHECK(r.code == 0);
+    CHECK(r.err.find("warning: " + cut + ": no end line") != std::string::npos);
+    const json s = json::parse(slurp(dir / "o3/summary.json"));
+    CHECK(s["status"] == "interrupted");
+    CHECK(s["wall_seconds"].is_null());
+  }
+  SECTION("corrupt results: exit 1, one line naming the file") {
+    const std::string bad = dir / "bad.ddr";
+    write_results(bad, true, true);
+    const Run r = run(bin("dda-post") + " '" + bad + "' -o '" + dir / "o4" + "'", dir);
+    CHECK(r.code == 1);
+    CHECK(r.err.find("dda-post: error: " + bad + ":") == 0);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+  }
+  SECTION("usage error: exit 2") {
+    const Run r = run(bin("dda-post") + " '" + res + "'", dir);
+    CHECK(r.code == 2);
+  }
+}

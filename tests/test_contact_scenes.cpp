@@ -108,3 +108,45 @@ TEST_CASE("narrow phase reproduces every scene of contact-scenes.json", "[contac
     }
   }
 }
+
+TEST_CASE("scenes with blocks i and j exchanged give the mirrored contacts", "[contact][scenes]") {
+  const std::string path = scenes_path();
+  if (path.empty()) {
+    WARN("contact-scenes.json not found; scene test skipped");
+    return;
+  }
+  std::ifstream in(path);
+  const json doc = json::parse(in);
+  for (const auto& sc : doc.at("scenes")) {
+    const std::string name = sc.at("name");
+    INFO(name);
+    const double ctl = sc.at("CTL");
+    const Polyhedron bi = poly(sc.at("block_i")), bj = poly(sc.at("block_j"));
+    const std::vector<ContactGeometry> got = narrow_phase(bj, bi, ctl);  // swapped
+    std::vector<std::string> gk, ek;
+    for (const auto& c : got) {
+      // Mirror back: features swap, plane owner flips, normal flips, d0 unchanged.
+      ContactGeometry m = c;
+      std::swap(m.feature_i, m.feature_j);
+      m.plane_owner_i = !c.plane_owner_i;
+      m.normal = -c.normal;
+      if (m.type == ContactType::EdgeEdge) m.plane_owner_i = false;  // E-E: the plane is always edge 2's
+      gk.push_back(key(m));
+      bool matched = false;
+      for (const auto& e : sc.at("expected")) {
+        const std::string ke = key(e);
+        const std::string km = key(m);
+        // E-E: the swapped run owns the plane through i's edge, so compare features only.
+        const bool same_key = m.type == ContactType::EdgeEdge ? ke.substr(0, ke.size() - 1) == km.substr(0, km.size() - 1)
+                                                               : ke == km;
+        if (!same_key) continue;
+        matched = true;
+        CHECK(c.d0 == Approx(e.at("d0").get<double>()).margin(1e-9 * ctl));
+        CHECK((m.normal - vec(e.at("n_ji"))).norm() < 1e-9);
+      }
+      CHECK(matched);
+    }
+    for (const auto& e : sc.at("expected")) ek.push_back(key(e));
+    CHECK(gk.size() == ek.size());
+  }
+}

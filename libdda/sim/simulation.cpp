@@ -42,7 +42,11 @@ StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) 
   p.fixed_point_penalty = rc.fixed_point_penalty > 0 ? rc.fixed_point_penalty : 10 * p.penalty;
   p.dynamic_ratio = rc.dynamic_ratio;
   p.open_close_limit = rc.open_close_limit;
-  p.close_tolerance = 0;
+  // A narrow band around d = 0 (1e-6 CTL) in which a contact keeps its state: blocks that start in
+  // exact face-face contact (d0 = 0) otherwise flip open/closed on round-off (d ~ 1e-18 m) and the
+  // open-close loop never settles. The band allows a tension of at most p * 1e-6 CTL.
+  p.close_tolerance = 1e-6 * ctl;
+  p.open_tolerance = 1e-6 * ctl;
   p.max_penetration = rc.max_penetration_ratio * ctl;
   p.max_displacement = rc.max_displacement_ratio * characteristic_block_size(scene);
   return p;
@@ -80,7 +84,7 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
     : scene_(scene),
       rc_(rc),
       dt_control_(rc.time_step_rule == TimeStepRule::Automatic, rc.time_step,
-                  rc.min_time_step > 0 ? rc.min_time_step : rc.time_step * 1e-6, rc.time_step_growth,
+                  rc.min_time_step > 0 ? rc.min_time_step : rc.time_step * 1e-3, rc.time_step_growth,
                   rc.time_step_cut) {
   if (scene_.terrain && scene_.terrain->shape.vertices.empty())
     scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
@@ -137,7 +141,7 @@ StepReport Simulation::step() {
   auto attempt = [&](double dt) {
     Attempt a;
     a.contacts = records_;
-    BlockSystem sys;
+    BlockSystem& sys = system_;
     for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
       assemble(sys, blocks_, a.contacts, fixed_, loads_, params_, dt);   // stage 3a
       a.D = solver_->solve(sys);                                          // stage 3b

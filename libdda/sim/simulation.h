@@ -75,6 +75,7 @@ class Simulation {
   ContactFinder finder_;
   RecordMatcher matcher_;
   std::unique_ptr<Solver> solver_;
+  BlockSystem system_;  // kept between steps so its storage is reused
   TimeStepControl dt_control_;
   std::vector<BlockState> blocks_;
   std::vector<ContactRecord> records_;

@@ -94,7 +94,7 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
         c.shear_history.setZero();
         c.normal_force = ev.normal_force;
       }
-    } else if (ev.d > 0) {  // the spring would pull: open (d = 0 counts as open)
+    } else if (ev.d > p.open_tolerance) {  // the spring would pull: open
       c.state = ContactState::Open;
       c.normal_force = 0;
     } else if (c.state == ContactState::Locked) {

@@ -22,6 +22,7 @@ struct StepParams {
   double dynamic_ratio = 1;      // k_d
   int open_close_limit = 6;
   double close_tolerance = 0;    // an open contact closes when d < -close_tolerance (m)
+  double open_tolerance = 0;     // a closed contact opens when d > open_tolerance (m)
   double max_penetration = 0;    // m; a larger penetration after the loop redoes the step (0 = off)
   double max_displacement = 0;   // m; a larger vertex displacement redoes the step (0 = off)
 };

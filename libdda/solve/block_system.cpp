@@ -36,6 +36,13 @@ void BlockSystem::add_pair(int i, int j, const PairTerms& t) {
   }
   diag[static_cast<size_t>(j)] += t.Kjj;
   rhs[static_cast<size_t>(j)] += t.Fj;
+  // Contacts arrive grouped by block pair: fold consecutive ones into one block (fewer products).
+  const int a = std::min(i, j), b = std::max(i, j);
+  if (!off.empty() && off.back().i == a && off.back().j == b) {
+    if (i < j) off.back().K += t.Kij;
+    else off.back().K += t.Kij.transpose();
+    return;
+  }
   if (i < j)
     off.push_back({i, j, t.Kij});
   else

@@ -27,12 +27,15 @@ Mat3 tangent_projector(const Vec3& n) { return Mat3::Identity() - n * n.transpos
 
 }  // namespace
 
-void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
-              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
-              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+namespace {
+
+// Block terms (formulation 3.1-3.6), point loads and fixed points: shared by both assemblies.
+void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& blocks,
+                          const std::vector<TrackedPoint>& fixed, const std::vector<TrackedPoint>& loads,
+                          const StepParams& p, double dt) {
   const int n = static_cast<int>(blocks.size());
   sys.reset(n);
-  for (int i = 0; i < n; ++i) {  // block terms, formulation 3.1-3.6
+  for (int i = 0; i < n; ++i) {
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
@@ -52,7 +55,46 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
                     displacement_matrix(fp.current, b.mass.centroid), p.fixed_point_penalty,
                     fp.original - fp.current);
   }
+}
+
+}  // namespace
+
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
+              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+  assemble_block_terms(sys, blocks, fixed, loads, p, dt);
   for (const ContactRecord& c : contacts) {  // contact terms, formulation 4.2-4.6
+    if (c.state == ContactState::Open) continue;
+    const int i = c.geom.block_i, j = c.geom.block_j;
+    const Vec3& n = c.geom.normal;
+    const Mat3 nn = n * n.transpose();
+    // Stiffness C and load f of the springs: F_i -= T_i^T f, F_j += T_j^T f.
+    Mat3 C = p.penalty * nn;
+    Vec3 f = p.penalty * c.geom.d0 * n;
+    if (c.state == ContactState::Locked) {
+      const Mat3 Pt = Mat3::Identity() - nn;
+      C += p.shear_stiffness * Pt;
+      f += p.shear_stiffness * (Pt * c.shear_history);
+    } else {  // sliding: the friction pair is a load (4.5)
+      f += std::max(0.0, c.normal_force) * p.tan_phi * c.slide_dir;
+    }
+    const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
+    const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
+    sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
+    sys.rhs[static_cast<size_t>(i)].noalias() -= Ti.transpose() * f;
+    if (j < 0) continue;  // the fixed terrain: D_j = 0 eliminated (4.6)
+    const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
+    sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
+    sys.rhs[static_cast<size_t>(j)].noalias() += Tj.transpose() * f;
+    sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+  }
+}
+
+void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
+                        const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+                        const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+  assemble_block_terms(sys, blocks, fixed, loads, p, dt);
+  for (const ContactRecord& c : contacts) {
     if (c.state == ContactState::Open) continue;
     const ContactMatrices m = contact_matrices(c, blocks);
     const Vec3& nrm = c.geom.normal;

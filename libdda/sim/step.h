@@ -38,9 +38,16 @@ struct TrackedPoint {
 /// Stage "assemble": every block term (elastic, initial stress, body force, point loads, inertia,
 /// fixed points) and every closed contact (normal spring; shear spring if locked, friction pair
 /// if sliding). Terrain contacts add only to the block's own sub-matrix (formulation 4.6).
+/// Each contact's normal and shear springs are folded into one 3x3 stiffness C = p n n^T + k_s P_t,
+/// so K_ii += T_i^T C T_i costs one product, and terrain contacts build no K_ij / K_jj at all.
 void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
               const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
               const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
+/// Reference for `assemble`: every contact term through the separate functions of
+/// assembly/terms.h (add_normal_spring, add_shear_spring, add_friction). Same K and F.
+void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
+                        const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+                        const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
 
 /// The kinematics of one contact for a trial solution D (formulation 4.1-4.4).
 struct ContactEval {

@@ -36,17 +36,21 @@ void BlockSystem::add_pair(int i, int j, const PairTerms& t) {
   }
   diag[static_cast<size_t>(j)] += t.Kjj;
   rhs[static_cast<size_t>(j)] += t.Fj;
+  add_off_diagonal(i, j, t.Kij);
+}
+
+void BlockSystem::add_off_diagonal(int i, int j, const Mat12& Kij) {
   // Contacts arrive grouped by block pair: fold consecutive ones into one block (fewer products).
   const int a = std::min(i, j), b = std::max(i, j);
   if (!off.empty() && off.back().i == a && off.back().j == b) {
-    if (i < j) off.back().K += t.Kij;
-    else off.back().K += t.Kij.transpose();
+    if (i < j) off.back().K += Kij;
+    else off.back().K += Kij.transpose();
     return;
   }
   if (i < j)
-    off.push_back({i, j, t.Kij});
+    off.push_back({i, j, Kij});
   else
-    off.push_back({j, i, t.Kij.transpose()});
+    off.push_back({j, i, Kij.transpose()});
 }
 
 namespace {

@@ -23,6 +23,9 @@ struct BlockSystem {
   void reset(int n);  // n blocks, all zero
   /// Adds a contact's terms; j < 0 means the fixed terrain (only Kii, Fi kept).
   void add_pair(int i, int j, const PairTerms& t);
+  /// Adds K_ij (i != j, both >= 0; stored as (min, max), transposed if i > j), folding it into the
+  /// last entry when that has the same pair.
+  void add_off_diagonal(int i, int j, const Mat12& Kij);
 };
 
 enum class SolverKind { Cholmod, BlockJacobiCG };

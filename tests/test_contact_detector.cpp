@@ -155,7 +155,9 @@ void fast_equals_plain(int poses, unsigned seed) {
       cur.push_back(p);
     }
     const auto fast = det.detect(cur, set);
-    const auto plain = det.detect_plain(cur, set);
+    DetectionSettings unpruned = set;
+    unpruned.prune = false;  // the reference runs without the narrow-phase early-outs
+    const auto plain = det.detect_plain(cur, unpruned);
     INFO("pose " << pose);
     REQUIRE(fast.size() == plain.size());
     for (size_t k = 0; k < fast.size(); ++k) {
@@ -288,4 +290,43 @@ TEST_CASE("aligned stacked cubes and a cube flush with a box edge keep their cor
       }
     }
   }
+}
+
+TEST_CASE("pruned narrow phase == unpruned on packed columns and random poses", "[contact][detector]") {
+  // Column blocks packed side by side in face-face contact (as cut by cutblocks), jittered, then
+  // random poses of a cube against an L-prism and a wedge: the early-outs must not change anything.
+  std::mt19937 rng(99);
+  std::uniform_real_distribution<double> U(-1, 1);
+  const double ctl = 0.02;
+  NarrowTolerances on = NarrowTolerances::from_ctl(ctl), off = on;
+  off.prune = false;
+  auto compare = [&](const Polyhedron& a, const Polyhedron& b, long& n) {
+    const Topology ta = build_topology(a), tb = build_topology(b);
+    BlockFrame fa, fb;
+    fa.prepare(a, ta);
+    fb.prepare(b, tb);
+    std::vector<ContactGeometry> x, y;
+    narrow_phase(fa, fb, FeatureSubset{}, on, 0, 1, x);
+    narrow_phase(fa, fb, FeatureSubset{}, off, 0, 1, y);
+    REQUIRE(x.size() == y.size());
+    for (size_t k = 0; k < x.size(); ++k) {
+      INFO(describe(x[k]) << " vs " << describe(y[k]));
+      REQUIRE(same(x[k], y[k]));
+    }
+    n += static_cast<long>(x.size());
+  };
+  long n = 0;
+  const Polyhedron col = box(1, 1, 2);
+  for (int trial = 0; trial < 300; ++trial) {
+    const double jit = trial % 3 == 0 ? 0 : 0.5 * ctl;
+    const Vec3 off_ij[3] = {{1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+    Polyhedron a = col, b = col;
+    for (Vec3& v : a.vertices) v += jit * Vec3(U(rng), U(rng), U(rng));
+    for (Vec3& v : b.vertices) v += off_ij[trial % 3] + jit * Vec3(U(rng), U(rng), U(rng));
+    compare(a, b, n);
+    const Mat3 R = (Eigen::AngleAxisd(3 * U(rng), Vec3(U(rng), U(rng), U(rng) + 2).normalized())).toRotationMatrix();
+    const Polyhedron c = posed(centred(box(0.5, 0.5, 0.5)), R, Vec3(0.5 + 0.6 * U(rng), 0.5 + 0.6 * U(rng), 1.26 + 0.02 * U(rng)));
+    compare(c, trial % 2 ? l_prism(1) : wedge(1), n);
+  }
+  CHECK(n > 300);
 }

@@ -153,7 +153,8 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   const Impl& m = *impl_;
   m.prepare_frames(blocks);
   const double ctl = m.ctl_of(settings);
-  const NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
+  NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
+  tol.prune = settings.prune;
   std::vector<ContactGeometry> out;
   // Block pairs: sweep and prune along x on boxes enlarged by ctl/2 each side.
   const int nb = static_cast<int>(blocks.size());
@@ -198,7 +199,8 @@ std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Pol
   const Impl& m = *impl_;
   m.prepare_frames(blocks);
   const double ctl = m.ctl_of(settings);
-  const NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
+  NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
+  tol.prune = settings.prune;
   std::vector<ContactGeometry> out;
   const int nb = static_cast<int>(blocks.size());
   for (int i = 0; i < nb; ++i)

@@ -13,6 +13,7 @@ namespace dda {
 
 struct DetectionSettings {
   double ctl = 0;  // contact tolerance, m; 0 = derive from block sizes (default_ctl)
+  bool prune = true;  // exact early-outs of the narrow phase (NarrowTolerances::prune); off for tests
 };
 
 class ContactDetector {

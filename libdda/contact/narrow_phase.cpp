@@ -44,6 +44,15 @@ void BlockFrame::prepare(const Polyhedron& p, const Topology& t) {
     face_lo[f] = lo;
     face_hi[f] = hi;
   }
+  const int ne = t.num_edges();
+  edge_lo.resize(ne);
+  edge_hi.resize(ne);
+  for (int e = 0; e < ne; ++e) {
+    const Vec3& a = p.vertices[t.edge_v[e][0]];
+    const Vec3& b = p.vertices[t.edge_v[e][1]];
+    edge_lo[e] = a.cwiseMin(b);
+    edge_hi[e] = a.cwiseMax(b);
+  }
   if (!p.vertices.empty()) {
     lo = hi = p.vertices[0];
     for (const Vec3& x : p.vertices) {
@@ -343,6 +352,7 @@ struct Scratch {
   std::vector<int> members;
   std::vector<std::array<double, 3>> pts;
   std::vector<int> order, hull, alive;
+  std::vector<int> iv, ifc, ie, jv, jfc, je;  // features near the overlap region (prune)
 };
 
 Scratch& scratch() {
@@ -412,9 +422,9 @@ void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowToleranc
     // V-E on convex edges (4.1 step 4).
     each(B.edges, TB.num_edges(), [&](int e) {
       if (TB.edge_kind[e] != EdgeKind::Convex) return;
+      if (!in_box(P, FB.edge_lo[e], FB.edge_hi[e], ctl)) return;
       const Vec3& xa = PB.vertices[TB.edge_v[e][0]];
       const Vec3& xb = PB.vertices[TB.edge_v[e][1]];
-      if (!in_box(P, xa.cwiseMin(xb), xa.cwiseMax(xb), ctl)) return;
       const Vec3 ev = xb - xa;
       const double l2 = ev.squaredNorm(), l = std::sqrt(l2);
       const double t = (P - xa).dot(ev) / l2;
@@ -495,19 +505,20 @@ void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id
   const Topology& TI = *FI.topo;
   const Topology& TJ = *FJ.topo;
   const double ctl = tol.ctl, ep = tol.eps_pos, ea_ = tol.eps_adm;
-  for (int e1 = 0; e1 < TI.num_edges(); ++e1) {
-    if (TI.edge_kind[e1] != EdgeKind::Convex) continue;
+  each(I.edges, TI.num_edges(), [&](int e1) {
+    if (TI.edge_kind[e1] != EdgeKind::Convex) return;
     const Vec3& x1 = FI.shape->vertices[TI.edge_v[e1][0]];
     const Vec3& x2 = FI.shape->vertices[TI.edge_v[e1][1]];
-    const Vec3 lo1 = x1.cwiseMin(x2), hi1 = x1.cwiseMax(x2);
-    if (!boxes_overlap(lo1, hi1, J.lo, J.hi, ctl)) continue;
+    const Vec3& lo1 = FI.edge_lo[e1];
+    const Vec3& hi1 = FI.edge_hi[e1];
+    if (!boxes_overlap(lo1, hi1, J.lo, J.hi, ctl)) return;
     const Vec3 a = x2 - x1;
     const double aa = a.squaredNorm(), la = std::sqrt(aa);
     each(J.edges, TJ.num_edges(), [&](int e2) {
       if (TJ.edge_kind[e2] != EdgeKind::Convex) return;
+      if (!boxes_overlap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2], ctl)) return;
       const Vec3& x3 = FJ.shape->vertices[TJ.edge_v[e2][0]];
       const Vec3& x4 = FJ.shape->vertices[TJ.edge_v[e2][1]];
-      if (!boxes_overlap(lo1, hi1, x3.cwiseMin(x4), x3.cwiseMax(x4), ctl)) return;
       const Vec3 b = x4 - x3;
       const double bb = b.squaredNorm(), lb = std::sqrt(bb);
       const Vec3 cr = a.cross(b);
@@ -542,7 +553,7 @@ void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id
       c.g.d0 = d0;
       S.cands.push_back(c);
     });
-  }
+  });
 }
 
 inline double cross2(const std::array<double, 3>& o, const std::array<double, 3>& a,
@@ -732,6 +743,40 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
     J.hi = fj.hi;
   }
   if (!boxes_overlap(I.lo, I.hi, J.lo, J.hi, tol.ctl)) return;
+  if (tol.prune) {
+    // Every test below needs its features within CTL of both blocks' boxes (a vertex in a face or
+    // edge box enlarged by CTL, two edge boxes overlapping with CTL, |P - Q| <= CTL): only features
+    // whose box meets R = (box_i + CTL) n (box_j + CTL) can take part. Flat vertices and non-convex
+    // edges are never candidates either.
+    const double m = tol.ctl * (1 + 1e-9);
+    const Vec3 rlo = I.lo.cwiseMax(J.lo) - Vec3::Constant(m);
+    const Vec3 rhi = I.hi.cwiseMin(J.hi) + Vec3::Constant(m);
+    auto filter = [&](const BlockFrame& F, const std::vector<int>* fs, const std::vector<int>* vs,
+                      const std::vector<int>* es, std::vector<int>& fo, std::vector<int>& vo, std::vector<int>& eo) {
+      const Topology& T = *F.topo;
+      fo.clear();
+      vo.clear();
+      eo.clear();
+      each(fs, T.num_faces, [&](int f) {
+        if (boxes_overlap(F.face_lo[f], F.face_hi[f], rlo, rhi, 0)) fo.push_back(f);
+      });
+      each(vs, T.num_vertices, [&](int v) {
+        if (T.vertex_kind[v] != VertexKind::Flat && in_box(F.shape->vertices[v], rlo, rhi, 0)) vo.push_back(v);
+      });
+      each(es, T.num_edges(), [&](int e) {
+        if (T.edge_kind[e] == EdgeKind::Convex && boxes_overlap(F.edge_lo[e], F.edge_hi[e], rlo, rhi, 0))
+          eo.push_back(e);
+      });
+    };
+    filter(fi, nullptr, nullptr, nullptr, S.ifc, S.iv, S.ie);
+    filter(fj, sub_j.faces, sub_j.vertices, sub_j.edges, S.jfc, S.jv, S.je);
+    I.faces = &S.ifc;
+    I.verts = &S.iv;
+    I.edges = &S.ie;
+    J.faces = &S.jfc;
+    J.verts = &S.jv;
+    J.edges = &S.je;
+  }
   vertex_pass(I, J, true, tol, id_i, id_j, S);
   vertex_pass(J, I, false, tol, id_i, id_j, S);
   const size_t n_point = S.cands.size();

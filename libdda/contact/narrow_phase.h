@@ -15,6 +15,9 @@ struct NarrowTolerances {
   double ctl = 0;
   double eps_pos = 0, eps_d = 0;
   double eps_ang = 1e-6, eps_adm = 1e-3;
+  /// Early-outs that never change the result (features outside the overlap of the two blocks'
+  /// CTL-enlarged boxes are not looked at). Off only to test that they are exact.
+  bool prune = true;
   static NarrowTolerances from_ctl(double ctl);
 };
 
@@ -34,6 +37,7 @@ struct BlockFrame {
   std::vector<Vec3> face_n;
   std::vector<double> face_off;
   std::vector<Vec3> face_lo, face_hi;  // per-face bounding boxes
+  std::vector<Vec3> edge_lo, edge_hi;  // per-edge bounding boxes
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
   void prepare(const Polyhedron& p, const Topology& t);
 };

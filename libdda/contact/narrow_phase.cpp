@@ -143,6 +143,38 @@ inline bool star_side(const BlockFrame& A, int p, const Vec3& n, double sign, do
   return true;
 }
 
+/// The edges of A at vertex p, as vectors from p with their admissibility thresholds, computed
+/// once per vertex (the same arithmetic as star_side, so the answers are identical).
+struct Star {
+  static constexpr int kMax = 32;
+  const BlockFrame* A = nullptr;
+  int p = -1, n = 0;
+  bool big = false;  // more than kMax edges: fall back to star_side
+  double eps_adm = 0;
+  std::array<Vec3, kMax> u;
+  std::array<double, kMax> thr;  // -eps_adm |u|
+  Star(const BlockFrame& F, int v, double ea) : A(&F), p(v), eps_adm(ea) {
+    const Topology& T = *F.topo;
+    const Vec3& P = F.shape->vertices[v];
+    const int k0 = T.vedge_offset[v], k1 = T.vedge_offset[v + 1];
+    if (k1 - k0 > kMax) {
+      big = true;
+      return;
+    }
+    for (int k = k0; k < k1; ++k) {
+      u[n] = F.shape->vertices[other_end(T, T.vedges[k], v)] - P;
+      thr[n] = -eps_adm * u[n].norm();
+      ++n;
+    }
+  }
+  bool side(const Vec3& nv, double sign) const {
+    if (big) return star_side(*A, p, nv, sign, eps_adm);
+    for (int k = 0; k < n; ++k)
+      if (sign * nv.dot(u[k]) < thr[k]) return false;
+    return true;
+  }
+};
+
 /// Closed polygon test for the foot y on face f. Feet within eps_pos of a convex boundary edge or
 /// a convex vertex are V-E / V-V territory and excluded, unless the vertex penetrates (then no V-E /
 /// V-V exists and the face is the constraint). Feet on reflex or flat edges stay V-F.
@@ -235,6 +267,7 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
   const Vec3 eh = ev.normalized();
   const double ea_ = tol.eps_adm;
   auto okB = [&](const Vec3& n) { return n.dot(w1) <= ea_ && n.dot(w2) <= ea_; };
+  const Star sa(A, p, ea_);
   // Parallel edges at P (5.3).
   for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
     const int ea = TA.vedges[k];
@@ -252,7 +285,7 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
   for (int s = 0; s < 2; ++s) {
     const int f = TB.edge_f[e][s];
     const Vec3& n = B.face_n[f];
-    const bool adm = okB(n) && star_side(A, p, n, +1, ea_);
+    const bool adm = okB(n) && sa.side(n, +1);
     out.push_back({n, n.dot(r), adm, 0, false, f, -1, e});
   }
   // L-L of the edge with each (non-parallel) edge at P.
@@ -272,7 +305,7 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
       if (n.dot(r) < 0) n = -n;
       adm = false;
     }
-    adm = adm && star_side(A, p, n, +1, ea_);
+    adm = adm && sa.side(n, +1);
     out.push_back({n, n.dot(r), adm, 1, false, -1, ea, e});
   }
 }
@@ -287,7 +320,8 @@ void vv_candidates(const BlockFrame& A, int p, const BlockFrame& B, int q, const
   const Vec3& Q = B.shape->vertices[q];
   const Vec3 r = P - Q;
   const double ea_ = tol.eps_adm;
-  auto ok = [&](const Vec3& n) { return star_side(A, p, n, +1, ea_) && star_side(B, q, n, -1, ea_); };
+  const Star sa(A, p, ea_), sb(B, q, ea_);
+  auto ok = [&](const Vec3& n) { return sa.side(n, +1) && sb.side(n, -1); };
   for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
     const int ea = TA.vedges[k];
     const Vec3 u = A.shape->vertices[other_end(TA, ea, p)] - P;

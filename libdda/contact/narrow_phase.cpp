@@ -44,6 +44,18 @@ void BlockFrame::prepare(const Polyhedron& p, const Topology& t) {
     face_lo[f] = lo;
     face_hi[f] = hi;
   }
+  side_c.resize(t.face_edges.size());
+  side_l.resize(t.face_edges.size());
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& loop = p.faces[f];
+    const size_t m = loop.size();
+    const int off = t.face_offset[f];
+    for (size_t k = 0; k < m; ++k) {
+      const Vec3 ab = p.vertices[loop[(k + 1) % m]] - p.vertices[loop[k]];
+      side_c[off + k] = face_n[f].cross(ab);
+      side_l[off + k] = ab.norm();
+    }
+  }
   const int ne = t.num_edges();
   edge_lo.resize(ne);
   edge_hi.resize(ne);
@@ -186,17 +198,22 @@ bool foot_interior(const BlockFrame& F, int f, const Vec3& y, bool penetrating, 
   const Vec3& n = F.face_n[f];
   const double ep2 = tol.eps_pos * tol.eps_pos;
   bool inside = true;
+  bool clear = T.face_convex[f];  // more than 2 eps_pos inside every side: no boundary feature near
+  const int off = T.face_offset[f];
   if (T.face_convex[f]) {
     for (int k = 0; k < m; ++k) {
       const Vec3& a = P.vertices[loop[k]];
-      const Vec3& b = P.vertices[loop[(k + 1) % m]];
-      const Vec3 ab = b - a;
-      const double l = ab.norm();
-      if (l == 0) continue;
-      if (n.cross(ab).dot(y - a) < -tol.eps_pos * l) {
+      const double l = F.side_l[off + k];
+      if (l == 0) {
+        clear = false;
+        continue;
+      }
+      const double s = F.side_c[off + k].dot(y - a);
+      if (s < -tol.eps_pos * l) {
         inside = false;
         break;
       }
+      if (!(s > 2 * tol.eps_pos * l)) clear = false;
     }
   } else {
     // Crossing number in the plane of the dominant normal component; boundary within eps_pos counts.
@@ -217,8 +234,7 @@ bool foot_interior(const BlockFrame& F, int f, const Vec3& y, bool penetrating, 
     inside = in || onb;
   }
   if (!inside) return false;
-  if (penetrating) return true;
-  const int off = T.face_offset[f];
+  if (penetrating || clear) return true;
   for (int k = 0; k < m; ++k) {
     const int v = loop[k];
     if (T.vertex_kind[v] == VertexKind::Convex && (P.vertices[v] - y).squaredNorm() <= ep2) return false;

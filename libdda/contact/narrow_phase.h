@@ -38,6 +38,9 @@ struct BlockFrame {
   std::vector<double> face_off;
   std::vector<Vec3> face_lo, face_hi;  // per-face bounding boxes
   std::vector<Vec3> edge_lo, edge_hi;  // per-edge bounding boxes
+  // Side k of face f (index face_offset[f] + k, loop[k] -> loop[k+1]): n_f x (b - a) and |b - a|.
+  std::vector<Vec3> side_c;
+  std::vector<double> side_l;
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();
   void prepare(const Polyhedron& p, const Topology& t);
 };

@@ -83,3 +83,23 @@ TEST_CASE("cutblocks refuses a source outside the terrain and a slip surface bel
   o.depth = 500;
   CHECK_THROWS_WITH(cut_landslide_blocks(s, o), Catch::Contains("base"));
 }
+
+TEST_CASE("blocks placed on top of the terrain leave it unchanged and sit exactly on it", "[cutblocks]") {
+  Scene s = sloped_scene();
+  const std::vector<double> z0 = s.terrain->z;
+  CutBlocksOptions o;
+  o.xmin = 10; o.xmax = 25; o.ymin = 10; o.ymax = 25;
+  o.depth = 6;
+  o.on_top = true;
+  const CutBlocksReport rep = cut_landslide_blocks(s, o);
+  CHECK(rep.blocks == 9);
+  CHECK(s.terrain->z == z0);
+  double v = 0;
+  for (const Block& b : s.blocks) {
+    CHECK_FALSE(find_defect(b.shape).has_value());
+    v += mass_properties(b.shape).volume;
+  }
+  CHECK(v == Approx(rep.volume).epsilon(1e-12));
+  CHECK(v > 9 * 25 * 6 * 0.5);  // at least the rim thickness (half the centre) over 9 cells of 25 m2
+  CHECK(v < 9 * 25 * 6);
+}

@@ -75,6 +75,7 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   const double mx = 0.5 * (cx0 + cx1), my = 0.5 * (cy0 + cy1);
   const double ax = std::max(0.5 * (cx1 - cx0), g.cell_size), ay = std::max(0.5 * (cy1 - cy0), g.cell_size);
   std::vector<double> slip = t.z;  // vertices not under the source keep their elevation
+  std::vector<double> top = t.z;
   std::vector<char> lowered(t.z.size(), 0);
   for (int c = 0; c < g.ncols; ++c)
     for (int r = 0; r < g.nrows; ++r) {
@@ -86,7 +87,8 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
           const double ux = (g.vertex_x(c + dc) - mx) / ax, uy = (g.vertex_y(r + dr) - my) / ay;
           const double q = std::min(1.0, ux * ux + uy * uy);
           const double d = o.depth * (o.rim_fraction + (1 - o.rim_fraction) * (1 - q));
-          slip[v] = t.z[v] - d;
+          if (o.on_top) top[v] = t.z[v] + d;
+          else slip[v] = t.z[v] - d;
           lowered[v] = 1;
           if (slip[v] <= t.base_z)
             throw InputError("cutblocks: the slip surface reaches the terrain base at vertex " + std::to_string(v) +
@@ -102,7 +104,7 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
       for (int L = 0; L < o.layers; ++L) {
         double lo[4], hi[4];
         for (int k = 0; k < 4; ++k) {
-          const double zs = slip[static_cast<size_t>(ids[k])], zt = t.z[static_cast<size_t>(ids[k])];
+          const double zs = slip[static_cast<size_t>(ids[k])], zt = top[static_cast<size_t>(ids[k])];
           lo[k] = zs + (zt - zs) * L / o.layers;
           hi[k] = zs + (zt - zs) * (L + 1) / o.layers;
         }
@@ -118,8 +120,10 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
     }
 
   // 4. The scar: lower the terrain under the source and rebuild its polyhedron.
-  t.z = std::move(slip);
-  t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+  if (!o.on_top) {
+    t.z = std::move(slip);
+    t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+  }
   return rep;
 }
 

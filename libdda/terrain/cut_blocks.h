@@ -21,6 +21,10 @@ struct CutBlocksOptions {
   double depth = 10;          // slip-surface depth at the centre (m), > 0
   double rim_fraction = 0.5;  // depth at the rim / depth at the centre, in (0, 1]
   int layers = 1;             // blocks per column
+  // false: dig the blocks out of the terrain (slip surface below it, terrain lowered: the scar);
+  // true: place them on the terrain (their base is the terrain surface, the terrain is unchanged,
+  // `depth` is then the thickness), as the paper's example places its blocks on the OBT.
+  bool on_top = false;
   int material = 0;           // index into scene.materials for the new blocks
   std::string name_prefix = "lb";
 };

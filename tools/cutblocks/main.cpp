@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
   app.add_option("--material", material, "material of the blocks (a name in the BLK; default: the first)");
   app.add_option("--material-values", material_values, "define --material as DENSITY,E,NU (kg/m3, Pa, -)");
   app.add_option("--name-prefix", opt.name_prefix, "prefix of the block names")->capture_default_str();
+  app.add_flag("--on-top", opt.on_top,
+               "place the blocks on the terrain (base = terrain surface, --depth = thickness) instead of digging them out");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     if (rect.empty() == source_vector.empty())

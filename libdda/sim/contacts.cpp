@@ -16,7 +16,11 @@ double default_contact_tolerance(const Scene& scene, double max_displacement_rat
   Scene s = scene;
   if (s.terrain && s.terrain->shape.vertices.empty()) s.terrain->shape = build_terrain_shape(*s.terrain);
   const ContactDetector det(s);
-  return std::max(det.default_ctl(), 2.5 * max_displacement_ratio * characteristic_block_size(scene));
+  return default_contact_tolerance(det.default_ctl(), scene, max_displacement_ratio);
+}
+
+double default_contact_tolerance(double detector_ctl, const Scene& scene, double max_displacement_ratio) {
+  return std::max(detector_ctl, 2.5 * max_displacement_ratio * characteristic_block_size(scene));
 }
 
 Polyhedron build_terrain_shape(const Terrain& t) { return build_obt_polyhedron(t.grid, t.z, t.base_z); }
@@ -150,6 +154,7 @@ std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& p
 ContactHooks default_contact_hooks(const Scene& scene) {
   auto det = std::make_shared<ContactDetector>(scene);
   ContactHooks h;
+  h.detector_ctl = det->default_ctl();
   h.finder = [det](const std::vector<Polyhedron>& shapes, double ctl) {
     DetectionSettings ds;
     ds.ctl = ctl;

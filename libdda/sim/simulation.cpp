@@ -89,17 +89,17 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   if (scene_.terrain && scene_.terrain->shape.vertices.empty())
     scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
   block_size_ = characteristic_block_size(scene_);
-  ctl_ = rc.contact_tolerance > 0 ? rc.contact_tolerance
-                                  : default_contact_tolerance(scene_, rc.max_displacement_ratio);
+  ContactHooks h;  // one detector serves the hooks and the default tolerance
+  if (!finder || !matcher) h = default_contact_hooks(scene_);
+  if (rc.contact_tolerance > 0)
+    ctl_ = rc.contact_tolerance;
+  else if (h.finder)
+    ctl_ = default_contact_tolerance(h.detector_ctl, scene_, rc.max_displacement_ratio);
+  else
+    ctl_ = default_contact_tolerance(scene_, rc.max_displacement_ratio);
   params_ = resolve_params(scene_, rc_, ctl_);
-  if (!finder || !matcher) {
-    ContactHooks h = default_contact_hooks(scene_);
-    finder_ = finder ? std::move(finder) : std::move(h.finder);
-    matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
-  } else {
-    finder_ = std::move(finder);
-    matcher_ = std::move(matcher);
-  }
+  finder_ = finder ? std::move(finder) : std::move(h.finder);
+  matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
   solver_ = std::make_unique<Solver>(
       rc.solver == SolverChoice::Cholmod ? SolverKind::Cholmod : SolverKind::BlockJacobiCG, rc.cg_tolerance);
   blocks_ = initial_block_states(scene_);

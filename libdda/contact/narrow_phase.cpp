@@ -1,6 +1,7 @@
 #include "contact/narrow_phase.h"
 
 #include <algorithm>
+#include <utility>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -75,6 +76,16 @@ void BlockFrame::prepare(const Polyhedron& p, const Topology& t) {
 }
 
 namespace {
+
+// Normal of an L-L candidate from the cross product c of its two edges: flipped into the
+// admissible side when one sign is admissible, else pointing along r and marked inadmissible.
+template <class Admissible>
+std::pair<Vec3, bool> oriented_ll_normal(const Vec3& c, const Vec3& r, const Admissible& ok) {
+  const Vec3 n = c.normalized();
+  if (ok(n)) return {n, true};
+  if (ok(-n)) return {-n, true};
+  return {n.dot(r) < 0 ? Vec3(-n) : n, false};
+}
 
 constexpr int kRankVV = 0, kRankVE = 1, kRankVF = 2, kRankEE = 3;
 
@@ -310,17 +321,7 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
     const Vec3 u = A.shape->vertices[other_end(TA, ea, p)] - P;
     const Vec3 c = u.cross(ev);
     if (c.norm() < tol.eps_ang * u.norm() * ev.norm()) continue;
-    Vec3 n = c.normalized();
-    bool adm;
-    if (okB(n)) {
-      adm = true;
-    } else if (okB(-n)) {
-      n = -n;
-      adm = true;
-    } else {
-      if (n.dot(r) < 0) n = -n;
-      adm = false;
-    }
+    auto [n, adm] = oriented_ll_normal(c, r, okB);
     adm = adm && sa.side(n, +1);
     out.push_back({n, n.dot(r), adm, 1, false, -1, ea, e});
   }
@@ -374,17 +375,7 @@ void vv_candidates(const BlockFrame& A, int p, const BlockFrame& B, int q, const
       const Vec3 v = B.shape->vertices[other_end(TB, eb, q)] - Q;
       const Vec3 c = u.cross(v);
       if (c.norm() < tol.eps_ang * u.norm() * v.norm()) continue;
-      Vec3 n = c.normalized();
-      bool adm;
-      if (ok(n)) {
-        adm = true;
-      } else if (ok(-n)) {
-        n = -n;
-        adm = true;
-      } else {
-        if (n.dot(r) < 0) n = -n;
-        adm = false;
-      }
+      const auto [n, adm] = oriented_ll_normal(c, r, ok);
       out.push_back({n, n.dot(r), adm, 1, false, -1, ea, eb});
     }
   }

@@ -13,7 +13,8 @@ option(DDA_BUILD_TESTS "Build the Catch2 test suite" ON)
 
 add_compile_options(-Wall -Wextra -pedantic)
 if(DDA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # -O1 keeps the sanitized test run short; the checks are the same.
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -10,4 +10,7 @@ ctest --test-dir build -LE slow --output-on-failure -j"$(nproc)"
 echo "== sanitizer build (ASan + UBSan) =="
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON -DDDA_BUILD_BENCH=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"
-ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" --output-on-failure -j"$(nproc)"
+# The real-DEM fast-vs-plain comparison (5 min under ASan) runs in the Release pass; its random-DEM
+# twin covers the same code here.
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" -E "real DEM: OBT window" \
+  --output-on-failure -j"$(nproc)"

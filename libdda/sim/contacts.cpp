@@ -13,9 +13,7 @@
 namespace dda {
 
 double default_contact_tolerance(const Scene& scene, double max_displacement_ratio) {
-  Scene s = scene;
-  if (s.terrain && s.terrain->shape.vertices.empty()) s.terrain->shape = build_terrain_shape(*s.terrain);
-  const ContactDetector det(s);
+  const ContactDetector det(scene);  // builds the OBT shape itself when the scene has none
   return default_contact_tolerance(det.default_ctl(), scene, max_displacement_ratio);
 }
 

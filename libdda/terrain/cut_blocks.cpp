@@ -76,21 +76,21 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   const double ax = std::max(0.5 * (cx1 - cx0), g.cell_size), ay = std::max(0.5 * (cy1 - cy0), g.cell_size);
   std::vector<double> slip = t.z;  // vertices not under the source keep their elevation
   std::vector<double> top = t.z;
-  std::vector<char> lowered(t.z.size(), 0);
+  std::vector<char> done(t.z.size(), 0);  // vertex already lowered (or raised, on top)
   for (int c = 0; c < g.ncols; ++c)
     for (int r = 0; r < g.nrows; ++r) {
       if (!cut[static_cast<size_t>(c) * g.nrows + r]) continue;
       for (int dc = 0; dc <= 1; ++dc)
         for (int dr = 0; dr <= 1; ++dr) {
           const size_t v = static_cast<size_t>(g.vertex_id(c + dc, r + dr));
-          if (lowered[v]) continue;
+          if (done[v]) continue;
           const double ux = (g.vertex_x(c + dc) - mx) / ax, uy = (g.vertex_y(r + dr) - my) / ay;
           const double q = std::min(1.0, ux * ux + uy * uy);
           const double d = o.depth * (o.rim_fraction + (1 - o.rim_fraction) * (1 - q));
           if (o.on_top) top[v] = t.z[v] + d;
           else slip[v] = t.z[v] - d;
-          lowered[v] = 1;
-          if (slip[v] <= t.base_z)
+          done[v] = 1;
+          if (!o.on_top && slip[v] <= t.base_z)
             throw InputError("cutblocks: the slip surface reaches the terrain base at vertex " + std::to_string(v) +
                              "; give asc2obj a larger --base-depth or cut less deep");
         }

@@ -101,12 +101,14 @@ bool same(const ContactGeometry& a, const ContactGeometry& b) {
          (a.normal - b.normal).norm() <= 1e-14 && std::abs(a.area - b.area) <= 1e-14;
 }
 
-/// Random poses of three blocks over a rough OBT: fast and plain detection must agree.
-void fast_equals_plain(int poses, unsigned seed) {
-  std::mt19937 rng(seed);
+constexpr int kRoughCols = 14, kRoughRows = 12;
+constexpr double kRoughCell = 0.5;
+
+/// A rough random OBT (with a flat terrace) and three blocks: a cube, an L-prism, a wedge.
+Scene rough_scene(std::mt19937& rng, std::vector<Polyhedron>& shapes) {
   std::uniform_real_distribution<double> U(0, 1);
-  const int nc = 14, nr = 12;
-  const double dl = 0.5;
+  const int nc = kRoughCols, nr = kRoughRows;
+  const double dl = kRoughCell;
   ObtGrid g;
   g.ncols = nc;
   g.nrows = nr;
@@ -120,13 +122,39 @@ void fast_equals_plain(int poses, unsigned seed) {
     for (int r = 2; r <= 5; ++r) z[g.vertex_id(c, r)] = 0.3;
   Scene scene;
   scene.terrain = make_terrain(nc, nr, dl, z, -2);
-  const std::vector<Polyhedron> shapes = {centred(box(1, 1, 1)), centred(l_prism(0.5)), centred(wedge(0.8))};
+  shapes = {centred(box(1, 1, 1)), centred(l_prism(0.5)), centred(wedge(0.8))};
   for (size_t k = 0; k < shapes.size(); ++k) {
     Block b;
     b.name = "b" + std::to_string(k);
     b.shape = shapes[k];
     scene.blocks.push_back(b);
   }
+  return scene;
+}
+
+/// Shifts p vertically so that its lowest vertical gap over the terrain is `target`.
+void set_gap(Polyhedron& p, const Terrain& t, double target) {
+  double gap = 1e300;
+  for (const Vec3& v : p.vertices) gap = std::min(gap, v.z() - terrain_height(t, v.x(), v.y()));
+  for (Vec3& v : p.vertices) v.z() += target - gap;
+}
+
+void require_same(const std::vector<ContactGeometry>& fast, const std::vector<ContactGeometry>& plain) {
+  REQUIRE(fast.size() == plain.size());
+  for (size_t k = 0; k < fast.size(); ++k) {
+    INFO(describe(fast[k]) << " vs " << describe(plain[k]));
+    REQUIRE(same(fast[k], plain[k]));
+  }
+}
+
+/// Random poses of three blocks over a rough OBT: fast and plain detection must agree.
+void fast_equals_plain(int poses, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  const int nc = kRoughCols, nr = kRoughRows;
+  const double dl = kRoughCell;
+  std::vector<Polyhedron> shapes;
+  const Scene scene = rough_scene(rng, shapes);
   const ContactDetector det(scene);
   const double ctl = det.default_ctl();
   REQUIRE(ctl == Approx(0.05 * std::cbrt(0.5 * 0.8 * 0.48 * 0.8)));  // 0.05 L of the wedge, the smallest block
@@ -143,15 +171,12 @@ void fast_equals_plain(int poses, unsigned seed) {
       t.x() = std::clamp(t.x(), margin, nc * dl - margin);
       t.y() = std::clamp(t.y(), margin, nr * dl - margin);
       Polyhedron p = posed(shapes[k], R, t);
-      // Lowest vertical gap of the vertices over the terrain -> set a target gap.
-      double gap = 1e300;
-      for (const Vec3& v : p.vertices) gap = std::min(gap, v.z() - terrain_height(*scene.terrain, v.x(), v.y()));
       const double mode = U(rng);
       double target;
       if (mode < 0.5) target = (U(rng) * 2.5 - 1.0) * ctl;  // touching / slightly penetrating
       else if (mode < 0.8) target = (1 + U(rng) * 3) * ctl;  // near
       else target = 0.2 + U(rng);                             // far
-      for (Vec3& v : p.vertices) v.z() += target - gap;
+      set_gap(p, *scene.terrain, target);
       cur.push_back(p);
     }
     const auto fast = det.detect(cur, set);
@@ -159,11 +184,7 @@ void fast_equals_plain(int poses, unsigned seed) {
     unpruned.prune = false;  // the reference runs without the narrow-phase early-outs
     const auto plain = det.detect_plain(cur, unpruned);
     INFO("pose " << pose);
-    REQUIRE(fast.size() == plain.size());
-    for (size_t k = 0; k < fast.size(); ++k) {
-      INFO(describe(fast[k]) << " vs " << describe(plain[k]));
-      REQUIRE(same(fast[k], plain[k]));
-    }
+    require_same(fast, plain);
     n_contacts += static_cast<long>(fast.size());
     for (const auto& c : fast) {
       (c.block_j == kTerrain ? n_terrain : n_pairs) += 1;
@@ -183,7 +204,75 @@ void fast_equals_plain(int poses, unsigned seed) {
                              << n_types[2] << ", V-V " << n_types[3] << ")");
 }
 
+/// Three blocks moving along random trajectories over the rough OBT (random small rotations and
+/// translations per step, drifting down onto the terrain, into each other and away): detection
+/// with a Verlet skin, which replays recorded feature pairs while no vertex moved more than
+/// skin / 2, must find the same contacts as the plain search at every step.
+void skin_equals_plain(int steps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::vector<Polyhedron> shapes;
+  const Scene scene = rough_scene(rng, shapes);
+  const ContactDetector det(scene);
+  const double ctl = det.default_ctl();
+  DetectionSettings set;
+  set.skin = 0.5 * ctl;
+  DetectionSettings unpruned;
+  unpruned.prune = false;
+  const double W = kRoughCols * kRoughCell, H = kRoughRows * kRoughCell;
+  std::vector<Polyhedron> cur;
+  std::vector<Vec3> vel(shapes.size()), spin(shapes.size());
+  const Vec3 anchor(0.5 * W, 0.5 * H, 0);
+  for (size_t k = 0; k < shapes.size(); ++k) {
+    Polyhedron p = posed(shapes[k], random_rotation(rng), anchor + Vec3((U(rng) - 0.5) * 1.2, (U(rng) - 0.5) * 1.2, 0));
+    set_gap(p, *scene.terrain, 2 * ctl);
+    cur.push_back(p);
+  }
+  long contacts = 0, changes = 0;
+  size_t last = 0;
+  for (int s = 0; s < steps; ++s) {
+    for (size_t k = 0; k < cur.size(); ++k) {
+      // Per step: up to 0.02 CTL of travel and turns of up to 1e-3 rad; the velocity wanders and is
+      // pulled back towards the middle of the OBT and the terrain, so contacts open and close.
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& v : cur[k].vertices) c += v;
+      c /= static_cast<double>(cur[k].vertices.size());
+      double gap = 1e300;  // lowest vertical gap over the terrain; steered between -0.5 and 2.5 CTL
+      for (const Vec3& v : cur[k].vertices)
+        gap = std::min(gap, v.z() - terrain_height(*scene.terrain, v.x(), v.y()));
+      const double target = ctl * (1 + 1.5 * std::sin(2 * M_PI * s / 400.0 + 2.0 * k));
+      vel[k] += 0.002 * ctl * Vec3(U(rng) - 0.5, U(rng) - 0.5, 0);
+      vel[k] += 0.001 * ctl * Vec3(anchor.x() - c.x(), anchor.y() - c.y(), 0).normalized();
+      vel[k].z() = std::clamp(0.05 * (target - gap), -0.01 * ctl, 0.01 * ctl);
+      if (vel[k].norm() > 0.02 * ctl) vel[k] *= 0.02 * ctl / vel[k].norm();
+      spin[k] += 2e-4 * Vec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
+      if (spin[k].norm() > 1e-3) spin[k] *= 1e-3 / spin[k].norm();
+      const Mat3 R = Eigen::AngleAxisd(spin[k].norm(), spin[k].normalized()).toRotationMatrix();
+      for (Vec3& v : cur[k].vertices) v = c + vel[k] + R * (v - c);
+    }
+    const auto fast = det.detect(cur, set);
+    const auto plain = det.detect_plain(cur, unpruned);
+    INFO("step " << s);
+    require_same(fast, plain);
+    contacts += static_cast<long>(fast.size());
+    if (fast.size() != last) ++changes;
+    last = fast.size();
+  }
+  const DetectionCounters& n = det.counters();
+  // Not vacuous: contacts come and go, most steps replay, and the pairs were re-recorded often.
+  CHECK(contacts > steps);
+  CHECK(changes > steps / 100);
+  CHECK(n.replays > steps / 2);
+  CHECK(n.full_searches > 5);
+  WARN("skin == plain over " << steps << " steps: " << contacts << " contacts, " << n.full_searches
+                             << " full searches, " << n.replays << " replays");
+}
+
 }  // namespace
+
+TEST_CASE("Verlet skin replay == plain search along random trajectories", "[contact][detector]") {
+  skin_equals_plain(3000, 4242u);
+}
 
 TEST_CASE("OBT window + sweep and prune == plain search, 500 random poses", "[contact][detector]") {
   fast_equals_plain(500, 12345u);

@@ -33,6 +33,51 @@ struct ContactDetector::Impl {
   mutable std::vector<Box> sweep;
   mutable std::vector<int> active;
 
+  // Verlet cache (DetectionSettings::skin): the pairs recorded by the last full search and the
+  // block vertices at that time.
+  struct PairRecord {
+    int i = 0, j = kTerrain;
+    RecordedPairs pairs;
+  };
+  mutable std::vector<PairRecord> recorded;
+  mutable size_t n_recorded = 0;
+  mutable std::vector<std::vector<Vec3>> recorded_pose;
+  mutable bool recorded_valid = false;
+  mutable double recorded_ctl = 0, recorded_skin = 0;
+  mutable bool recorded_prune = true;
+  mutable DetectionCounters counters;
+
+  /// Runs the narrow phase of pair (i, j); when recording, keeps its feature pairs.
+  void pair_phase(int i, int j, const FeatureSubset& sub, const NarrowTolerances& tol, double skin,
+                  std::vector<ContactGeometry>& out) const {
+    const BlockFrame& fj = j == kTerrain ? terrain_frame : frames[j];
+    if (skin <= 0) {
+      narrow_phase(frames[i], fj, sub, tol, i, j, out);
+      return;
+    }
+    if (n_recorded == recorded.size()) recorded.emplace_back();
+    PairRecord& r = recorded[n_recorded];
+    narrow_phase(frames[i], fj, sub, tol, i, j, out, &r.pairs, skin);
+    if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
+    r.i = i;
+    r.j = j;
+    ++n_recorded;
+  }
+
+  /// True if every block vertex is within `r` of where it was at the last recording.
+  bool pose_within(const std::vector<Polyhedron>& blocks, double r) const {
+    if (recorded_pose.size() != blocks.size()) return false;
+    const double r2 = r * r;
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      const auto& now = blocks[b].vertices;
+      const auto& then = recorded_pose[b];
+      if (now.size() != then.size()) return false;
+      for (size_t v = 0; v < now.size(); ++v)
+        if ((now[v] - then[v]).squaredNorm() > r2) return false;
+    }
+    return true;
+  }
+
   void prepare_frames(const std::vector<Polyhedron>& blocks) const {
     if (blocks.size() != topo.size())
       throw std::invalid_argument("ContactDetector: block count differs from the scene");
@@ -44,6 +89,7 @@ struct ContactDetector::Impl {
 
   /// Terrain candidate faces for block frame f (paper eq. 6-9); false if the early exit applies.
   bool terrain_window(const BlockFrame& f, double ctl) const {
+    // (ctl here is the reach: CTL, or CTL + skin while recording.)
     faces.clear();
     verts.clear();
     edges.clear();
@@ -148,6 +194,8 @@ bool sort_less(const ContactGeometry& a, const ContactGeometry& b) {
 }
 }  // namespace
 
+const DetectionCounters& ContactDetector::counters() const { return impl_->counters; }
+
 std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
                                                      const DetectionSettings& settings) const {
   const Impl& m = *impl_;
@@ -156,25 +204,43 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
   tol.prune = settings.prune;
   std::vector<ContactGeometry> out;
-  // Block pairs: sweep and prune along x on boxes enlarged by ctl/2 each side.
+  const double skin = settings.skin > 0 ? settings.skin : 0;
+  if (skin > 0 && m.recorded_valid && m.recorded_ctl == ctl && m.recorded_skin == skin &&
+      m.recorded_prune == settings.prune && m.pose_within(blocks, 0.5 * skin)) {
+    // Replay: no block moved more than skin / 2, every contact is among the recorded pairs.
+    ++m.counters.replays;
+    for (size_t k = 0; k < m.n_recorded; ++k) {
+      const Impl::PairRecord& r = m.recorded[k];
+      narrow_phase_recorded(m.frames[r.i], r.j == kTerrain ? m.terrain_frame : m.frames[r.j], r.pairs, tol, r.i,
+                            r.j, out);
+    }
+    // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
+    if (!std::is_sorted(out.begin(), out.end(), sort_less)) std::sort(out.begin(), out.end(), sort_less);
+    return out;
+  }
+  ++m.counters.full_searches;
+  m.n_recorded = 0;
+  const double reach = ctl + skin;  // boxes and windows look this far while recording
+  // Block pairs: sweep and prune along x on boxes enlarged by reach/2 each side.
   const int nb = static_cast<int>(blocks.size());
   m.sweep.clear();
-  for (int b = 0; b < nb; ++b) m.sweep.push_back({m.frames[b].lo.x() - 0.5 * ctl, m.frames[b].hi.x() + 0.5 * ctl, b});
+  for (int b = 0; b < nb; ++b)
+    m.sweep.push_back({m.frames[b].lo.x() - 0.5 * reach, m.frames[b].hi.x() + 0.5 * reach, b});
   std::sort(m.sweep.begin(), m.sweep.end(), [](const Impl::Box& a, const Impl::Box& b) { return a.lo < b.lo; });
   m.active.clear();
   for (const Impl::Box& s : m.sweep) {
     size_t w = 0;
     for (size_t k = 0; k < m.active.size(); ++k) {
       const int a = m.active[k];
-      if (m.frames[a].hi.x() + 0.5 * ctl < s.lo) continue;  // left the sweep
+      if (m.frames[a].hi.x() + 0.5 * reach < s.lo) continue;  // left the sweep
       m.active[w++] = a;
       const BlockFrame& fa = m.frames[a];
       const BlockFrame& fb = m.frames[s.b];
-      if (fa.lo.y() > fb.hi.y() + ctl || fb.lo.y() > fa.hi.y() + ctl || fa.lo.z() > fb.hi.z() + ctl ||
-          fb.lo.z() > fa.hi.z() + ctl)
+      if (fa.lo.y() > fb.hi.y() + reach || fb.lo.y() > fa.hi.y() + reach || fa.lo.z() > fb.hi.z() + reach ||
+          fb.lo.z() > fa.hi.z() + reach)
         continue;
       const int i = std::min(a, s.b), j = std::max(a, s.b);
-      narrow_phase(m.frames[i], m.frames[j], FeatureSubset{}, tol, i, j, out);
+      m.pair_phase(i, j, FeatureSubset{}, tol, skin, out);
     }
     m.active.resize(w);
     m.active.push_back(s.b);
@@ -182,13 +248,27 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   // Block-terrain via the OBT cell window.
   if (m.has_terrain) {
     for (int b = 0; b < nb; ++b) {
-      if (!m.terrain_window(m.frames[b], ctl)) continue;
+      if (!m.terrain_window(m.frames[b], reach)) continue;
       FeatureSubset sub;
       sub.faces = &m.faces;
       sub.vertices = &m.verts;
       sub.edges = &m.edges;
-      narrow_phase(m.frames[b], m.terrain_frame, sub, tol, b, kTerrain, out);
+      m.pair_phase(b, kTerrain, sub, tol, skin, out);
     }
+  }
+  m.recorded_valid = skin > 0;
+  if (m.recorded_valid) {
+    // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
+    auto rank = [](const Impl::PairRecord& r) {
+      return std::make_pair(r.i, r.j == kTerrain ? std::numeric_limits<int>::max() : r.j);
+    };
+    std::sort(m.recorded.begin(), m.recorded.begin() + static_cast<long>(m.n_recorded),
+              [&](const Impl::PairRecord& a, const Impl::PairRecord& b) { return rank(a) < rank(b); });
+    m.recorded_ctl = ctl;
+    m.recorded_skin = skin;
+    m.recorded_prune = settings.prune;
+    m.recorded_pose.resize(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) m.recorded_pose[b] = blocks[b].vertices;
   }
   std::sort(out.begin(), out.end(), sort_less);
   return out;

@@ -14,6 +14,15 @@ namespace dda {
 struct DetectionSettings {
   double ctl = 0;  // contact tolerance, m; 0 = derive from block sizes (default_ctl)
   bool prune = true;  // exact early-outs of the narrow phase (NarrowTolerances::prune); off for tests
+  /// Verlet skin (m), 0 = off. With a skin, detect() records the feature pairs within CTL + skin
+  /// and, while no block vertex has moved more than skin / 2 since, looks only at those: the same
+  /// contacts for a fraction of the work when blocks move little per step.
+  double skin = 0;
+};
+
+/// How often detect() searched in full and how often it replayed recorded pairs.
+struct DetectionCounters {
+  long full_searches = 0, replays = 0;
 };
 
 class ContactDetector {
@@ -30,6 +39,7 @@ class ContactDetector {
   /// Output sorted by (block_i, block_j, type, features). Not reentrant on one detector.
   std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks,
                                       const DetectionSettings& settings) const;
+  const DetectionCounters& counters() const;
   /// Reference: all block pairs, and every terrain face. Same contacts as detect().
   std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks,
                                             const DetectionSettings& settings) const;

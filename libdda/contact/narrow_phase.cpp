@@ -401,198 +401,264 @@ Scratch& scratch() {
   return s;
 }
 
+/// One vertex pass: vertices of A (the vertex owner) against features of B, with the roles and
+/// the contact ids fixed. The try_* functions are the exact tests of one feature pair; the loops
+/// of vertex_pass and the replay of recorded pairs (narrow_phase_cached) both call them, so the
+/// two give the same contacts.
+struct VertexPass {
+  const BlockFrame& FA;
+  const BlockFrame& FB;
+  bool a_is_i;
+  const NarrowTolerances& tol;
+  int id_i, id_j;
+  Scratch& S;
+
+  Cand point_candidate(int rank, ContactType type, double d0) const {
+    Cand c;
+    c.rank = rank;
+    c.g.type = type;
+    c.g.block_i = id_i;
+    c.g.block_j = id_j;
+    c.g.d0 = d0;
+    return c;
+  }
+
+  /// V-F (4.1 steps 1-3, 6); `first` = first candidate of vertex p (cluster de-duplication).
+  void try_vf(int p, int f, size_t first) const {
+    const Topology& TB = *FB.topo;
+    const double ctl = tol.ctl;
+    const Vec3& P = FA.shape->vertices[p];
+    if (!in_box(P, FB.face_lo[f], FB.face_hi[f], ctl)) return;
+    const Vec3& n = FB.face_n[f];
+    const double d = n.dot(P) - FB.face_off[f];
+    if (d < -ctl || d > ctl) return;
+    const Vec3 y = P - d * n;
+    if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
+    if (!star_side(FA, p, n, +1, tol.eps_adm)) return;
+    const int cl = TB.cluster[f];
+    for (size_t k = first; k < S.cands.size(); ++k) {
+      Cand& c = S.cands[k];
+      if (c.rank == kRankVF && c.cluster == cl) {
+        if (f < c.face) {
+          c.face = f;
+          (a_is_i ? c.g.feature_j : c.g.feature_i) = ffeat(f);
+        }
+        return;
+      }
+    }
+    Cand c = point_candidate(kRankVF, ContactType::VertexFace, d);
+    c.cluster = cl;
+    c.face = f;
+    if (a_is_i) {
+      c.g.plane_owner_i = false;
+      c.g.feature_i = vfeat(p);
+      c.g.feature_j = ffeat(f);
+      c.g.point_i = P;
+      c.g.point_j = y;
+      c.g.normal = n;
+    } else {
+      c.g.plane_owner_i = true;
+      c.g.feature_i = ffeat(f);
+      c.g.feature_j = vfeat(p);
+      c.g.point_i = y;
+      c.g.point_j = P;
+      c.g.normal = -n;
+    }
+    S.cands.push_back(c);
+  }
+
+  /// V-E on a convex edge (4.1 step 4).
+  void try_ve(int p, int e) const {
+    const Topology& TB = *FB.topo;
+    const Polyhedron& PB = *FB.shape;
+    const double ctl = tol.ctl;
+    const Vec3& P = FA.shape->vertices[p];
+    if (!in_box(P, FB.edge_lo[e], FB.edge_hi[e], ctl)) return;
+    const Vec3& xa = PB.vertices[TB.edge_v[e][0]];
+    const Vec3& xb = PB.vertices[TB.edge_v[e][1]];
+    const Vec3 ev = xb - xa;
+    const double l2 = ev.squaredNorm(), l = std::sqrt(l2);
+    const double t = (P - xa).dot(ev) / l2;
+    if (t * l <= tol.eps_pos || t * l >= l - tol.eps_pos) return;
+    const Vec3 q = xa + t * ev;
+    const Vec3 r = P - q;
+    if (r.squaredNorm() > ctl * ctl) return;
+    Vec3 w1, w2, evv;
+    edge_wedge(FB, e, w1, w2, evv);
+    if (r.dot(w1) > tol.eps_pos || r.dot(w2) > tol.eps_pos) return;
+    ve_candidates(FA, p, FB, e, q, tol, S.cnd);
+    const int pick = choose(S.cnd);
+    if (pick < 0) return;
+    const Cnd& ch = S.cnd[pick];
+    Cand c = point_candidate(kRankVE, ContactType::VertexEdge, ch.d);
+    if (a_is_i) {
+      c.g.plane_owner_i = false;
+      c.g.feature_i = vfeat(p);
+      c.g.feature_j = efeat(TB, e);
+      c.g.point_i = P;
+      c.g.point_j = q;
+      c.g.normal = ch.n;
+    } else {
+      c.g.plane_owner_i = true;
+      c.g.feature_i = efeat(TB, e);
+      c.g.feature_j = vfeat(p);
+      c.g.point_i = q;
+      c.g.point_j = P;
+      c.g.normal = -ch.n;
+    }
+    S.cands.push_back(c);
+  }
+
+  /// V-V between convex vertices, each in the other's exterior cone (4.1 step 5); pass 1 only.
+  void try_vv(int p, int qv) const {
+    const Topology& TA = *FA.topo;
+    const Topology& TB = *FB.topo;
+    const Polyhedron& PB = *FB.shape;
+    const double ctl = tol.ctl;
+    const Vec3& P = FA.shape->vertices[p];
+    const Vec3& Q = PB.vertices[qv];
+    const Vec3 r = P - Q;
+    if (r.squaredNorm() > ctl * ctl) return;
+    for (int k = TB.vedge_offset[qv]; k < TB.vedge_offset[qv + 1]; ++k) {
+      const Vec3 u = PB.vertices[other_end(TB, TB.vedges[k], qv)] - Q;
+      if (r.dot(u) > tol.eps_pos * u.norm()) return;
+    }
+    for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
+      const Vec3 u = FA.shape->vertices[other_end(TA, TA.vedges[k], p)] - P;
+      if ((-r).dot(u) > tol.eps_pos * u.norm()) return;
+    }
+    vv_candidates(FA, p, FB, qv, tol, S.cnd);
+    const int pick = choose(S.cnd);
+    if (pick < 0) return;
+    const Cnd& ch = S.cnd[pick];
+    Cand c = point_candidate(kRankVV, ContactType::VertexVertex, ch.d);
+    c.g.plane_owner_i = ch.owner_a;
+    c.g.feature_i = vfeat(p);
+    c.g.feature_j = vfeat(qv);
+    c.g.point_i = P;
+    c.g.point_j = Q;
+    c.g.normal = ch.n;
+    S.cands.push_back(c);
+  }
+};
+
 /// Vertices of A (the vertex owner) against faces, convex edges and convex vertices of B.
+/// With `rec`, also records every pair within `loose` (>= CTL) of each other by a bound that
+/// holds for every later pose in which no vertex moved more than (loose - CTL) / 2: the plane
+/// distance and the face box for V-F, the segment distance for V-E, |P - Q| for V-V.
 void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowTolerances& tol, int id_i, int id_j,
-                 Scratch& S) {
+                 Scratch& S, std::vector<FeaturePair>* rec, double loose) {
+  const VertexPass V{*A.F, *B.F, a_is_i, tol, id_i, id_j, S};
   const BlockFrame& FA = *A.F;
   const BlockFrame& FB = *B.F;
   const Topology& TA = *FA.topo;
   const Topology& TB = *FB.topo;
   const Polyhedron& PB = *FB.shape;
-  const double ctl = tol.ctl;
+  const double reach = rec ? loose : tol.ctl;
   each(A.verts, TA.num_vertices, [&](int p) {
     if (TA.vertex_kind[p] == VertexKind::Flat) return;
     const Vec3& P = FA.shape->vertices[p];
-    if (!in_box(P, B.lo, B.hi, ctl)) return;
+    if (!in_box(P, B.lo, B.hi, reach)) return;
     const size_t first = S.cands.size();
-    // V-F (4.1 steps 1-3, 6).
     each(B.faces, TB.num_faces, [&](int f) {
-      if (!in_box(P, FB.face_lo[f], FB.face_hi[f], ctl)) return;
-      const Vec3& n = FB.face_n[f];
-      const double d = n.dot(P) - FB.face_off[f];
-      if (d < -ctl || d > ctl) return;
-      const Vec3 y = P - d * n;
-      if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
-      if (!star_side(FA, p, n, +1, tol.eps_adm)) return;
-      const int cl = TB.cluster[f];
-      for (size_t k = first; k < S.cands.size(); ++k) {
-        Cand& c = S.cands[k];
-        if (c.rank == kRankVF && c.cluster == cl) {
-          if (f < c.face) {
-            c.face = f;
-            (a_is_i ? c.g.feature_j : c.g.feature_i) = ffeat(f);
-          }
-          return;
-        }
-      }
-      Cand c;
-      c.rank = kRankVF;
-      c.cluster = cl;
-      c.face = f;
-      c.g.type = ContactType::VertexFace;
-      c.g.block_i = id_i;
-      c.g.block_j = id_j;
-      c.g.d0 = d;
-      if (a_is_i) {
-        c.g.plane_owner_i = false;
-        c.g.feature_i = vfeat(p);
-        c.g.feature_j = ffeat(f);
-        c.g.point_i = P;
-        c.g.point_j = y;
-        c.g.normal = n;
-      } else {
-        c.g.plane_owner_i = true;
-        c.g.feature_i = ffeat(f);
-        c.g.feature_j = vfeat(p);
-        c.g.point_i = y;
-        c.g.point_j = P;
-        c.g.normal = -n;
-      }
-      S.cands.push_back(c);
+      if (rec && in_box(P, FB.face_lo[f], FB.face_hi[f], loose) &&
+          std::abs(FB.face_n[f].dot(P) - FB.face_off[f]) <= loose)
+        rec->push_back({FeaturePair::kVF, p, f});
+      V.try_vf(p, f, first);
     });
-    // V-E on convex edges (4.1 step 4).
     each(B.edges, TB.num_edges(), [&](int e) {
       if (TB.edge_kind[e] != EdgeKind::Convex) return;
-      if (!in_box(P, FB.edge_lo[e], FB.edge_hi[e], ctl)) return;
-      const Vec3& xa = PB.vertices[TB.edge_v[e][0]];
-      const Vec3& xb = PB.vertices[TB.edge_v[e][1]];
-      const Vec3 ev = xb - xa;
-      const double l2 = ev.squaredNorm(), l = std::sqrt(l2);
-      const double t = (P - xa).dot(ev) / l2;
-      if (t * l <= tol.eps_pos || t * l >= l - tol.eps_pos) return;
-      const Vec3 q = xa + t * ev;
-      const Vec3 r = P - q;
-      if (r.squaredNorm() > ctl * ctl) return;
-      Vec3 w1, w2, evv;
-      edge_wedge(FB, e, w1, w2, evv);
-      if (r.dot(w1) > tol.eps_pos || r.dot(w2) > tol.eps_pos) return;
-      ve_candidates(FA, p, FB, e, q, tol, S.cnd);
-      const int pick = choose(S.cnd);
-      if (pick < 0) return;
-      const Cnd& ch = S.cnd[pick];
-      Cand c;
-      c.rank = kRankVE;
-      c.g.type = ContactType::VertexEdge;
-      c.g.block_i = id_i;
-      c.g.block_j = id_j;
-      c.g.d0 = ch.d;
-      if (a_is_i) {
-        c.g.plane_owner_i = false;
-        c.g.feature_i = vfeat(p);
-        c.g.feature_j = efeat(TB, e);
-        c.g.point_i = P;
-        c.g.point_j = q;
-        c.g.normal = ch.n;
-      } else {
-        c.g.plane_owner_i = true;
-        c.g.feature_i = efeat(TB, e);
-        c.g.feature_j = vfeat(p);
-        c.g.point_i = q;
-        c.g.point_j = P;
-        c.g.normal = -ch.n;
-      }
-      S.cands.push_back(c);
+      if (rec && in_box(P, FB.edge_lo[e], FB.edge_hi[e], loose) &&
+          seg_dist2(P, PB.vertices[TB.edge_v[e][0]], PB.vertices[TB.edge_v[e][1]]) <= loose * loose)
+        rec->push_back({FeaturePair::kVE, p, e});
+      V.try_ve(p, e);
     });
-    // V-V between convex vertices, each in the other's exterior cone (4.1 step 5); once, in pass 1.
     if (!a_is_i || TA.vertex_kind[p] != VertexKind::Convex) return;
     each(B.verts, TB.num_vertices, [&](int qv) {
       if (TB.vertex_kind[qv] != VertexKind::Convex) return;
-      const Vec3& Q = PB.vertices[qv];
-      const Vec3 r = P - Q;
-      if (r.squaredNorm() > ctl * ctl) return;
-      for (int k = TB.vedge_offset[qv]; k < TB.vedge_offset[qv + 1]; ++k) {
-        const Vec3 u = PB.vertices[other_end(TB, TB.vedges[k], qv)] - Q;
-        if (r.dot(u) > tol.eps_pos * u.norm()) return;
-      }
-      for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
-        const Vec3 u = FA.shape->vertices[other_end(TA, TA.vedges[k], p)] - P;
-        if ((-r).dot(u) > tol.eps_pos * u.norm()) return;
-      }
-      vv_candidates(FA, p, FB, qv, tol, S.cnd);
-      const int pick = choose(S.cnd);
-      if (pick < 0) return;
-      const Cnd& ch = S.cnd[pick];
-      Cand c;
-      c.rank = kRankVV;
-      c.g.type = ContactType::VertexVertex;
-      c.g.block_i = id_i;
-      c.g.block_j = id_j;
-      c.g.plane_owner_i = ch.owner_a;
-      c.g.feature_i = vfeat(p);
-      c.g.feature_j = vfeat(qv);
-      c.g.point_i = P;
-      c.g.point_j = Q;
-      c.g.normal = ch.n;
-      c.g.d0 = ch.d;
-      S.cands.push_back(c);
+      if (rec && (P - PB.vertices[qv]).squaredNorm() <= loose * loose) rec->push_back({FeaturePair::kVV, p, qv});
+      V.try_vv(p, qv);
     });
   });
 }
 
-/// Crossing E-E between convex edges (4.2).
-void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id_i, int id_j, Scratch& S) {
+/// Crossing E-E of convex edges e1 of I and e2 of J (4.2).
+void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const NarrowTolerances& tol, int id_i,
+            int id_j, Scratch& S) {
+  const Topology& TI = *FI.topo;
+  const Topology& TJ = *FJ.topo;
+  const double ctl = tol.ctl, ep = tol.eps_pos, ea_ = tol.eps_adm;
+  if (!boxes_overlap(FI.edge_lo[e1], FI.edge_hi[e1], FJ.edge_lo[e2], FJ.edge_hi[e2], ctl)) return;
+  const Vec3& x1 = FI.shape->vertices[TI.edge_v[e1][0]];
+  const Vec3& x2 = FI.shape->vertices[TI.edge_v[e1][1]];
+  const Vec3 a = x2 - x1;
+  const double aa = a.squaredNorm(), la = std::sqrt(aa);
+  const Vec3& x3 = FJ.shape->vertices[TJ.edge_v[e2][0]];
+  const Vec3& x4 = FJ.shape->vertices[TJ.edge_v[e2][1]];
+  const Vec3 b = x4 - x3;
+  const double bb = b.squaredNorm(), lb = std::sqrt(bb);
+  const Vec3 cr = a.cross(b);
+  const double crn = cr.norm();
+  if (crn < tol.eps_ang * la * lb) return;
+  const Vec3 w = x1 - x3;
+  const double ab = a.dot(b), aw = a.dot(w), bw = b.dot(w);
+  const double den = aa * bb - ab * ab;
+  const double s = (ab * bw - bb * aw) / den;
+  const double t = (aa * bw - ab * aw) / den;
+  if (s * la <= ep || s * la >= la - ep || t * lb <= ep || t * lb >= lb - ep) return;
+  Vec3 n = cr / crn;
+  if (!in_cone(FJ, e2, n, ea_)) {
+    n = -n;
+    if (!in_cone(FJ, e2, n, ea_)) return;
+  }
+  if (!in_cone(FI, e1, -n, ea_)) return;
+  const Vec3 P = x1 + s * a, Q = x3 + t * b;
+  const double d0 = n.dot(P - Q);
+  if (d0 < -ctl || d0 > ctl) return;
+  Cand c;
+  c.rank = kRankEE;
+  c.g.type = ContactType::EdgeEdge;
+  c.g.block_i = id_i;
+  c.g.block_j = id_j;
+  c.g.plane_owner_i = false;
+  c.g.feature_i = efeat(TI, e1);
+  c.g.feature_j = efeat(TJ, e2);
+  c.g.point_i = P;
+  c.g.point_j = Q;
+  c.g.normal = n;
+  c.g.d0 = d0;
+  S.cands.push_back(c);
+}
+
+/// Crossing E-E between convex edges (4.2). With `rec`, also records the pairs whose boxes
+/// overlap within `loose` and whose lines are within `loose` (a lower bound of the segment
+/// distance; near-parallel pairs are always kept, they may turn).
+void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id_i, int id_j, Scratch& S,
+               std::vector<FeaturePair>* rec, double loose) {
   const BlockFrame& FI = *I.F;
   const BlockFrame& FJ = *J.F;
   const Topology& TI = *FI.topo;
   const Topology& TJ = *FJ.topo;
-  const double ctl = tol.ctl, ep = tol.eps_pos, ea_ = tol.eps_adm;
+  const double reach = rec ? loose : tol.ctl;
   each(I.edges, TI.num_edges(), [&](int e1) {
     if (TI.edge_kind[e1] != EdgeKind::Convex) return;
-    const Vec3& x1 = FI.shape->vertices[TI.edge_v[e1][0]];
-    const Vec3& x2 = FI.shape->vertices[TI.edge_v[e1][1]];
     const Vec3& lo1 = FI.edge_lo[e1];
     const Vec3& hi1 = FI.edge_hi[e1];
-    if (!boxes_overlap(lo1, hi1, J.lo, J.hi, ctl)) return;
-    const Vec3 a = x2 - x1;
-    const double aa = a.squaredNorm(), la = std::sqrt(aa);
+    if (!boxes_overlap(lo1, hi1, J.lo, J.hi, reach)) return;
     each(J.edges, TJ.num_edges(), [&](int e2) {
       if (TJ.edge_kind[e2] != EdgeKind::Convex) return;
-      if (!boxes_overlap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2], ctl)) return;
-      const Vec3& x3 = FJ.shape->vertices[TJ.edge_v[e2][0]];
-      const Vec3& x4 = FJ.shape->vertices[TJ.edge_v[e2][1]];
-      const Vec3 b = x4 - x3;
-      const double bb = b.squaredNorm(), lb = std::sqrt(bb);
-      const Vec3 cr = a.cross(b);
-      const double crn = cr.norm();
-      if (crn < tol.eps_ang * la * lb) return;
-      const Vec3 w = x1 - x3;
-      const double ab = a.dot(b), aw = a.dot(w), bw = b.dot(w);
-      const double den = aa * bb - ab * ab;
-      const double s = (ab * bw - bb * aw) / den;
-      const double t = (aa * bw - ab * aw) / den;
-      if (s * la <= ep || s * la >= la - ep || t * lb <= ep || t * lb >= lb - ep) return;
-      Vec3 n = cr / crn;
-      if (!in_cone(FJ, e2, n, ea_)) {
-        n = -n;
-        if (!in_cone(FJ, e2, n, ea_)) return;
+      if (!boxes_overlap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2], reach)) return;
+      if (rec) {
+        const Vec3& x1 = FI.shape->vertices[TI.edge_v[e1][0]];
+        const Vec3& x3 = FJ.shape->vertices[TJ.edge_v[e2][0]];
+        const Vec3 a = FI.shape->vertices[TI.edge_v[e1][1]] - x1;
+        const Vec3 b = FJ.shape->vertices[TJ.edge_v[e2][1]] - x3;
+        const Vec3 cr = a.cross(b);
+        const double crn = cr.norm();
+        if (crn <= 1e-3 * a.norm() * b.norm() || std::abs(cr.dot(x1 - x3)) <= loose * crn)
+          rec->push_back({FeaturePair::kEE, e1, e2});
       }
-      if (!in_cone(FI, e1, -n, ea_)) return;
-      const Vec3 P = x1 + s * a, Q = x3 + t * b;
-      const double d0 = n.dot(P - Q);
-      if (d0 < -ctl || d0 > ctl) return;
-      Cand c;
-      c.rank = kRankEE;
-      c.g.type = ContactType::EdgeEdge;
-      c.g.block_i = id_i;
-      c.g.block_j = id_j;
-      c.g.plane_owner_i = false;
-      c.g.feature_i = efeat(TI, e1);
-      c.g.feature_j = efeat(TJ, e2);
-      c.g.point_i = P;
-      c.g.point_j = Q;
-      c.g.normal = n;
-      c.g.d0 = d0;
-      S.cands.push_back(c);
+      try_ee(FI, FJ, e1, e2, tol, id_i, id_j, S);
     });
   });
 }
@@ -757,12 +823,18 @@ inline auto contact_key(const ContactGeometry& g) {
                          feature_key(g.feature_j));
 }
 
+void reduce_and_emit(Scratch& S, size_t n_point, const NarrowTolerances& tol, std::vector<ContactGeometry>& out);
+
 }  // namespace
 
 void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j, const NarrowTolerances& tol,
-                  int id_i, int id_j, std::vector<ContactGeometry>& out) {
+                  int id_i, int id_j, std::vector<ContactGeometry>& out, RecordedPairs* record, double skin) {
   Scratch& S = scratch();
   S.cands.clear();
+  if (record) record->clear();
+  // Recording looks at everything within CTL + skin: two features of blocks whose vertices each
+  // moved at most skin / 2 since are at most skin closer than they were.
+  const double reach = record ? tol.ctl + skin : tol.ctl;
   Side I, J;
   I.F = &fi;
   I.lo = fi.lo;
@@ -783,13 +855,13 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
     J.lo = fj.lo;
     J.hi = fj.hi;
   }
-  if (!boxes_overlap(I.lo, I.hi, J.lo, J.hi, tol.ctl)) return;
+  if (!boxes_overlap(I.lo, I.hi, J.lo, J.hi, reach)) return;
   if (tol.prune) {
     // Every test below needs its features within CTL of both blocks' boxes (a vertex in a face or
     // edge box enlarged by CTL, two edge boxes overlapping with CTL, |P - Q| <= CTL): only features
     // whose box meets R = (box_i + CTL) n (box_j + CTL) can take part. Flat vertices and non-convex
     // edges are never candidates either.
-    const double m = tol.ctl * (1 + 1e-9);
+    const double m = reach * (1 + 1e-9);
     const Vec3 rlo = I.lo.cwiseMax(J.lo) - Vec3::Constant(m);
     const Vec3 rhi = I.hi.cwiseMin(J.hi) + Vec3::Constant(m);
     auto filter = [&](const BlockFrame& F, const std::vector<int>* fs, const std::vector<int>* vs,
@@ -818,10 +890,43 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
     J.verts = &S.jv;
     J.edges = &S.je;
   }
-  vertex_pass(I, J, true, tol, id_i, id_j, S);
-  vertex_pass(J, I, false, tol, id_i, id_j, S);
+  vertex_pass(I, J, true, tol, id_i, id_j, S, record ? &record->vi : nullptr, reach);
+  vertex_pass(J, I, false, tol, id_i, id_j, S, record ? &record->vj : nullptr, reach);
   const size_t n_point = S.cands.size();
-  edge_pass(I, J, tol, id_i, id_j, S);
+  edge_pass(I, J, tol, id_i, id_j, S, record ? &record->ee : nullptr, reach);
+  reduce_and_emit(S, n_point, tol, out);
+}
+
+void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
+                           const NarrowTolerances& tol, int id_i, int id_j, std::vector<ContactGeometry>& out) {
+  Scratch& S = scratch();
+  S.cands.clear();
+  // The same tests in the same order as vertex_pass / edge_pass, on the recorded pairs only.
+  auto replay = [&](const VertexPass& V, const std::vector<FeaturePair>& list) {
+    int p = -1;
+    size_t first = 0;
+    for (const FeaturePair& fp : list) {
+      if (fp.a != p) {
+        p = fp.a;
+        first = S.cands.size();
+      }
+      if (fp.kind == FeaturePair::kVF) V.try_vf(fp.a, fp.b, first);
+      else if (fp.kind == FeaturePair::kVE) V.try_ve(fp.a, fp.b);
+      else V.try_vv(fp.a, fp.b);
+    }
+  };
+  replay(VertexPass{fi, fj, true, tol, id_i, id_j, S}, pairs.vi);
+  replay(VertexPass{fj, fi, false, tol, id_i, id_j, S}, pairs.vj);
+  const size_t n_point = S.cands.size();
+  for (const FeaturePair& fp : pairs.ee) try_ee(fi, fj, fp.a, fp.b, tol, id_i, id_j, S);
+  reduce_and_emit(S, n_point, tol, out);
+}
+
+namespace {
+
+/// 5.1 de-duplication and the 5.2 lower-hull reduction of the candidates in S (the first
+/// `n_point` are V-F / V-E / V-V, the rest E-E); appends the kept ones to `out`.
+void reduce_and_emit(Scratch& S, size_t n_point, const NarrowTolerances& tol, std::vector<ContactGeometry>& out) {
   if (S.cands.empty()) return;
   // 5.1: an E-E at the point of a lower-dimensional record is the same contact.
   for (size_t k = n_point; k < S.cands.size(); ++k) {
@@ -865,6 +970,8 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   for (const Cand& c : S.cands)
     if (!c.dropped) out.push_back(c.g);
 }
+
+}  // namespace
 
 std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl) {
   const Topology ti = build_topology(bi), tj = build_topology(bj);

@@ -45,10 +45,39 @@ struct BlockFrame {
   void prepare(const Polyhedron& p, const Topology& t);
 };
 
+/// A pair of features that may come into contact: a vertex of one block with a face, edge or
+/// vertex of the other (kVF, kVE, kVV), or two edges (kEE: a = edge of i, b = edge of j).
+struct FeaturePair {
+  enum Kind : int { kVF, kVE, kVV, kEE };
+  int kind = kVF;
+  int a = -1, b = -1;
+};
+
+/// The feature pairs of one block pair that the narrow phase has to look at while the blocks stay
+/// near the pose in which they were recorded (a Verlet list of features, contact-detection.md 8):
+/// vertices of i against features of j, vertices of j against features of i, edge pairs, each in
+/// the order the full search visits them.
+struct RecordedPairs {
+  std::vector<FeaturePair> vi, vj, ee;
+  void clear() {
+    vi.clear();
+    vj.clear();
+    ee.clear();
+  }
+};
+
 /// Full narrow phase. Contacts get block_i = id_i and block_j = id_j; j may be restricted to a
 /// subset of faces. Appends to `out` (sorted within the pair by type and features).
+/// With `record`, also stores in it every feature pair that can reach CTL while no vertex of
+/// either block moves more than `skin` / 2 from the current pose (the output is unchanged).
 void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j,
-                  const NarrowTolerances& tol, int id_i, int id_j, std::vector<ContactGeometry>& out);
+                  const NarrowTolerances& tol, int id_i, int id_j, std::vector<ContactGeometry>& out,
+                  RecordedPairs* record = nullptr, double skin = 0);
+
+/// The narrow phase over recorded pairs only: the same contacts as the full narrow phase as long
+/// as no vertex of either block moved more than skin / 2 since `pairs` was recorded.
+void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
+                           const NarrowTolerances& tol, int id_i, int id_j, std::vector<ContactGeometry>& out);
 
 /// Convenience for tests: builds topology and frames, block_i = 0, block_j = 1.
 std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl);

@@ -151,6 +151,11 @@ void ResultsWriter::finish(const Simulation& sim, const std::string& status, dou
   e["steps"] = sim.steps_done();
   e["time"] = sim.time();
   e["wall_seconds"] = wall_seconds;
+  const StageTimes& t = sim.stage_times();
+  e["stage_seconds"] = {{"detect", t.detect}, {"match", t.match},   {"assemble", t.assemble},
+                        {"solve", t.solve},   {"states", t.states}, {"update", t.update}};
+  e["attempts"] = t.attempts;
+  e["open_close_iterations"] = t.iterations;
   line(e.dump(), true);
 }
 

@@ -156,6 +156,9 @@ ContactHooks default_contact_hooks(const Scene& scene) {
   h.finder = [det](const std::vector<Polyhedron>& shapes, double ctl) {
     DetectionSettings ds;
     ds.ctl = ctl;
+    // Verlet skin: a full search only after some vertex moved CTL / 4 (tens of steps when blocks
+    // slide at the displacement limit); between, the recorded feature pairs are replayed.
+    ds.skin = 0.5 * ctl;
     return det->detect(shapes, ds);
   };
   h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,

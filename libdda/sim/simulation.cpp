@@ -2,6 +2,7 @@
 #include "sim/simulation.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "sim/contacts.h"
@@ -23,6 +24,20 @@ double characteristic_block_size(const Scene& scene) {
 }
 
 namespace {
+
+/// Adds the wall time since the last lap to a stage total.
+class StageClock {
+ public:
+  StageClock() : t_(std::chrono::steady_clock::now()) {}
+  void lap(double& total) {
+    const auto now = std::chrono::steady_clock::now();
+    total += std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t_;
+};
 
 StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
   StepParams p;
@@ -116,9 +131,14 @@ bool Simulation::finished() const {
 }
 
 std::vector<ContactGeometry> Simulation::detect_now() const {
-  std::vector<Polyhedron> shapes;
-  for (const BlockState& b : blocks_) shapes.push_back(b.shape);
-  return finder_(shapes, ctl_);
+  // The finder takes shapes; keep one copy whose face lists never change and refresh the vertices.
+  if (shapes_.size() != blocks_.size()) {
+    shapes_.clear();
+    for (const BlockState& b : blocks_) shapes_.push_back(b.shape);
+  } else {
+    for (size_t b = 0; b < blocks_.size(); ++b) shapes_[b].vertices = blocks_[b].shape.vertices;
+  }
+  return finder_(shapes_, ctl_);
 }
 
 Energies Simulation::energies() const {
@@ -131,21 +151,30 @@ Energies Simulation::energies() const {
 
 StepReport Simulation::step() {
   StepReport rep;
+  StageClock clock;
   // Stage 1: detect contacts in the start-of-step geometry.
   const std::vector<ContactGeometry> geometry = detect_now();
+  clock.lap(times_.detect);
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if touching.
   records_ = matcher_(records_, geometry, 0.0);
   project_shear_history(records_);
+  clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
   auto attempt = [&](double dt) {
     Attempt a;
     a.contacts = records_;
     BlockSystem& sys = system_;
+    slip_flips_.assign(a.contacts.size(), 0);
+    ++times_.attempts;
     for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
+      ++times_.iterations;
       assemble(sys, blocks_, a.contacts, fixed_, loads_, params_, dt);   // stage 3a
+      clock.lap(times_.assemble);
       a.D = solver_->solve(sys);                                          // stage 3b
-      const StateUpdate u = update_contact_states(a.contacts, blocks_, a.D, params_);  // stage 3c
+      clock.lap(times_.solve);
+      const StateUpdate u = update_contact_states(a.contacts, blocks_, a.D, params_, &slip_flips_);  // stage 3c
+      clock.lap(times_.states);
       a.max_penetration = u.max_penetration;
       if (u.changes == 0) {
         a.converged = true;
@@ -154,6 +183,7 @@ StepReport Simulation::step() {
     }
     a.iterations = std::min(a.iterations, params_.open_close_limit);
     a.max_displacement = max_vertex_displacement(blocks_, a.D);
+    clock.lap(times_.states);
     return a;
   };
   double dt = dt_control_.current();
@@ -193,6 +223,7 @@ StepReport Simulation::step() {
   time_ += dt;
   ++steps_;
   dt_control_.accepted(a.max_displacement, params_.max_displacement);
+  clock.lap(times_.update);
 
   rep.step = steps_;
   rep.time = time_;

@@ -39,6 +39,13 @@ struct StepReport {
   int open = 0, locked = 0, sliding = 0;  // contact counts by state after the step
 };
 
+/// Wall time spent in each stage of step(), summed over the run (s). Cheap enough to keep on:
+/// a few clock reads per step. "update" is stage 4 (history, geometry, velocities).
+struct StageTimes {
+  double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;
+  long attempts = 0, iterations = 0;  // dt attempts and open-close iterations in them
+};
+
 class Simulation {
  public:
   /// Takes copies; the scene must have passed validate_run (sim/validate_run.h).
@@ -62,6 +69,7 @@ class Simulation {
   const std::vector<ContactRecord>& contacts() const { return records_; }
   const std::vector<TrackedPoint>& measured_points() const { return measured_; }
   Energies energies() const;
+  const StageTimes& stage_times() const { return times_; }
 
   /// Contacts of the current geometry (for start-of-run checks), without changing the state.
   std::vector<ContactGeometry> detect_now() const;
@@ -83,6 +91,9 @@ class Simulation {
   double time_ = 0;
   long steps_ = 0;
   double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0;
+  StageTimes times_;
+  mutable std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
+  std::vector<std::uint8_t> slip_flips_;  // per contact, within one try (update_contact_states)
 };
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).

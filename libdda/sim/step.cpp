@@ -125,11 +125,17 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 
 StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
                                   const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                                  const StepParams& p) {
+                                  const StepParams& p, std::vector<std::uint8_t>* slip_flips) {
   StateUpdate out;
-  for (ContactRecord& c : contacts) {
+  if (slip_flips) slip_flips->resize(contacts.size(), 0);
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    ContactRecord& c = contacts[k];
     const ContactEval ev = evaluate_contact(c, blocks, D, p);
     const ContactState before = c.state;
+    // A contact that already switched between locked and sliding kMaxSlipFlips times in this try
+    // sits at the stick-slip limit; either state carries the same force, so keep it. It may still
+    // open (tension), and an open contact still closes when it penetrates.
+    const bool pinned = slip_flips && (*slip_flips)[k] >= kMaxSlipFlips && c.state != ContactState::Open;
     if (c.state == ContactState::Open) {
       if (ev.d < -p.close_tolerance) {  // it penetrates: close, locked with a fresh shear spring
         c.state = ContactState::Locked;
@@ -139,6 +145,8 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
     } else if (ev.d > p.open_tolerance) {  // the spring would pull: open
       c.state = ContactState::Open;
       c.normal_force = 0;
+    } else if (pinned) {
+      c.normal_force = ev.normal_force;
     } else if (c.state == ContactState::Locked) {
       const double demand = p.shear_stiffness * ev.shear.norm();
       const double strength = ev.normal_force * p.tan_phi + (c.has_slid ? 0.0 : p.cohesion * c.geom.area);
@@ -164,7 +172,10 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
         }
       }
     }
-    if (c.state != before) ++out.changes;
+    if (c.state != before) {
+      ++out.changes;
+      if (slip_flips && before != ContactState::Open && c.state != ContactState::Open) ++(*slip_flips)[k];
+    }
     if (c.state != ContactState::Open) out.max_penetration = std::max(out.max_penetration, -ev.d);
   }
   return out;

@@ -66,9 +66,13 @@ struct StateUpdate {
   int changes = 0;
   double max_penetration = 0;  // largest -d over contacts that are closed after the update (m)
 };
+/// `slip_flips` (optional, one entry per contact, zeroed at the start of each try at a step)
+/// counts locked <-> sliding switches: after kMaxSlipFlips in one try a contact keeps its closed
+/// state for the rest of the try (stick-slip chatter at zero relative velocity; docs/departures.md).
+constexpr int kMaxSlipFlips = 2;
 StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
                                   const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                                  const StepParams& p);
+                                  const StepParams& p, std::vector<std::uint8_t>* slip_flips = nullptr);
 
 /// Largest vertex displacement of the step map of D over all blocks (m).
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);

@@ -84,8 +84,16 @@ if oc:
     print(f"contacts after the last step: open {last[0]}, locked {last[1]}, sliding {last[2]}")
     if n >= 10:
         k = n // 10
-        print(f"ms/step is not in the results file per step; open-close mean in the first / last tenth: "
-              f"{sum(oc[:k]) / k:.2f} / {sum(oc[-k:]) / k:.2f}")
+        print(f"open-close mean in the first / last tenth: {sum(oc[:k]) / k:.2f} / {sum(oc[-k:]) / k:.2f}")
+if end and "stage_seconds" in end:
+    st = end["stage_seconds"]
+    tot = sum(st.values())
+    print("breakdown (wall s, ms/step, share of the stage total):")
+    for name in ("detect", "match", "assemble", "solve", "states", "update"):
+        v = st.get(name, 0.0)
+        print(f"  {name:9s} {v:8.2f} s  {1e3 * v / max(n, 1):7.3f} ms/step  {100 * v / tot if tot else 0:5.1f} %")
+    print(f"  (tries at a step {end['attempts']}, open-close iterations {end['open_close_iterations']}, "
+          f"{end['open_close_iterations'] / max(end['attempts'], 1):.2f} per try; assemble/solve/states are per iteration)")
 PYEOF
   echo "detection of this scene (start geometry, run ctl):"
   "$BIN/detection_bench" --blk "$WORK/site.blk" --ctl-from "$WORK/run.ctl" | sed 's/^/  /'

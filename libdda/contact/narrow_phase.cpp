@@ -132,6 +132,52 @@ inline double seg_dist2(const Vec3& y, const Vec3& a, const Vec3& b) {
   return (a + t * ab - y).squaredNorm();
 }
 
+/// Squared distance between segments [p0, p1] and [q0, q1] (clamped closest points).
+inline double seg_seg_dist2(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  const Vec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  if (a <= 0 && e <= 0) return r.squaredNorm();
+  double s = 0, t = 0;
+  if (a <= 0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), den = a * e - b * b;
+      s = den > 0 ? std::clamp((b * f - c * e) / den, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return (p0 + s * d1 - (q0 + t * d2)).squaredNorm();
+}
+
+/// A lower bound of the distance from y to face f: the plane distance, and for a convex face whose
+/// foot point lies outside its sides, how far outside (the V-F test admits feet up to eps_pos
+/// outside). side_c is n_f x (b - a) with |side_c| = the side length.
+inline double face_dist_lower_bound(const BlockFrame& F, int f, const Vec3& y) {
+  const double dp = std::abs(F.face_n[f].dot(y) - F.face_off[f]);
+  const Topology& T = *F.topo;
+  if (!T.face_convex[f]) return dp;
+  const auto& loop = F.shape->faces[f];
+  const int off = T.face_offset[f];
+  double out = 0;  // how far the foot is outside the polygon, at least
+  for (size_t k = 0; k < loop.size(); ++k) {
+    const double l = F.side_l[off + k];
+    if (l <= 0) continue;
+    out = std::max(out, -F.side_c[off + k].dot(y - F.shape->vertices[loop[k]]) / l);
+  }
+  return std::sqrt(dp * dp + out * out);
+}
+
 inline int other_end(const Topology& t, int e, int v) { return t.edge_v[e][0] == v ? t.edge_v[e][1] : t.edge_v[e][0]; }
 
 /// In-face directions perpendicular to edge e pointing into its faces, and the edge vector.
@@ -544,8 +590,9 @@ struct VertexPass {
 
 /// Vertices of A (the vertex owner) against faces, convex edges and convex vertices of B.
 /// With `rec`, also records every pair within `loose` (>= CTL) of each other by a bound that
-/// holds for every later pose in which no vertex moved more than (loose - CTL) / 2: the plane
-/// distance and the face box for V-F, the segment distance for V-E, |P - Q| for V-V.
+/// holds for every later pose in which no vertex moved more than (loose - CTL) / 2: the face box
+/// and a lower bound of the distance to the face for V-F, the segment distance for V-E, |P - Q|
+/// for V-V.
 void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowTolerances& tol, int id_i, int id_j,
                  Scratch& S, std::vector<FeaturePair>* rec, double loose) {
   const VertexPass V{*A.F, *B.F, a_is_i, tol, id_i, id_j, S};
@@ -561,8 +608,7 @@ void vertex_pass(const Side& A, const Side& B, bool a_is_i, const NarrowToleranc
     if (!in_box(P, B.lo, B.hi, reach)) return;
     const size_t first = S.cands.size();
     each(B.faces, TB.num_faces, [&](int f) {
-      if (rec && in_box(P, FB.face_lo[f], FB.face_hi[f], loose) &&
-          std::abs(FB.face_n[f].dot(P) - FB.face_off[f]) <= loose)
+      if (rec && in_box(P, FB.face_lo[f], FB.face_hi[f], loose) && face_dist_lower_bound(FB, f, P) <= loose + tol.eps_pos)
         rec->push_back({FeaturePair::kVF, p, f});
       V.try_vf(p, f, first);
     });
@@ -630,9 +676,8 @@ void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const Na
   S.cands.push_back(c);
 }
 
-/// Crossing E-E between convex edges (4.2). With `rec`, also records the pairs whose boxes
-/// overlap within `loose` and whose lines are within `loose` (a lower bound of the segment
-/// distance; near-parallel pairs are always kept, they may turn).
+/// Crossing E-E between convex edges (4.2). With `rec`, also records the pairs whose segments
+/// are within `loose` (a crossing E-E within CTL has its segments within CTL).
 void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id_i, int id_j, Scratch& S,
                std::vector<FeaturePair>* rec, double loose) {
   const BlockFrame& FI = *I.F;
@@ -648,16 +693,10 @@ void edge_pass(const Side& I, const Side& J, const NarrowTolerances& tol, int id
     each(J.edges, TJ.num_edges(), [&](int e2) {
       if (TJ.edge_kind[e2] != EdgeKind::Convex) return;
       if (!boxes_overlap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2], reach)) return;
-      if (rec) {
-        const Vec3& x1 = FI.shape->vertices[TI.edge_v[e1][0]];
-        const Vec3& x3 = FJ.shape->vertices[TJ.edge_v[e2][0]];
-        const Vec3 a = FI.shape->vertices[TI.edge_v[e1][1]] - x1;
-        const Vec3 b = FJ.shape->vertices[TJ.edge_v[e2][1]] - x3;
-        const Vec3 cr = a.cross(b);
-        const double crn = cr.norm();
-        if (crn <= 1e-3 * a.norm() * b.norm() || std::abs(cr.dot(x1 - x3)) <= loose * crn)
-          rec->push_back({FeaturePair::kEE, e1, e2});
-      }
+      if (rec && seg_seg_dist2(FI.shape->vertices[TI.edge_v[e1][0]], FI.shape->vertices[TI.edge_v[e1][1]],
+                               FJ.shape->vertices[TJ.edge_v[e2][0]], FJ.shape->vertices[TJ.edge_v[e2][1]]) <=
+                     loose * loose)
+        rec->push_back({FeaturePair::kEE, e1, e2});
       try_ee(FI, FJ, e1, e2, tol, id_i, id_j, S);
     });
   });

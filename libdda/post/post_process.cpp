@@ -11,6 +11,7 @@
 #include "io/raster.h"
 #include "post/canvas.h"
 #include "post/post_internal.h"
+#include "sim/overlap.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/number_format.h"
@@ -108,7 +109,50 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
   }
 }
 
-json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, const post::Deposit* dep) {
+/// Deepest geometric overlap over the frames that carry vertices (sim/overlap.h), against the
+/// terrain too when the scene is given; as a fraction of the size (cube root of the volume) of the
+/// smaller block involved.
+json max_overlap(const Results& r, const Terrain* terrain, std::vector<std::string>& warnings) {
+  std::vector<std::string> names;
+  for (const ResultsBlockInfo& b : r.blocks) names.push_back(b.name);
+  Overlap best;
+  double best_time = 0, best_frac = 0;
+  long best_step = 0;
+  int frames = 0;
+  for (const ResultsFrame& f : r.frames) {
+    if (!f.has_vertices()) continue;
+    ++frames;
+    std::vector<Polyhedron> shapes(r.blocks.size());
+    for (size_t b = 0; b < r.blocks.size(); ++b) {
+      shapes[b].vertices = f.blocks[b].vertices;
+      shapes[b].faces = r.blocks[b].faces;
+    }
+    const Overlap o = deepest_overlap(terrain, shapes, names);
+    if (o.depth <= 0) continue;
+    double size = std::cbrt(r.blocks[o.block_i].volume);
+    if (o.block_j >= 0) size = std::min(size, std::cbrt(r.blocks[o.block_j].volume));
+    const double frac = size > 0 ? o.depth / size : 0;
+    if (frac > best_frac) {
+      best = o;
+      best_frac = frac;
+      best_time = f.time;
+      best_step = f.step;
+    }
+  }
+  if (best_frac > 0.01)
+    warnings.push_back("max overlap " + num(best.depth) + " m (" + num(100 * best_frac) + " % of the block size), " +
+                       best.what + ", at t = " + num(best_time) + " s: deeper than 1 %");
+  return {{"value", best.depth},
+          {"fraction_of_block_size", best_frac},
+          {"between", best.depth > 0 ? json(best.what) : json(nullptr)},
+          {"time", best_time},
+          {"step", best_step},
+          {"frames_checked", frames},
+          {"terrain_checked", terrain != nullptr}};
+}
+
+json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, const post::Deposit* dep,
+               const Terrain* terrain, std::vector<std::string>& warnings) {
   const Vec3 o = r.origin;
   const size_t nb = r.blocks.size(), nf = r.frames.size();
   json s;
@@ -200,6 +244,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
     ov["max_penetration"] = {{"value", pen}, {"step", spen}, {"time", tpen},
                              {"contact_tolerance", r.contact_tolerance}};
   }
+  ov["max_overlap"] = max_overlap(r, terrain, warnings);
   if (nf >= 1) {
     const ResultsEnergy& e0 = r.frames.front().energy;
     const ResultsEnergy& e1 = r.frames.back().energy;
@@ -287,7 +332,7 @@ PostReport post_process(const PostOptions& opt) {
 
   {
     const std::string p = opt.outdir + "/summary.json";
-    json s = summarize(opt, r, tracks, dep ? &*dep : nullptr);
+    json s = summarize(opt, r, tracks, dep ? &*dep : nullptr, terrain, rep.warnings);
     s["warnings"] = rep.warnings;
     AtomicOutput out(p);
     out.stream() << s.dump(2) << '\n';

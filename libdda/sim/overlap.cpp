@@ -1,0 +1,165 @@
+#include "sim/overlap.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace dda {
+namespace {
+
+void bbox(const Polyhedron& p, Vec3& lo, Vec3& hi) {
+  lo = hi = p.vertices.at(0);
+  for (const Vec3& v : p.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+}
+
+Vec3 grid_point(const Terrain& t, int c, int r) {
+  const ObtGrid& g = t.grid;
+  return Vec3(g.vertex_x(c), g.vertex_y(r), t.z[static_cast<size_t>(c) * (g.nrows + 1) + r]);
+}
+
+/// Distance from p (below the surface) to the OBT boundary: top triangles of the cells within
+/// `reach` of p, the four side walls and the base.
+double depth_in_terrain(const Terrain& t, const Vec3& p, double reach) {
+  const ObtGrid& g = t.grid;
+  double best = std::min({p.x() - g.x0, g.x1() - p.x(), p.y() - g.y0, g.y1() - p.y(), p.z() - t.base_z});
+  best = std::min(best, reach);
+  const int c0 = std::max(0, static_cast<int>(std::floor((p.x() - best - g.x0) / g.cell_size)));
+  const int c1 = std::min(g.ncols - 1, static_cast<int>(std::floor((p.x() + best - g.x0) / g.cell_size)));
+  const int r0 = std::max(0, static_cast<int>(std::floor((p.y() - best - g.y0) / g.cell_size)));
+  const int r1 = std::min(g.nrows - 1, static_cast<int>(std::floor((p.y() + best - g.y0) / g.cell_size)));
+  for (int c = c0; c <= c1; ++c)
+    for (int r = r0; r <= r1; ++r) {
+      const Vec3 v00 = grid_point(t, c, r), v10 = grid_point(t, c + 1, r);
+      const Vec3 v11 = grid_point(t, c + 1, r + 1), v01 = grid_point(t, c, r + 1);
+      best = std::min(best, (closest_on_triangle(p, v00, v10, v11) - p).norm());
+      best = std::min(best, (closest_on_triangle(p, v00, v11, v01) - p).norm());
+    }
+  return best;
+}
+
+}  // namespace
+
+// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+double winding_number(const Polyhedron& poly, const Vec3& p) {
+  double w = 0;
+  for (const auto& f : poly.faces) {
+    const Vec3 a = poly.vertices[f[0]] - p;
+    for (size_t k = 1; k + 1 < f.size(); ++k) {
+      const Vec3 b = poly.vertices[f[k]] - p, c = poly.vertices[f[k + 1]] - p;
+      const double la = a.norm(), lb = b.norm(), lc = c.norm();
+      const double num = a.dot(b.cross(c));
+      const double den = la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb;
+      w += 2 * std::atan2(num, den);  // solid angle (Van Oosterom and Strackee)
+    }
+  }
+  return w / (4 * 3.14159265358979323846);
+}
+
+double distance_to_boundary(const Polyhedron& poly, const Vec3& p) {
+  double best = 1e300;
+  for (const auto& f : poly.faces) {
+    const Vec3& a = poly.vertices[f[0]];
+    for (size_t k = 1; k + 1 < f.size(); ++k)
+      best = std::min(best, (closest_on_triangle(p, a, poly.vertices[f[k]], poly.vertices[f[k + 1]]) - p).norm());
+  }
+  return best;
+}
+
+bool terrain_height(const Terrain& t, double x, double y, double& z) {
+  const ObtGrid& g = t.grid;
+  if (x < g.x0 || x > g.x1() || y < g.y0 || y > g.y1()) return false;
+  const double fx = (x - g.x0) / g.cell_size, fy = (y - g.y0) / g.cell_size;
+  const int c = std::clamp(static_cast<int>(std::floor(fx)), 0, g.ncols - 1);
+  const int r = std::clamp(static_cast<int>(std::floor(fy)), 0, g.nrows - 1);
+  const double u = fx - c, v = fy - r;
+  const double z00 = grid_point(t, c, r).z(), z10 = grid_point(t, c + 1, r).z();
+  const double z11 = grid_point(t, c + 1, r + 1).z(), z01 = grid_point(t, c, r + 1).z();
+  z = u >= v ? z00 + u * (z10 - z00) + v * (z11 - z10)   // triangle (v00, v10, v11)
+             : z00 + v * (z01 - z00) + u * (z11 - z01);  // triangle (v00, v11, v01)
+  return true;
+}
+
+Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& blocks,
+                        const std::vector<std::string>& names) {
+  Overlap o;
+  const size_t n = blocks.size();
+  auto note = [&](double d, int i, int j) {
+    if (d <= o.depth) return;
+    o.depth = d;
+    o.block_i = i;
+    o.block_j = j;
+    o.what = j == Overlap::kTerrainIndex ? "block " + names[i] + " and the terrain"
+                                         : "blocks " + names[i] + " and " + names[j];
+  };
+  std::vector<Vec3> lo(n), hi(n);
+  for (size_t i = 0; i < n; ++i) bbox(blocks[i], lo[i], hi[i]);
+  auto inside = [&](const Polyhedron& moving, size_t other, int i, int j) {
+    for (const Vec3& v : moving.vertices) {
+      if ((v.array() < lo[other].array()).any() || (v.array() > hi[other].array()).any()) continue;
+      if (winding_number(blocks[other], v) < 0.5) continue;
+      note(distance_to_boundary(blocks[other], v), i, j);
+    }
+  };
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if ((lo[i].array() > hi[j].array()).any() || (lo[j].array() > hi[i].array()).any()) continue;
+      inside(blocks[i], j, static_cast<int>(i), static_cast<int>(j));
+      inside(blocks[j], i, static_cast<int>(i), static_cast<int>(j));
+    }
+  if (!terrain) return o;
+  const Terrain& t = *terrain;
+  const ObtGrid& g = t.grid;
+  for (size_t i = 0; i < n; ++i) {
+    for (const Vec3& v : blocks[i].vertices) {
+      double zs = 0;
+      if (!terrain_height(t, v.x(), v.y(), zs) || v.z() >= zs || v.z() <= t.base_z) continue;
+      note(depth_in_terrain(t, v, zs - v.z()), static_cast<int>(i), Overlap::kTerrainIndex);
+    }
+    // Terrain top vertices inside the block's box.
+    const int c0 = std::max(0, static_cast<int>(std::ceil((lo[i].x() - g.x0) / g.cell_size)));
+    const int c1 = std::min(g.ncols, static_cast<int>(std::floor((hi[i].x() - g.x0) / g.cell_size)));
+    const int r0 = std::max(0, static_cast<int>(std::ceil((lo[i].y() - g.y0) / g.cell_size)));
+    const int r1 = std::min(g.nrows, static_cast<int>(std::floor((hi[i].y() - g.y0) / g.cell_size)));
+    for (int c = c0; c <= c1; ++c)
+      for (int r = r0; r <= r1; ++r) {
+        const Vec3 p = grid_point(t, c, r);
+        if (p.z() < lo[i].z() || p.z() > hi[i].z() || winding_number(blocks[i], p) < 0.5) continue;
+        note(distance_to_boundary(blocks[i], p), static_cast<int>(i), Overlap::kTerrainIndex);
+      }
+  }
+  return o;
+}
+
+Overlap deepest_overlap(const Scene& scene) {
+  std::vector<Polyhedron> shapes;
+  std::vector<std::string> names;
+  for (const Block& b : scene.blocks) {
+    shapes.push_back(b.shape);
+    names.push_back(b.name);
+  }
+  return deepest_overlap(scene.terrain ? &*scene.terrain : nullptr, shapes, names);
+}
+
+}  // namespace dda

@@ -1,0 +1,46 @@
+#pragma once
+// How deep bodies are inside each other, measured from the geometry alone (not from the contact
+// springs): the check behind "no block deeper than 1 % of its size in the terrain or in another
+// block". Used at the start of a run (validate_run) and on every result frame (dda-post).
+#include <string>
+#include <vector>
+
+#include "model/scene.h"
+
+namespace dda {
+
+/// The deepest point found: `depth` (m, <= 0: none), what touches what, and which blocks
+/// (block_j = kTerrainIndex for the terrain).
+struct Overlap {
+  static constexpr int kTerrainIndex = -1;
+  double depth = 0;
+  std::string what;
+  int block_i = -1, block_j = -1;
+};
+
+/// Height of the terrain's top surface at (x, y) (the two triangles of the cell, paper Fig. 5);
+/// false if (x, y) is outside the grid.
+bool terrain_height(const Terrain& t, double x, double y, double& z);
+
+/// Deepest overlap among the blocks and with the terrain:
+///  - a block vertex inside another block: its distance to that block's boundary (block pairs
+///    whose boxes meet);
+///  - a block vertex below the terrain surface: its distance to the surface, over the top
+///    triangles within its vertical depth (the distance cannot be larger), and to the OBT's sides
+///    and base;
+///  - a terrain top vertex inside a block (a peak poking into a face): its distance to the block's
+///    boundary.
+/// Vertices only: two blocks crossing edge through edge with no vertex inside are not measured.
+/// Cost per block is independent of the size of the OBT.
+Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& blocks,
+                        const std::vector<std::string>& names);
+Overlap deepest_overlap(const Scene& scene);
+
+/// Signed generalized winding number of a closed polyhedron around p (1 inside, 0 outside).
+double winding_number(const Polyhedron& poly, const Vec3& p);
+/// Distance from p to the boundary of the polyhedron (faces fanned into triangles).
+double distance_to_boundary(const Polyhedron& poly, const Vec3& p);
+/// Closest point on triangle abc to p.
+Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+}  // namespace dda

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "util/heap.h"
 #include "bench_util.h"
 #include "sim/contacts.h"
 #include "sim/simulation.h"
@@ -190,6 +191,7 @@ Result run_case(int n, long steps, int validate_max) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  dda::keep_freed_heap();  // as dda-run does
   long steps = 200;
   int validate_max = 300;
   std::vector<int> counts;

@@ -155,6 +155,28 @@ void carry(ContactRecord& to, const ContactRecord& from, bool exact) {
   }
 }
 
+/// Indices of contacts by block pair (in increasing order): rules 2-4 only ever relate contacts
+/// of the same pair, so they search one pair's contacts instead of all.
+class PairIndex {
+ public:
+  template <class Get>
+  PairIndex(size_t n, Get geom) {
+    for (size_t k = 0; k < n; ++k) {
+      const ContactGeometry& g = geom(k);
+      groups_[key(g.block_i, g.block_j)].push_back(k);
+    }
+  }
+  const std::vector<size_t>& of(int bi, int bj) const {
+    const auto it = groups_.find(key(bi, bj));
+    return it == groups_.end() ? empty_ : it->second;
+  }
+
+ private:
+  static long long key(int bi, int bj) { return (static_cast<long long>(bi) << 32) ^ static_cast<unsigned>(bj); }
+  std::unordered_map<long long, std::vector<size_t>> groups_;
+  std::vector<size_t> empty_;
+};
+
 }  // namespace
 
 std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previous,
@@ -175,11 +197,12 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     carry(out[k], previous[it->second], true);
   }
   // 2./3. Same vertex on an adjacent feature; E-E <-> V-E. Nearest previous point first.
+  const PairIndex prev_by_pair(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; });
   for (size_t k = 0; k < current.size(); ++k) {
     if (got[k]) continue;
     size_t best = previous.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t p = 0; p < previous.size(); ++p) {
+    for (size_t p : prev_by_pair.of(current[k].block_i, current[k].block_j)) {
       if (used[p] || !related(previous[p].geom, current[k], detector)) continue;
       const double d = (previous[p].geom.point_i - current[k].point_i).norm();
       if (d < bd) {
@@ -202,13 +225,14 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
   // 4. A lost record with shear history passes it to the nearest new point of the same pair and
   // normal, only if that point has none.
   std::vector<char> gift(current.size(), 0);
+  const PairIndex cur_by_pair(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; });
   for (size_t p = 0; p < previous.size(); ++p) {
     if (used[p] || previous[p].shear_history.squaredNorm() == 0) continue;
     const ContactGeometry& g = previous[p].geom;
     size_t best = current.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t k = 0; k < current.size(); ++k) {
-      if (gift[k] || current[k].block_i != g.block_i || current[k].block_j != g.block_j) continue;
+    for (size_t k : cur_by_pair.of(g.block_i, g.block_j)) {
+      if (gift[k]) continue;
       if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
       if (out[k].shear_history.squaredNorm() > 0) continue;
       const double d = (current[k].point_i - g.point_i).norm();

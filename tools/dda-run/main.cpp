@@ -16,6 +16,7 @@
 #include "io/run_control.h"
 #include "sim/simulation.h"
 #include "sim/validate_run.h"
+#include "util/heap.h"
 #include "util/tool_main.h"
 
 namespace {
@@ -46,6 +47,7 @@ std::string fmt_seconds(double s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  dda::keep_freed_heap();
   CLI::App app{"Runs a 3D-DDA landslide simulation: scene (BLK) + run control -> results (JSON Lines)",
                "dda-run"};
   std::string blk_path, ctl_path, out_path = "results.ddr";

@@ -103,3 +103,35 @@ TEST_CASE("blocks placed on top of the terrain leave it unchanged and sit exactl
   CHECK(v > 9 * 25 * 6 * 0.5);  // at least the rim thickness (half the centre) over 9 cells of 25 m2
   CHECK(v < 9 * 25 * 6);
 }
+
+TEST_CASE("stacked layers meet on planar interfaces, so a layer can slide on the one below without interlocking",
+          "[cutblocks]") {
+  // The relief term -0.1 c r twists every cell: its two triangles are not coplanar.
+  Scene s = sloped_scene();
+  CutBlocksOptions o;
+  o.xmin = 10;
+  o.ymin = 10;
+  o.xmax = 30;
+  o.ymax = 25;
+  o.depth = 6;
+  o.layers = 3;
+  o.on_top = true;
+  cut_landslide_blocks(s, o);
+  REQUIRE(s.blocks.size() == 4 * 3 * 3);
+  // cell_block merges a coplanar pair of triangles into one quad: a planar base is face 0 with 4
+  // vertices, a planar top the next face with 4 vertices.
+  int folded_bases = 0;
+  for (size_t b = 0; b < s.blocks.size(); ++b) {
+    const Polyhedron& p = s.blocks[b].shape;
+    const int layer = static_cast<int>(b % 3);
+    const bool flat_base = p.faces[0].size() == 4;
+    const size_t top = flat_base ? 1 : 2;
+    if (layer > 0) CHECK(flat_base);
+    else folded_bases += flat_base ? 0 : 1;
+    if (layer < 2) CHECK(p.faces[top].size() == 4);
+    // Each interface is shared exactly: the top of layer L is the base of layer L + 1.
+    if (layer < 2)
+      for (int k = 0; k < 4; ++k) CHECK((p.vertices[4 + k] - s.blocks[b + 1].shape.vertices[k]).norm() < 1e-12);
+  }
+  CHECK(folded_bases == 12);  // the bases still follow the (twisted) terrain triangles
+}

@@ -7,6 +7,8 @@
 #include <limits>
 #include <tuple>
 
+#include "geom/inside.h"
+
 namespace dda {
 
 NarrowTolerances NarrowTolerances::from_ctl(double ctl) {
@@ -244,6 +246,51 @@ struct Star {
   }
 };
 
+/// Is a point that is behind face f's plane (a penetrating V-F on f; f = -1: an E-E on edge e)
+/// really inside block F? For a convex block: behind every face plane. For another block with few
+/// faces (a landslide block): the winding number. For a large one (the OBT): locally, behind the
+/// faces across f's convex edges, or behind both faces of e. Without this, a point beside an acute
+/// edge (a vertical column side meeting a sloping top at 62 degrees) that is above the top face,
+/// i.e. outside, but behind the side's plane with its foot on the side, was taken as a deep V-F
+/// on the side; and two edges 0.26 m apart near a corner as a 0.26 m deep E-E (docs/departures.md).
+bool really_inside(const BlockFrame& F, int f, int e, const Vec3& p, double eps) {
+  constexpr int kWindingMaxFaces = 64;
+  const Topology& T = *F.topo;
+  auto in_front = [&](int g) { return F.face_n[g].dot(p) - F.face_off[g] > eps; };
+  if (T.convex) {
+    for (int g = 0; g < T.num_faces; ++g)
+      if (g != f && in_front(g)) return false;
+    return true;
+  }
+  if (T.num_faces <= kWindingMaxFaces) return winding_number(*F.shape, p) >= 0.5;
+  if (f < 0) return !in_front(T.edge_f[e][0]) && !in_front(T.edge_f[e][1]);
+  for (int k = T.face_offset[f]; k < T.face_offset[f + 1]; ++k) {
+    const int ek = T.face_edges[k];
+    if (T.edge_kind[ek] != EdgeKind::Convex) continue;
+    if (in_front(T.edge_f[ek][0] == f ? T.edge_f[ek][1] : T.edge_f[ek][0])) return false;
+  }
+  return true;
+}
+
+/// How deep p is inside block F (negative: outside), for a point that crossed edge e: the smallest
+/// depth behind the face planes of a convex block, the distance to the boundary of another small
+/// block, and behind the two faces of e on a large one (the OBT).
+double depth_inside(const BlockFrame& F, int e, const Vec3& p) {
+  constexpr int kExactMaxFaces = 64;
+  const Topology& T = *F.topo;
+  auto behind = [&](int g) { return F.face_off[g] - F.face_n[g].dot(p); };
+  if (T.convex) {
+    double d = std::numeric_limits<double>::infinity();
+    for (int g = 0; g < T.num_faces; ++g) d = std::min(d, behind(g));
+    return d;
+  }
+  if (T.num_faces <= kExactMaxFaces) {
+    const double d = distance_to_boundary(*F.shape, p);
+    return winding_number(*F.shape, p) >= 0.5 ? d : -d;
+  }
+  return std::min(behind(T.edge_f[e][0]), behind(T.edge_f[e][1]));
+}
+
 /// Closed polygon test for the foot y on face f. Feet within eps_pos of a convex boundary edge or
 /// a convex vertex are V-E / V-V territory and excluded, unless the vertex penetrates (then no V-E /
 /// V-V exists and the face is the constraint). Feet on reflex or flat edges stay V-F.
@@ -298,6 +345,40 @@ bool foot_interior(const BlockFrame& F, int f, const Vec3& y, bool penetrating, 
     if (T.edge_kind[T.face_edges[off + k]] == EdgeKind::Convex &&
         seg_dist2(y, P.vertices[v], P.vertices[loop[(k + 1) % m]]) <= ep2)
       return false;
+  }
+  return true;
+}
+
+/// A penetrating V-F on face f (d_f < 0) names f as the face the vertex entered through. Any other
+/// face whose plane the vertex is less deep behind (that it lies over, and that no edge of the
+/// vertex's own block points through) is the shallower way in, and its own V-F (or the V-E / V-V at the edge between them) is the contact:
+/// a vertex resting on a column's side at d = 0 while 0.23 m above the bottom face of that column
+/// is not 0.23 m deep in its bottom. Faces compared: every face of a convex block; for another
+/// block with few faces, those with the foot on them; on the OBT, the faces across f's edges.
+bool shallowest_face(const BlockFrame& F, int f, const BlockFrame& A, int v, double d_f, const NarrowTolerances& tol) {
+  constexpr int kAllFacesMax = 64;
+  const Topology& T = *F.topo;
+  const Vec3& p = A.shape->vertices[v];
+  auto shallower = [&](int g) {
+    if (g == f) return false;
+    const double d = F.face_n[g].dot(p) - F.face_off[g];
+    if (!(d > d_f + tol.eps_pos)) return false;
+    // Only a way in for this vertex if no edge of its own block points through g by more than
+    // 10 degrees (looser than 4.1 step 6: blocks that slid along each other have turned a little,
+    // and a side the vertex lies 2 mm behind with its edges 0.15 degrees into it is the way in,
+    // not the bottom 0.18 m away).
+    constexpr double kSin10 = 0.17364817766693033;
+    if (!star_side(A, v, F.face_n[g], +1, kSin10)) return false;
+    return T.convex || foot_interior(F, g, p - d * F.face_n[g], true, tol);
+  };
+  if (T.num_faces <= kAllFacesMax) {
+    for (int g = 0; g < T.num_faces; ++g)
+      if (shallower(g)) return false;
+    return true;
+  }
+  for (int k = T.face_offset[f]; k < T.face_offset[f + 1]; ++k) {
+    const int e = T.face_edges[k];
+    if (shallower(T.edge_f[e][0] == f ? T.edge_f[e][1] : T.edge_f[e][0])) return false;
   }
   return true;
 }
@@ -480,6 +561,7 @@ struct VertexPass {
     if (d < -ctl || d > ctl) return;
     const Vec3 y = P - d * n;
     if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
+    if (d < -tol.eps_pos && !(really_inside(FB, f, -1, P, tol.eps_pos) && shallowest_face(FB, f, FA, p, d, tol))) return;
     if (!star_side(FA, p, n, +1, tol.eps_adm)) return;
     const int cl = TB.cluster[f];
     for (size_t k = first; k < S.cands.size(); ++k) {
@@ -661,6 +743,13 @@ void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const Na
   const Vec3 P = x1 + s * a, Q = x3 + t * b;
   const double d0 = n.dot(P - Q);
   if (d0 < -ctl || d0 > ctl) return;
+  if (d0 < -ep) {
+    // A penetrating crossing: each crossing point must be inside the other block, and about as
+    // deep as the E-E claims (for a true crossing of depth h, the point is within h of the other
+    // edge's faces and typically more than h/3 inside). Two edges 0.38 m apart along their common
+    // normal next to a 5 mm corner overlap are not a 0.38 m deep E-E (docs/departures.md).
+    if (depth_inside(FJ, e2, P) < 0.3 * -d0 || depth_inside(FI, e1, Q) < 0.3 * -d0) return;
+  }
   Cand c;
   c.rank = kRankEE;
   c.g.type = ContactType::EdgeEdge;

@@ -178,6 +178,7 @@ Topology build_topology(const Polyhedron& p, double eps_ang) {
 
   const double vol = mass_properties(p).volume;
   t.size = vol > 0 ? std::cbrt(vol) : 0;
+  t.convex = std::none_of(t.edge_kind.begin(), t.edge_kind.end(), [](EdgeKind k) { return k == EdgeKind::Reflex; });
   return t;
 }
 

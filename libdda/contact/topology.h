@@ -29,6 +29,7 @@ struct Topology {
   std::vector<int> cluster, cluster_min_face;
   double shortest_edge = 0;  // h_b
   double size = 0;           // L_b = V^(1/3)
+  bool convex = false;       // no reflex edge: the block is the intersection of its face half-spaces
 
   int num_edges() const { return static_cast<int>(edge_v.size()); }
   /// Edge id of the vertex pair (a, b) in any order, or -1.

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "geom/inside.h"  // winding_number, distance_to_boundary
 #include "model/scene.h"
 
 namespace dda {
@@ -35,12 +36,5 @@ bool terrain_height(const Terrain& t, double x, double y, double& z);
 Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& blocks,
                         const std::vector<std::string>& names);
 Overlap deepest_overlap(const Scene& scene);
-
-/// Signed generalized winding number of a closed polyhedron around p (1 inside, 0 outside).
-double winding_number(const Polyhedron& poly, const Vec3& p);
-/// Distance from p to the boundary of the polyhedron (faces fanned into triangles).
-double distance_to_boundary(const Polyhedron& poly, const Vec3& p);
-/// Closest point on triangle abc to p.
-Vec3 closest_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace dda

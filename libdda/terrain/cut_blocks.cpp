@@ -101,13 +101,29 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
     for (int r = 0; r < g.nrows; ++r) {
       if (!cut[static_cast<size_t>(c) * g.nrows + r]) continue;
       const int ids[4] = {g.vertex_id(c, r), g.vertex_id(c + 1, r), g.vertex_id(c + 1, r + 1), g.vertex_id(c, r + 1)};
-      for (int L = 0; L < o.layers; ++L) {
-        double lo[4], hi[4];
+      // Layer boundary L (0 = slip surface / terrain, layers = top) at the four corners. The
+      // boundaries between layers are made planar (the twist removed: the least-squares plane of
+      // the corners): two triangles folded along the diagonal would interlock when a layer slides
+      // on the one below (a ridge sliding under a flat face with no vertex inside it has only
+      // flickering edge-edge contacts; it sank 0.26 m into the upper block on paper-complex). The
+      // base keeps the fold (it fits the terrain triangles under it), and so does the top (a free
+      // surface; dug-out columns keep the ground surface, so their volume is what was removed).
+      auto boundary = [&](int L, double h[4]) {
         for (int k = 0; k < 4; ++k) {
           const double zs = slip[static_cast<size_t>(ids[k])], zt = top[static_cast<size_t>(ids[k])];
-          lo[k] = zs + (zt - zs) * L / o.layers;
-          hi[k] = zs + (zt - zs) * (L + 1) / o.layers;
+          h[k] = zs + (zt - zs) * L / o.layers;
         }
+        if (L == 0 || L == o.layers) return;
+        const double twist = 0.25 * (h[0] - h[1] + h[2] - h[3]);
+        h[0] -= twist;
+        h[1] += twist;
+        h[2] -= twist;
+        h[3] += twist;
+      };
+      for (int L = 0; L < o.layers; ++L) {
+        double lo[4], hi[4];
+        boundary(L, lo);
+        boundary(L + 1, hi);
         Block b;
         b.name = o.name_prefix + "_c" + std::to_string(c) + "_r" + std::to_string(r) +
                  (o.layers > 1 ? "_l" + std::to_string(L) : "");

@@ -272,25 +272,6 @@ bool really_inside(const BlockFrame& F, int f, int e, const Vec3& p, double eps)
   return true;
 }
 
-/// How deep p is inside block F (negative: outside), for a point that crossed edge e: the smallest
-/// depth behind the face planes of a convex block, the distance to the boundary of another small
-/// block, and behind the two faces of e on a large one (the OBT).
-double depth_inside(const BlockFrame& F, int e, const Vec3& p) {
-  constexpr int kExactMaxFaces = 64;
-  const Topology& T = *F.topo;
-  auto behind = [&](int g) { return F.face_off[g] - F.face_n[g].dot(p); };
-  if (T.convex) {
-    double d = std::numeric_limits<double>::infinity();
-    for (int g = 0; g < T.num_faces; ++g) d = std::min(d, behind(g));
-    return d;
-  }
-  if (T.num_faces <= kExactMaxFaces) {
-    const double d = distance_to_boundary(*F.shape, p);
-    return winding_number(*F.shape, p) >= 0.5 ? d : -d;
-  }
-  return std::min(behind(T.edge_f[e][0]), behind(T.edge_f[e][1]));
-}
-
 /// Closed polygon test for the foot y on face f. Feet within eps_pos of a convex boundary edge or
 /// a convex vertex are V-E / V-V territory and excluded, unless the vertex penetrates (then no V-E /
 /// V-V exists and the face is the constraint). Feet on reflex or flat edges stay V-F.
@@ -363,12 +344,10 @@ bool shallowest_face(const BlockFrame& F, int f, const BlockFrame& A, int v, dou
     if (g == f) return false;
     const double d = F.face_n[g].dot(p) - F.face_off[g];
     if (!(d > d_f + tol.eps_pos)) return false;
-    // Only a way in for this vertex if no edge of its own block points through g by more than
-    // 10 degrees (looser than 4.1 step 6: blocks that slid along each other have turned a little,
-    // and a side the vertex lies 2 mm behind with its edges 0.15 degrees into it is the way in,
-    // not the bottom 0.18 m away).
-    constexpr double kSin10 = 0.17364817766693033;
-    if (!star_side(A, v, F.face_n[g], +1, kSin10)) return false;
+    // Only a way in for this vertex if it would be a V-F there (the same admissibility): then
+    // that V-F holds the vertex. A side the vertex lies 2 mm behind with its edges 0.15 degrees
+    // into it is the way in, not the bottom 0.18 m away.
+    if (!star_side(A, v, F.face_n[g], +1, tol.eps_star)) return false;
     return T.convex || foot_interior(F, g, p - d * F.face_n[g], true, tol);
   };
   if (T.num_faces <= kAllFacesMax) {
@@ -561,8 +540,9 @@ struct VertexPass {
     if (d < -ctl || d > ctl) return;
     const Vec3 y = P - d * n;
     if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
-    if (d < -tol.eps_pos && !(really_inside(FB, f, -1, P, tol.eps_pos) && shallowest_face(FB, f, FA, p, d, tol))) return;
-    if (!star_side(FA, p, n, +1, tol.eps_adm)) return;
+    if (d < -tol.deep() && !(really_inside(FB, f, -1, P, tol.eps_pos) && shallowest_face(FB, f, FA, p, d, tol)))
+      return;
+    if (!star_side(FA, p, n, +1, tol.eps_star)) return;
     const int cl = TB.cluster[f];
     for (size_t k = first; k < S.cands.size(); ++k) {
       Cand& c = S.cands[k];
@@ -743,12 +723,14 @@ void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const Na
   const Vec3 P = x1 + s * a, Q = x3 + t * b;
   const double d0 = n.dot(P - Q);
   if (d0 < -ctl || d0 > ctl) return;
-  if (d0 < -ep) {
-    // A penetrating crossing: each crossing point must be inside the other block, and about as
-    // deep as the E-E claims (for a true crossing of depth h, the point is within h of the other
-    // edge's faces and typically more than h/3 inside). Two edges 0.38 m apart along their common
-    // normal next to a 5 mm corner overlap are not a 0.38 m deep E-E (docs/departures.md).
-    if (depth_inside(FJ, e2, P) < 0.3 * -d0 || depth_inside(FI, e1, Q) < 0.3 * -d0) return;
+  if (d0 < -tol.deep()) {
+    // A deep crossing must lie deeper inside both edges than it penetrates (closer to an end, the
+    // end vertex's V-F / V-E / V-V describe the corner), and each crossing point must be inside the
+    // other block. Two edges whose lines pass 0.38 m apart next to a 5 mm corner overlap are not
+    // a 0.38 m deep E-E (docs/departures.md).
+    const double margin = std::min({s * la, la - s * la, t * lb, lb - t * lb});
+    if (margin <= -d0) return;
+    if (!(really_inside(FJ, -1, e2, P, ep) && really_inside(FI, -1, e1, Q, ep))) return;
   }
   Cand c;
   c.rank = kRankEE;

@@ -15,6 +15,13 @@ struct NarrowTolerances {
   double ctl = 0;
   double eps_pos = 0, eps_d = 0;
   double eps_ang = 1e-6, eps_adm = 1e-3;
+  /// V-F admissibility (4.1 step 6): an edge of the vertex's block may point into the face by up
+  /// to this sine (5 degrees). Stricter, a block whose bottom no longer fits the terrain after
+  /// sliding (edges 0.1 degree into it) lost the V-F of its corner and sank (docs/departures.md).
+  double eps_star = 0.08715574274765817;
+  /// Penetrations deeper than this (5 % of CTL; contacts under load sit ~1e-3 CTL deep) are
+  /// checked to be real: the point inside the other block and the face or edge the way in.
+  double deep() const { return 0.05 * ctl; }
   /// Early-outs that never change the result (features outside the overlap of the two blocks'
   /// CTL-enlarged boxes are not looked at). Off only to test that they are exact.
   bool prune = true;

@@ -141,3 +141,36 @@ TEST_CASE("match_records: same vertex on an adjacent feature, E-E to V-E, hull l
   CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
   CHECK(r[0].state == ContactState::Open);  // new contact: d0 = 0 is not < tol_open = 0
 }
+
+TEST_CASE("match_records: a doubtful deep contact only continues a record of the same features",
+          "[contact][records]") {
+  // A contact tracked since it touched may go deep; one that turns up deep and unconfirmed by the
+  // geometry (contact.h: doubtful) is a misclassified corner and carries no force.
+  ContactGeometry g;
+  g.type = ContactType::VertexFace;
+  g.block_i = 0;
+  g.block_j = 1;
+  g.feature_i = Feature{3, -1, false};
+  g.feature_j = Feature{5, -1, true};
+  g.d0 = -0.2;
+  g.doubtful = true;
+  ContactGeometry other = g;
+  other.feature_i = Feature{4, -1, false};
+  other.doubtful = false;
+  // New: the doubtful one is dropped, the confirmed one starts locked.
+  auto out = match_records({}, {g, other}, 0.0, nullptr);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].geom.feature_i.a == 4);
+  CHECK(out[0].state == ContactState::Locked);
+  // Continuing a record of the same features: kept, with its state and history.
+  ContactRecord prev;
+  prev.geom = g;
+  prev.geom.d0 = -0.19;
+  prev.geom.doubtful = false;
+  prev.state = ContactState::Sliding;
+  prev.slide_dir = Vec3::UnitX();
+  out = match_records({prev}, {g}, 0.0, nullptr);
+  REQUIRE(out.size() == 1);
+  CHECK(out[0].state == ContactState::Sliding);
+  CHECK(out[0].geom.d0 == -0.2);
+}

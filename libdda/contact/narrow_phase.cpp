@@ -540,8 +540,8 @@ struct VertexPass {
     if (d < -ctl || d > ctl) return;
     const Vec3 y = P - d * n;
     if (!foot_interior(FB, f, y, d < -tol.eps_pos, tol)) return;
-    if (d < -tol.deep() && !(really_inside(FB, f, -1, P, tol.eps_pos) && shallowest_face(FB, f, FA, p, d, tol)))
-      return;
+    const bool doubtful =
+        d < -tol.deep() && !(really_inside(FB, f, -1, P, tol.eps_pos) && shallowest_face(FB, f, FA, p, d, tol));
     if (!star_side(FA, p, n, +1, tol.eps_star)) return;
     const int cl = TB.cluster[f];
     for (size_t k = first; k < S.cands.size(); ++k) {
@@ -557,6 +557,7 @@ struct VertexPass {
     Cand c = point_candidate(kRankVF, ContactType::VertexFace, d);
     c.cluster = cl;
     c.face = f;
+    c.g.doubtful = doubtful;
     if (a_is_i) {
       c.g.plane_owner_i = false;
       c.g.feature_i = vfeat(p);
@@ -723,14 +724,15 @@ void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const Na
   const Vec3 P = x1 + s * a, Q = x3 + t * b;
   const double d0 = n.dot(P - Q);
   if (d0 < -ctl || d0 > ctl) return;
+  bool doubtful = false;
   if (d0 < -tol.deep()) {
-    // A deep crossing must lie deeper inside both edges than it penetrates (closer to an end, the
-    // end vertex's V-F / V-E / V-V describe the corner), and each crossing point must be inside the
-    // other block. Two edges whose lines pass 0.38 m apart next to a 5 mm corner overlap are not
-    // a 0.38 m deep E-E (docs/departures.md).
+    // A deep crossing is doubtful if it lies nearer an edge end than its depth (there the end
+    // vertex's V-F / V-E / V-V describe the corner) or a crossing point is not inside the other
+    // block. Two edges whose lines pass 0.38 m apart next to a 5 mm corner overlap are not a
+    // 0.38 m deep E-E; an edge hitting another block's side just below its corner, tracked since
+    // it touched, is (docs/departures.md).
     const double margin = std::min({s * la, la - s * la, t * lb, lb - t * lb});
-    if (margin <= -d0) return;
-    if (!(really_inside(FJ, -1, e2, P, ep) && really_inside(FI, -1, e1, Q, ep))) return;
+    doubtful = margin <= -d0 || !(really_inside(FJ, -1, e2, P, ep) && really_inside(FI, -1, e1, Q, ep));
   }
   Cand c;
   c.rank = kRankEE;
@@ -744,6 +746,7 @@ void try_ee(const BlockFrame& FI, const BlockFrame& FJ, int e1, int e2, const Na
   c.g.point_j = Q;
   c.g.normal = n;
   c.g.d0 = d0;
+  c.g.doubtful = doubtful;
   S.cands.push_back(c);
 }
 

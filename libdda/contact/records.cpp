@@ -196,6 +196,10 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     got[k] = 1;
     carry(out[k], previous[it->second], true);
   }
+  // A doubtful contact (contact.h) lives on only as the continuation of a record of its features.
+  std::vector<char> drop(current.size(), 0);
+  for (size_t k = 0; k < current.size(); ++k)
+    if (current[k].doubtful && !got[k]) drop[k] = got[k] = 1;
   // 2./3. Same vertex on an adjacent feature; E-E <-> V-E. Nearest previous point first.
   const PairIndex prev_by_pair(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; });
   for (size_t k = 0; k < current.size(); ++k) {
@@ -232,7 +236,7 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     size_t best = current.size();
     double bd = std::numeric_limits<double>::infinity();
     for (size_t k : cur_by_pair.of(g.block_i, g.block_j)) {
-      if (gift[k]) continue;
+      if (gift[k] || drop[k]) continue;
       if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
       if (out[k].shear_history.squaredNorm() > 0) continue;
       const double d = (current[k].point_i - g.point_i).norm();
@@ -244,6 +248,12 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     if (best == current.size()) continue;
     gift[best] = 1;
     out[best].shear_history = rotate_shear(previous[p].shear_history, g.normal, current[best].normal);
+  }
+  if (std::find(drop.begin(), drop.end(), 1) != drop.end()) {
+    size_t w = 0;
+    for (size_t k = 0; k < out.size(); ++k)
+      if (!drop[k]) out[w++] = std::move(out[k]);
+    out.resize(w);
   }
   return out;
 }

@@ -139,6 +139,8 @@ std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& p
     const auto it = old.find(key(g));
     if (it != old.end()) {
       r = *it->second;
+    } else if (g.doubtful) {
+      continue;  // as match_records: a doubtful contact only continues a record
     } else {
       r.state = g.d0 < tol_open ? ContactState::Locked : ContactState::Open;
       r.prev_state = ContactState::Open;

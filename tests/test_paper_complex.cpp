@@ -1,0 +1,67 @@
+// [slow][validation] The paper's complex example (samples/paper-complex, section 5.2, Table 2),
+// all 132,000 steps through the pipeline (Makefile.pipeline: asc2obj, obj2blk, cutblocks, dda-run,
+// dda-post): what the issue asks of it, as checks on the results. About a minute in Release.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "io/results_reader.h"
+
+using namespace dda;
+namespace fs = std::filesystem;
+
+TEST_CASE("paper-complex: 36 blocks run 26.4 s down the slope to its foot, no block 1 % deep in another or the terrain",
+          "[slow][validation]") {
+  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / "validation" / "paper-complex";
+  fs::remove_all(out);
+  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) +
+                          " -f Makefile.pipeline SITE=samples/paper-complex BIN=" + DDA_BIN_DIR +
+                          " OUT=" + out.string() + " > " + (out.parent_path() / "paper-complex.log").string() + " 2>&1";
+  fs::create_directories(out.parent_path());
+  REQUIRE(std::system(cmd.c_str()) == 0);
+
+  const Results r = read_results((out / "results.ddr").string());
+  REQUIRE(r.complete);
+  REQUIRE(r.status == "complete");
+  REQUIRE(r.blocks.size() == 36);
+  // Table 2: 132,000 steps of 0.2 ms. A step cut below dt would shorten the simulated time, and a
+  // forced step (accepted at the smallest dt although a check failed) would mean a contact the
+  // engine could not resolve.
+  REQUIRE(r.steps.size() == 132000);
+  long forced = 0;
+  for (const ResultsStep& s : r.steps) forced += s.forced ? 1 : 0;
+  CHECK(forced == 0);
+  CHECK(r.steps.back().time == Approx(26.4).epsilon(0.01));
+
+  std::ifstream f(out / "post" / "summary.json");
+  REQUIRE(f.good());
+  const nlohmann::json s = nlohmann::json::parse(f);
+  const nlohmann::json& o = s["overall"];
+  // No block deeper than 1 % of its size in the terrain or in another block, measured from the
+  // geometry of every frame (not from the springs).
+  CHECK(o["max_overlap"]["terrain_checked"].get<bool>());
+  CHECK(o["max_overlap"]["frames_checked"].get<int>() > 200);
+  CHECK(o["max_overlap"]["fraction_of_block_size"].get<double>() < 0.01);
+  // Energy: friction and contact work account for the potential released, within 5 %.
+  CHECK(std::abs(o["energy_balance"]["drift_fraction_of_potential_drop"].get<double>()) < 0.05);
+  // The mass travels down the slope to its foot (make_dem.py: foot at s = 320-370 m, the rise up to
+  // s = 540 m; s = x - 1756200) and comes to rest there, inside the OBT.
+  const double s0 = 1756200;
+  const double com_s = o["centre_of_mass"]["final"][0].get<double>() - s0;
+  CHECK(com_s > 320);
+  CHECK(com_s < 540);
+  CHECK(o["centre_of_mass"]["horizontal_travel"].get<double>() > 200);
+  for (const auto& b : s["blocks"]) {
+    INFO(b["name"].get<std::string>());
+    const double bs = b["final_centroid"][0].get<double>() - s0, by = b["final_centroid"][1].get<double>();
+    CHECK(bs > 250);  // left the upper slope (28 degrees there)
+    CHECK(bs < 640);  // inside the OBT (650 m long)
+    CHECK(by > 5916110);
+    CHECK(by < 5916497.5);
+    CHECK(b["final_speed"].get<double>() < 0.5);  // at rest
+  }
+}

@@ -65,6 +65,7 @@ inline void evict_caches() {
   }
   static volatile std::uint64_t sink;
   sink = acc;
+  (void)sink;  // read back: the compiler keeps the loop, and does not warn about an unread store
 }
 
 inline std::string load_average() {

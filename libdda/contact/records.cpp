@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include "contact/detector.h"
@@ -185,28 +186,46 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
   std::vector<ContactRecord> out(current.size());
   std::vector<char> got(current.size(), 0), used(previous.size(), 0);
   for (size_t k = 0; k < current.size(); ++k) out[k].geom = current[k];
-  // 1. Exact key match.
+  // 1. Exact key match. Both lists come in the detector's order and mostly hold the same contacts,
+  // so walk them side by side and hash only when they disagree (keys are unique within a step).
+  std::vector<Key> prev_keys(previous.size());
+  for (size_t p = 0; p < previous.size(); ++p) prev_keys[p] = make_key(previous[p].geom, detector);
   std::unordered_map<Key, size_t, KeyHash> index;
-  index.reserve(previous.size() * 2 + 1);
-  for (size_t p = 0; p < previous.size(); ++p) index.emplace(make_key(previous[p].geom, detector), p);
+  bool indexed = false;
+  size_t next = 0;  // the previous record expected to match current[k]
   for (size_t k = 0; k < current.size(); ++k) {
-    auto it = index.find(make_key(current[k], detector));
-    if (it == index.end() || used[it->second]) continue;
-    used[it->second] = 1;
+    const Key key = make_key(current[k], detector);
+    size_t p = previous.size();
+    if (next < previous.size() && prev_keys[next] == key) {
+      p = next;
+    } else {
+      if (!indexed) {
+        index.reserve(previous.size() * 2 + 1);
+        for (size_t q = 0; q < previous.size(); ++q) index.emplace(prev_keys[q], q);
+        indexed = true;
+      }
+      const auto it = index.find(key);
+      if (it != index.end()) p = it->second;
+    }
+    if (p == previous.size() || used[p]) continue;
+    next = p + 1;
+    used[p] = 1;
     got[k] = 1;
-    carry(out[k], previous[it->second], true);
+    carry(out[k], previous[p], true);
   }
   // A doubtful contact (contact.h) lives on only as the continuation of a record of its features.
   std::vector<char> drop(current.size(), 0);
   for (size_t k = 0; k < current.size(); ++k)
     if (current[k].doubtful && !got[k]) drop[k] = got[k] = 1;
   // 2./3. Same vertex on an adjacent feature; E-E <-> V-E. Nearest previous point first.
-  const PairIndex prev_by_pair(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; });
+  std::optional<PairIndex> prev_by_pair;  // built only if some contact is still unmatched
   for (size_t k = 0; k < current.size(); ++k) {
     if (got[k]) continue;
+    if (!prev_by_pair)
+      prev_by_pair.emplace(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; });
     size_t best = previous.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t p : prev_by_pair.of(current[k].block_i, current[k].block_j)) {
+    for (size_t p : prev_by_pair->of(current[k].block_i, current[k].block_j)) {
       if (used[p] || !related(previous[p].geom, current[k], detector)) continue;
       const double d = (previous[p].geom.point_i - current[k].point_i).norm();
       if (d < bd) {
@@ -229,13 +248,14 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
   // 4. A lost record with shear history passes it to the nearest new point of the same pair and
   // normal, only if that point has none.
   std::vector<char> gift(current.size(), 0);
-  const PairIndex cur_by_pair(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; });
+  std::optional<PairIndex> cur_by_pair;
   for (size_t p = 0; p < previous.size(); ++p) {
     if (used[p] || previous[p].shear_history.squaredNorm() == 0) continue;
+    if (!cur_by_pair) cur_by_pair.emplace(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; });
     const ContactGeometry& g = previous[p].geom;
     size_t best = current.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t k : cur_by_pair.of(g.block_i, g.block_j)) {
+    for (size_t k : cur_by_pair->of(g.block_i, g.block_j)) {
       if (gift[k] || drop[k]) continue;
       if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
       if (out[k].shear_history.squaredNorm() > 0) continue;

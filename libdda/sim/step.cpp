@@ -128,8 +128,20 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
                                   const StepParams& p, std::vector<std::uint8_t>* slip_flips) {
   StateUpdate out;
   if (slip_flips) slip_flips->resize(contacts.size(), 0);
+  // No point of a block moves further than its farthest vertex (the step map is affine), so an
+  // open contact with d0 > reach_i + reach_j cannot close in this solve: skip its kinematics.
+  thread_local std::vector<double> reach;
+  reach.assign(blocks.size(), 0.0);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
+    for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
+  }
   for (size_t k = 0; k < contacts.size(); ++k) {
     ContactRecord& c = contacts[k];
+    if (c.state == ContactState::Open) {
+      const double r = reach[c.geom.block_i] + (c.geom.block_j >= 0 ? reach[c.geom.block_j] : 0.0);
+      if (c.geom.d0 - r > p.open_tolerance + p.close_tolerance) continue;
+    }
     const ContactEval ev = evaluate_contact(c, blocks, D, p);
     const ContactState before = c.state;
     // A contact that already switched between locked and sliding kMaxSlipFlips times in this try
@@ -195,6 +207,12 @@ double update_contact_history(std::vector<ContactRecord>& contacts,
                               const StepParams& p, double* spring_energy) {
   double friction_work = 0, springs = 0;
   for (ContactRecord& c : contacts) {
+    if (c.state == ContactState::Open) {  // no spring: nothing to evaluate
+      c.shear_history.setZero();
+      c.normal_force = 0;
+      c.prev_state = c.state;
+      continue;
+    }
     const ContactEval ev = evaluate_contact(c, blocks, D, p);
     switch (c.state) {
       case ContactState::Locked:

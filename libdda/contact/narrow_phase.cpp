@@ -62,11 +62,16 @@ void BlockFrame::prepare(const Polyhedron& p, const Topology& t) {
   const int ne = t.num_edges();
   edge_lo.resize(ne);
   edge_hi.resize(ne);
+  edge_w1.resize(ne);
+  edge_w2.resize(ne);
   for (int e = 0; e < ne; ++e) {
     const Vec3& a = p.vertices[t.edge_v[e][0]];
     const Vec3& b = p.vertices[t.edge_v[e][1]];
     edge_lo[e] = a.cwiseMin(b);
     edge_hi[e] = a.cwiseMax(b);
+    const Vec3 ev = b - a;
+    edge_w1[e] = face_n[t.edge_f[e][0]].cross(ev).normalized();
+    edge_w2[e] = ev.cross(face_n[t.edge_f[e][1]]).normalized();
   }
   if (!p.vertices.empty()) {
     lo = hi = p.vertices[0];
@@ -186,8 +191,8 @@ inline int other_end(const Topology& t, int e, int v) { return t.edge_v[e][0] ==
 inline void edge_wedge(const BlockFrame& F, int e, Vec3& w1, Vec3& w2, Vec3& ev) {
   const Topology& T = *F.topo;
   ev = F.shape->vertices[T.edge_v[e][1]] - F.shape->vertices[T.edge_v[e][0]];
-  w1 = F.face_n[T.edge_f[e][0]].cross(ev).normalized();
-  w2 = ev.cross(F.face_n[T.edge_f[e][1]]).normalized();
+  w1 = F.edge_w1[e];  // BlockFrame::prepare
+  w2 = F.edge_w2[e];
 }
 
 /// n in the exterior normal cone of convex edge e (within eps_adm).
@@ -503,7 +508,13 @@ struct Scratch {
 };
 
 Scratch& scratch() {
+  // libdda is linked, not dlopen'ed: the initial-exec TLS model reaches the scratch without a
+  // __tls_get_addr call (about 1 % of a paper-complex run, one call per block pair).
+#if defined(__GNUC__)
+  thread_local Scratch s __attribute__((tls_model("initial-exec")));
+#else
   thread_local Scratch s;
+#endif
   return s;
 }
 

@@ -45,6 +45,9 @@ struct BlockFrame {
   std::vector<double> face_off;
   std::vector<Vec3> face_lo, face_hi;  // per-face bounding boxes
   std::vector<Vec3> edge_lo, edge_hi;  // per-edge bounding boxes
+  // Per edge: unit in-face directions perpendicular to the edge, pointing into its two faces
+  // (n_f1 x (b - a) and (b - a) x n_f2): the exterior normal wedge of the edge.
+  std::vector<Vec3> edge_w1, edge_w2;
   // Side k of face f (index face_offset[f] + k, loop[k] -> loop[k+1]): n_f x (b - a) and |b - a|.
   std::vector<Vec3> side_c;
   std::vector<double> side_l;

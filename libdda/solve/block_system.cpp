@@ -96,7 +96,11 @@ struct Solver::Impl {
   SpMat A;
 
   // Block-Jacobi state: the diagonal blocks the inverses were made from.
-  std::vector<Mat12> pre_src, pre_inv;
+  // Block-Jacobi preconditioner: the Cholesky factor of each diagonal block (applied by two
+  // triangular solves; forming the inverse cost more than all the applications of a solve), and
+  // the block it was made from, so that unchanged blocks keep their factor.
+  std::vector<Mat12> pre_src;
+  std::vector<Eigen::LLT<Mat12>> pre_llt;
   bool pre_ok = false;
 
   // Builds or refills A from sys; returns true when the block pattern is the cached one.
@@ -193,28 +197,33 @@ struct Solver::Impl {
   // diagonal blocks are bitwise the ones they were made from.
   bool prepare_preconditioner(const BlockSystem& sys, SolveStats& st) {
     const size_t n = static_cast<size_t>(sys.nblocks);
-    if (pre_ok && pre_src.size() == n &&
-        std::memcmp(pre_src.data(), sys.diag.data(), n * sizeof(Mat12)) == 0) {
-      st.preconditioner_reused = true;
-      return true;
+    if (pre_src.size() != n) {
+      pre_src.assign(n, Mat12::Zero());
+      pre_llt.assign(n, Eigen::LLT<Mat12>());
+      pre_ok = false;
     }
-    pre_ok = false;
-    pre_src = sys.diag;
-    pre_inv.resize(n);
+    bool all_reused = pre_ok;
     for (size_t b = 0; b < n; ++b) {
-      Eigen::LLT<Mat12> llt(sys.diag[b]);
-      if (llt.info() != Eigen::Success) return false;
-      pre_inv[b] = llt.solve(Mat12::Identity());
+      if (pre_ok && std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
+      all_reused = false;
+      pre_src[b] = sys.diag[b];
+      pre_llt[b].compute(sys.diag[b]);
+      if (pre_llt[b].info() != Eigen::Success) {
+        pre_ok = false;  // refactor everything next time
+        return false;
+      }
     }
+    // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;
+    st.preconditioner_reused = all_reused;
     return true;
   }
 
   void apply_pre(const Vec& r, Vec& z) const {
     z.resize(r.size());
-    for (size_t b = 0; b < pre_inv.size(); ++b) {
+    for (size_t b = 0; b < pre_llt.size(); ++b) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
-      z.segment<12>(o).noalias() = pre_inv[b] * r.segment<12>(o);
+      z.segment<12>(o) = pre_llt[b].solve(r.segment<12>(o));
     }
   }
 

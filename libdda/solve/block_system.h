@@ -36,7 +36,7 @@ struct SolveStats {
   bool symbolic_reused = false;
   double residual = 0;  // relative residual |K D - F| / |F|
   bool fell_back = false;               // CG was asked for but stalled or met a non-SPD matrix
-  bool preconditioner_reused = false;   // block-Jacobi inverses kept: diagonal blocks unchanged
+  bool preconditioner_reused = false;   // block-Jacobi factors all kept: diagonal blocks unchanged
   bool block_diagonal = false;          // no off-diagonal blocks: each 12x12 solved directly
 };
 
@@ -50,8 +50,9 @@ class Solver {
   /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls or the matrix is
   /// not SPD. A system without off-diagonal blocks is solved block by block (either kind).
   /// CHOLMOD's symbolic analysis is reused while the set of (i, j) block pairs is unchanged; the
-  /// block-Jacobi inverses are reused while all diagonal blocks are bitwise unchanged (e.g. an
-  /// open-close iteration that changed only friction loads). Throws std::runtime_error if the
+  /// block-Jacobi preconditioner keeps the Cholesky factor of every diagonal block that is
+  /// bitwise unchanged (e.g. blocks whose contacts kept their states in an open-close iteration)
+  /// and refactors only the others. Throws std::runtime_error if the
   /// matrix is not positive definite (a DDA matrix always is: inertia is SPD, the rest PSD).
   Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
   /// y = K x using the block structure (no sparse matrix).

@@ -99,8 +99,7 @@ struct Solver::Impl {
   // Block-Jacobi preconditioner: the Cholesky factor of each diagonal block (applied by two
   // triangular solves; forming the inverse cost more than all the applications of a solve), and
   // the block it was made from, so that unchanged blocks keep their factor.
-  std::vector<Mat12> pre_src;
-  std::vector<Eigen::LLT<Mat12>> pre_llt;
+  std::vector<Mat12> pre_src, pre_L;  // the block, its lower Cholesky factor
   bool pre_ok = false;
 
   // Builds or refills A from sys; returns true when the block pattern is the cached one.
@@ -199,7 +198,7 @@ struct Solver::Impl {
     const size_t n = static_cast<size_t>(sys.nblocks);
     if (pre_src.size() != n) {
       pre_src.assign(n, Mat12::Zero());
-      pre_llt.assign(n, Eigen::LLT<Mat12>());
+      pre_L.assign(n, Mat12::Zero());
       pre_ok = false;
     }
     bool all_reused = pre_ok;
@@ -207,11 +206,12 @@ struct Solver::Impl {
       if (pre_ok && std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
       all_reused = false;
       pre_src[b] = sys.diag[b];
-      pre_llt[b].compute(sys.diag[b]);
-      if (pre_llt[b].info() != Eigen::Success) {
+      const Eigen::LLT<Mat12> llt(sys.diag[b]);
+      if (llt.info() != Eigen::Success) {
         pre_ok = false;  // refactor everything next time
         return false;
       }
+      pre_L[b] = llt.matrixL();
     }
     // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;
@@ -221,9 +221,12 @@ struct Solver::Impl {
 
   void apply_pre(const Vec& r, Vec& z) const {
     z.resize(r.size());
-    for (size_t b = 0; b < pre_llt.size(); ++b) {
+    for (size_t b = 0; b < pre_L.size(); ++b) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
-      z.segment<12>(o) = pre_llt[b].solve(r.segment<12>(o));
+      Vec12 y = r.segment<12>(o);
+      pre_L[b].triangularView<Eigen::Lower>().solveInPlace(y);              // L y = r
+      pre_L[b].transpose().triangularView<Eigen::Upper>().solveInPlace(y);  // L^T z = y
+      z.segment<12>(o) = y;
     }
   }
 

@@ -258,8 +258,11 @@ struct Star {
 /// edge (a vertical column side meeting a sloping top at 62 degrees) that is above the top face,
 /// i.e. outside, but behind the side's plane with its foot on the side, was taken as a deep V-F
 /// on the side; and two edges 0.26 m apart near a corner as a 0.26 m deep E-E (docs/departures.md).
+// Up to this many faces a block is "small": whole-block tests (winding number, every face) are
+// cheap. Landslide blocks are small; the OBT is not.
+constexpr int kSmallBlockFaces = 64;
+
 bool really_inside(const BlockFrame& F, int f, int e, const Vec3& p, double eps) {
-  constexpr int kWindingMaxFaces = 64;
   const Topology& T = *F.topo;
   auto in_front = [&](int g) { return F.face_n[g].dot(p) - F.face_off[g] > eps; };
   if (T.convex) {
@@ -267,7 +270,7 @@ bool really_inside(const BlockFrame& F, int f, int e, const Vec3& p, double eps)
       if (g != f && in_front(g)) return false;
     return true;
   }
-  if (T.num_faces <= kWindingMaxFaces) return winding_number(*F.shape, p) >= 0.5;
+  if (T.num_faces <= kSmallBlockFaces) return winding_number(*F.shape, p) >= 0.5;
   if (f < 0) return !in_front(T.edge_f[e][0]) && !in_front(T.edge_f[e][1]);
   for (int k = T.face_offset[f]; k < T.face_offset[f + 1]; ++k) {
     const int ek = T.face_edges[k];
@@ -342,7 +345,6 @@ bool foot_interior(const BlockFrame& F, int f, const Vec3& y, bool penetrating, 
 /// is not 0.23 m deep in its bottom. Faces compared: every face of a convex block; for another
 /// block with few faces, those with the foot on them; on the OBT, the faces across f's edges.
 bool shallowest_face(const BlockFrame& F, int f, const BlockFrame& A, int v, double d_f, const NarrowTolerances& tol) {
-  constexpr int kAllFacesMax = 64;
   const Topology& T = *F.topo;
   const Vec3& p = A.shape->vertices[v];
   auto shallower = [&](int g) {
@@ -355,7 +357,7 @@ bool shallowest_face(const BlockFrame& F, int f, const BlockFrame& A, int v, dou
     if (!star_side(A, v, F.face_n[g], +1, tol.eps_star)) return false;
     return T.convex || foot_interior(F, g, p - d * F.face_n[g], true, tol);
   };
-  if (T.num_faces <= kAllFacesMax) {
+  if (T.num_faces <= kSmallBlockFaces) {
     for (int g = 0; g < T.num_faces; ++g)
       if (shallower(g)) return false;
     return true;

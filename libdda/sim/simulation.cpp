@@ -176,14 +176,13 @@ StepReport Simulation::step() {
       const StateUpdate u = update_contact_states(a.contacts, blocks_, a.D, params_, &slip_flips_);  // stage 3c
       clock.lap(times_.states);
       a.max_penetration = u.max_penetration;
+      a.max_displacement = u.max_displacement;  // of this D: the last iteration's is the try's
       if (u.changes == 0) {
         a.converged = true;
         break;
       }
     }
     a.iterations = std::min(a.iterations, params_.open_close_limit);
-    a.max_displacement = max_vertex_displacement(blocks_, a.D);
-    clock.lap(times_.states);
     return a;
   };
   double dt = dt_control_.current();

@@ -131,11 +131,8 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
   // No point of a block moves further than its farthest vertex (the step map is affine), so an
   // open contact with d0 > reach_i + reach_j cannot close in this solve: skip its kinematics.
   thread_local std::vector<double> reach;
-  reach.assign(blocks.size(), 0.0);
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
-    for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
-  }
+  vertex_reach(blocks, D, reach);
+  for (double r : reach) out.max_displacement = std::max(out.max_displacement, r);
   for (size_t k = 0; k < contacts.size(); ++k) {
     ContactRecord& c = contacts[k];
     if (c.state == ContactState::Open) {
@@ -193,13 +190,18 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
   return out;
 }
 
-double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
-  double mx = 0;
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    const StepMap m = step_map(blocks[i].mass.centroid, block_D(D, static_cast<int>(i)));
-    for (const Vec3& v : blocks[i].shape.vertices) mx = std::max(mx, (m.apply(v) - v).norm());
+void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach) {
+  reach.assign(blocks.size(), 0.0);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
+    for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
   }
-  return mx;
+}
+
+double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
+  std::vector<double> reach;
+  vertex_reach(blocks, D, reach);
+  return reach.empty() ? 0.0 : *std::max_element(reach.begin(), reach.end());
 }
 
 double update_contact_history(std::vector<ContactRecord>& contacts,

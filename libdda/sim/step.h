@@ -65,6 +65,7 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 struct StateUpdate {
   int changes = 0;
   double max_penetration = 0;  // largest -d over contacts that are closed after the update (m)
+  double max_displacement = 0;  // largest vertex displacement of this D (max_vertex_displacement)
 };
 /// `slip_flips` (optional, one entry per contact, zeroed at the start of each try at a step)
 /// counts locked <-> sliding switches: after kMaxSlipFlips in one try a contact keeps its closed
@@ -74,6 +75,9 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
                                   const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
                                   const StepParams& p, std::vector<std::uint8_t>* slip_flips = nullptr);
 
+/// Per block, the largest displacement of its vertices under the step map of D (m): no point of
+/// the block moves further (the map is affine).
+void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach);
 /// Largest vertex displacement of the step map of D over all blocks (m).
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 

@@ -407,7 +407,10 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
   const Vec3 eh = ev.normalized();
   const double ea_ = tol.eps_adm;
   auto okB = [&](const Vec3& n) { return n.dot(w1) <= ea_ && n.dot(w2) <= ea_; };
-  const Star sa(A, p, ea_);
+  // The vertex's edges may point into a P-P plane by up to eps_star, as for V-F (try_vf): a
+  // corner of a block tilted against the edge's face would otherwise have only the other face,
+  // behind whose plane it may lie while it is above the first face (a bogus deep contact).
+  const Star sa(A, p, ea_), sa_pp(A, p, tol.eps_star);
   // Parallel edges at P (5.3).
   for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
     const int ea = TA.vedges[k];
@@ -425,7 +428,7 @@ void ve_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const
   for (int s = 0; s < 2; ++s) {
     const int f = TB.edge_f[e][s];
     const Vec3& n = B.face_n[f];
-    const bool adm = okB(n) && sa.side(n, +1);
+    const bool adm = okB(n) && sa_pp.side(n, +1);
     out.push_back({n, n.dot(r), adm, 0, false, f, -1, e});
   }
   // L-L of the edge with each (non-parallel) edge at P.
@@ -452,6 +455,8 @@ void vv_candidates(const BlockFrame& A, int p, const BlockFrame& B, int q, const
   const double ea_ = tol.eps_adm;
   const Star sa(A, p, ea_), sb(B, q, ea_);
   auto ok = [&](const Vec3& n) { return sa.side(n, +1) && sb.side(n, -1); };
+  // P-P planes: the vertex's edges may point into the face's plane by up to eps_star (as V-F).
+  const Star sa_pp(A, p, tol.eps_star), sb_pp(B, q, tol.eps_star);
   for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
     const int ea = TA.vedges[k];
     const Vec3 u = A.shape->vertices[other_end(TA, ea, p)] - P;
@@ -473,12 +478,12 @@ void vv_candidates(const BlockFrame& A, int p, const BlockFrame& B, int q, const
   for (int k = TB.vface_offset[q]; k < TB.vface_offset[q + 1]; ++k) {
     const int f = TB.vfaces[k];
     const Vec3& n = B.face_n[f];
-    out.push_back({n, n.dot(r), ok(n), 0, false, f, -1, -1});
+    out.push_back({n, n.dot(r), sa_pp.side(n, +1) && sb.side(n, -1), 0, false, f, -1, -1});
   }
   for (int k = TA.vface_offset[p]; k < TA.vface_offset[p + 1]; ++k) {
     const int f = TA.vfaces[k];
     const Vec3 n = -A.face_n[f];
-    out.push_back({n, n.dot(r), ok(n), 0, true, f, -1, -1});
+    out.push_back({n, n.dot(r), sa.side(n, +1) && sb_pp.side(n, -1), 0, true, f, -1, -1});
   }
   for (int k = TA.vedge_offset[p]; k < TA.vedge_offset[p + 1]; ++k) {
     const int ea = TA.vedges[k];
@@ -613,6 +618,8 @@ struct VertexPass {
     if (pick < 0) return;
     const Cnd& ch = S.cnd[pick];
     Cand c = point_candidate(kRankVE, ContactType::VertexEdge, ch.d);
+    // Deep but the vertex is not inside the edge's block: a misclassified corner (as for V-F).
+    c.g.doubtful = ch.d < -tol.deep() && !really_inside(FB, -1, e, P, tol.eps_pos);
     if (a_is_i) {
       c.g.plane_owner_i = false;
       c.g.feature_i = vfeat(p);
@@ -654,6 +661,7 @@ struct VertexPass {
     if (pick < 0) return;
     const Cnd& ch = S.cnd[pick];
     Cand c = point_candidate(kRankVV, ContactType::VertexVertex, ch.d);
+    c.g.doubtful = ch.d < -tol.deep() && !really_inside(FB, -1, TB.vedges[TB.vedge_offset[qv]], P, tol.eps_pos);
     c.g.plane_owner_i = ch.owner_a;
     c.g.feature_i = vfeat(p);
     c.g.feature_j = vfeat(qv);

@@ -54,7 +54,10 @@ StepMap step_map(const Vec3& centroid, const Vec12& D) {
 void apply_increment(BlockState& b, const Vec12& D) {
   const StepMap m = step_map(b.mass.centroid, D);
   for (Vec3& v : b.shape.vertices) v = m.apply(v);
+  const double volume0 = b.mass.volume;
   b.mass = mass_properties(b.shape);
+  // Mass is conserved: a block whose volume changes with its strain changes its density.
+  if (b.mass.volume > 0) b.density *= volume0 / b.mass.volume;
   b.rotation = rotation_matrix(D.segment<3>(3)) * b.rotation;
   b.stress += b.elasticity * D.segment<6>(6);
   b.last_step = D;

@@ -13,7 +13,7 @@ namespace dda {
 struct BlockState {
   Polyhedron shape;             // current vertices (model coordinates), faces unchanged
   MassProperties mass;          // of `shape`
-  double density = 0;           // kg/m^3
+  double density = 0;           // kg/m^3, of the current volume (the mass stays constant)
   Mat6 elasticity = Mat6::Zero();  // E of formulation 3.1
   Vec12 velocity = Vec12::Zero();  // v0 for the next step (already times the dynamic ratio)
   Vec6 stress = Vec6::Zero();      // accumulated stress, Voigt, tension positive (Pa)

@@ -53,6 +53,9 @@ struct ContactRecord {
   Vec3 lock_point_j = Vec3::Zero();   // locking point as a material point of j, start of step
   double normal_force = 0;            // last N (compression positive, N)
   Vec3 slide_dir = Vec3::Zero();      // unit sliding direction of i relative to j
+  /// Normal spring stiffness of this contact (N/m); 0 = the run's penalty p. Chosen when the
+  /// contact closes and kept while it stays closed (sim/step.h choose_contact_stiffness).
+  double stiffness = 0;
 };
 
 }  // namespace dda

@@ -146,6 +146,7 @@ void carry(ContactRecord& to, const ContactRecord& from, bool exact) {
   to.normal_force = from.normal_force;
   to.slide_dir = from.slide_dir;
   to.lock_point_j = from.lock_point_j;
+  to.stiffness = from.stiffness;
   if (exact) {
     to.shear_history = from.shear_history;
   } else {

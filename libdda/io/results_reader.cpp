@@ -127,6 +127,7 @@ Results read_results(const std::string& path) {
         f.energy = {e.at("kinetic").get<double>(), e.at("potential").get<double>(), e.at("elastic").get<double>(),
                     e.at("contact").get<double>(),  e.at("friction").get<double>(),  e.at("damping").get<double>(),
                     e.at("total").get<double>()};
+        f.energy.integration = e.value("integration", 0.0);
         if (j.contains("measured_points")) f.measured_points = points(j.at("measured_points"));
         r.frames.push_back(std::move(f));
       } else if (type == "end") {

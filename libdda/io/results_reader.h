@@ -36,6 +36,7 @@ struct ResultsBlockFrame {
 
 struct ResultsEnergy {
   double kinetic = 0, potential = 0, elastic = 0, contact = 0, friction = 0, damping = 0, total = 0;
+  double integration = 0;  // absent in files written before it was added: 0
 };
 
 struct ResultsFrame {

@@ -137,7 +137,7 @@ void ResultsWriter::frame(const Simulation& sim, long frame_number, bool with_ve
   const Energies e = sim.energies();
   f["energy"] = {{"kinetic", e.kinetic}, {"potential", e.potential}, {"elastic", e.elastic},
                  {"contact", e.contact}, {"friction", e.friction}, {"damping", e.damping},
-                 {"total", e.total()}};
+                 {"integration", e.integration}, {"total", e.total()}};
   json mp = json::array();
   for (const TrackedPoint& m : sim.measured_points()) mp.push_back(vec(m.current));
   f["measured_points"] = mp;

@@ -111,6 +111,11 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   }};
   keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance);
   keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio);
+  keys["impact_stiffness"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "on") rc.impact_stiffness = true;
+    else if (a[0] == "off") rc.impact_stiffness = false;
+    else throw input_error(name, line, "impact_stiffness must be 'on' or 'off' (got '" + a[0] + "')");
+  }};
   keys["solver"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "cholmod") rc.solver = SolverChoice::Cholmod;
     else if (a[0] == "cg" || a[0] == "pcg") rc.solver = SolverChoice::BlockJacobiCG;
@@ -179,6 +184,7 @@ std::string format_run_control(const RunControl& rc) {
   o << "open_close_limit " << rc.open_close_limit << "\n";
   if (rc.contact_tolerance > 0) o << "contact_tolerance " << fmt(rc.contact_tolerance) << "\n";
   o << "max_penetration_ratio " << fmt(rc.max_penetration_ratio) << "\n";
+  o << "impact_stiffness " << (rc.impact_stiffness ? "on" : "off") << "\n";
   o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
   o << "output_interval " << rc.output_interval << "\n";

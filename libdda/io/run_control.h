@@ -31,6 +31,7 @@ struct RunControl {
   int open_close_limit = 6;             // open-close iterations before the step is redone
   double contact_tolerance = 0;         // m: detection distance CTL; 0 = derived from block size
   double max_penetration_ratio = 0.3;   // largest penetration / contact_tolerance before a redo
+  bool impact_stiffness = true;         // stiffer springs for fast impacts (sim/step.h), or p for all
   // solver
   SolverChoice solver = SolverChoice::Cholmod;
   double cg_tolerance = 1e-12;

@@ -86,11 +86,11 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     const std::string p = dir + "/energy.csv";
     AtomicOutput out(p);
     std::ostream& s = out.stream();
-    s << "time,frame,kinetic,potential,elastic,contact,friction,damping,total\n";
+    s << "time,frame,kinetic,potential,elastic,contact,friction,damping,integration,total\n";
     for (const ResultsFrame& f : r.frames) {
       const ResultsEnergy& e = f.energy;
       s << num(f.time) << ',' << f.frame << ',' << num(e.kinetic) << ',' << num(e.potential) << ',' << num(e.elastic)
-        << ',' << num(e.contact) << ',' << num(e.friction) << ',' << num(e.damping) << ',' << num(e.total) << '\n';
+        << ',' << num(e.contact) << ',' << num(e.friction) << ',' << num(e.damping) << ',' << num(e.integration) << ',' << num(e.total) << '\n';
     }
     out.commit();
     rep.written.push_back(p);

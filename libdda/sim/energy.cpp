@@ -17,6 +17,11 @@ double strain_energy(const BlockState& b) {
   return 0.5 * b.mass.volume * b.stress.dot(eps);
 }
 
+double elastic_integration_loss(const BlockState& b, const Vec12& D) {
+  const Vec6 eps = D.segment<6>(6);
+  return 0.5 * b.mass.volume * eps.dot(b.elasticity * eps);
+}
+
 Energies block_energies(const std::vector<BlockState>& blocks, const Vec3& gravity) {
   Energies e;
   for (const BlockState& b : blocks) {

@@ -15,12 +15,18 @@ struct Energies {
   double contact = 0;          // normal and shear springs of closed contacts
   double friction = 0;         // dissipated by sliding friction since the start
   double damping = 0;          // removed by a dynamic ratio below 1 since the start
-  double total() const { return kinetic + potential + elastic + contact + friction + damping; }
+  /// Dissipated by the time integration since the start. DDA's step (x1 = x0 + v0 dt + a1 dt^2/2,
+  /// v1 = v0 + a1 dt) evaluates every spring force at the end of the step, so each step a spring
+  /// of stiffness k loses exactly 1/2 k (increment)^2: contact springs and block elasticity.
+  double integration = 0;
+  double total() const { return kinetic + potential + elastic + contact + friction + damping + integration; }
 };
 
 double kinetic_energy(const BlockState& b);
 double potential_energy(const BlockState& b, const Vec3& gravity);
 double strain_energy(const BlockState& b);
+/// Energy the step D takes out of block b's elasticity: 1/2 V eps_D^T E eps_D (see `integration`).
+double elastic_integration_loss(const BlockState& b, const Vec12& D);
 /// Kinetic, potential and elastic parts summed over blocks (contact, friction, damping left 0).
 Energies block_energies(const std::vector<BlockState>& blocks, const Vec3& gravity);
 

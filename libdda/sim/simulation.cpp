@@ -63,6 +63,8 @@ StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) 
   p.close_tolerance = 1e-6 * ctl;
   p.open_tolerance = 1e-6 * ctl;
   p.max_penetration = rc.max_penetration_ratio * ctl;
+  // Impacts are stopped within half the penetration that would redo the step.
+  p.impact_penetration = rc.impact_stiffness ? 0.5 * p.max_penetration : 0.0;
   p.max_displacement = rc.max_displacement_ratio * characteristic_block_size(scene);
   return p;
 }
@@ -146,6 +148,7 @@ Energies Simulation::energies() const {
   e.contact = spring_energy_;
   e.friction = friction_work_;
   e.damping = damping_work_;
+  e.integration = integration_loss_;
   return e;
 }
 
@@ -158,6 +161,8 @@ StepReport Simulation::step() {
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if touching.
   records_ = matcher_(records_, geometry, 0.0);
   project_shear_history(records_);
+  // Stage 2b: contacts that were open choose their spring from their approach speed.
+  choose_contact_stiffness(records_, blocks_, params_);
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
@@ -208,7 +213,9 @@ StepReport Simulation::step() {
   // Stage 4: accept: contact history and friction work (start-of-step geometry), then geometry,
   // stresses and velocities.
   spring_energy_ = 0;
-  friction_work_ += update_contact_history(a.contacts, blocks_, a.D, params_, &spring_energy_);
+  friction_work_ += update_contact_history(a.contacts, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
+  for (size_t i = 0; i < blocks_.size(); ++i)
+    integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
   if (params_.dynamic_ratio < 1) {
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const BlockState& b = blocks_[i];

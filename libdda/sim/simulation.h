@@ -90,7 +90,7 @@ class Simulation {
   std::vector<TrackedPoint> fixed_, loads_, measured_;
   double time_ = 0;
   long steps_ = 0;
-  double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0;
+  double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0, integration_loss_ = 0;
   StageTimes times_;
   mutable std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<std::uint8_t> slip_flips_;  // per contact, within one try (update_contact_states)

@@ -69,8 +69,9 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
     const Vec3& n = c.geom.normal;
     const Mat3 nn = n * n.transpose();
     // Stiffness C and load f of the springs: F_i -= T_i^T f, F_j += T_j^T f.
-    Mat3 C = p.penalty * nn;
-    Vec3 f = p.penalty * c.geom.d0 * n;
+    const double kn = normal_stiffness(c, p);
+    Mat3 C = kn * nn;
+    Vec3 f = kn * c.geom.d0 * n;
     if (c.state == ContactState::Locked) {
       const Mat3 Pt = Mat3::Identity() - nn;
       C += p.shear_stiffness * Pt;
@@ -99,7 +100,7 @@ void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
     const ContactMatrices m = contact_matrices(c, blocks);
     const Vec3& nrm = c.geom.normal;
     PairTerms t;
-    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, p.penalty, c.geom.d0);
+    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, normal_stiffness(c, p), c.geom.d0);
     if (c.state == ContactState::Locked)
       add_shear_spring(t, m.Ti, m.Tj, nrm, p.shear_stiffness, c.shear_history);
     else
@@ -119,8 +120,32 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
   const Mat3 Pt = tangent_projector(n);
   ev.slip = Pt * ev.relative;
   ev.shear = Pt * (c.shear_history + ev.relative);
-  ev.normal_force = -p.penalty * ev.d;
+  ev.normal_force = -normal_stiffness(c, p) * ev.d;
   return ev;
+}
+
+void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
+                              const StepParams& p) {
+  if (!(p.impact_penetration > 0)) return;
+  const double k_max = p.max_stiffness_ratio * p.penalty;
+  for (ContactRecord& c : contacts) {
+    if (c.prev_state != ContactState::Open) continue;  // closed last step: keep its spring
+    const ContactMatrices m = contact_matrices(c, blocks);
+    const BlockState& bi = blocks[static_cast<size_t>(c.geom.block_i)];
+    // Rigid-body velocity of the contact points (translation and rotation rows): the block's
+    // momentum is in its rigid motion, while strain rates oscillate about the centroid.
+    Vec3 v = m.Ti.leftCols<6>() * bi.velocity.head<6>();  // i's contact point relative to j's
+    double mass = bi.density * bi.mass.volume;
+    if (c.geom.block_j >= 0) {
+      const BlockState& bj = blocks[static_cast<size_t>(c.geom.block_j)];
+      v -= m.Tj.leftCols<6>() * bj.velocity.head<6>();
+      const double mj = bj.density * bj.mass.volume;
+      mass = mass * mj / (mass + mj);
+    }
+    const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
+    const double k = mass * (approach / p.impact_penetration) * (approach / p.impact_penetration);
+    c.stiffness = k > p.penalty ? std::min(k, k_max) : 0.0;
+  }
 }
 
 StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
@@ -206,28 +231,40 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
 
 double update_contact_history(std::vector<ContactRecord>& contacts,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                              const StepParams& p, double* spring_energy) {
-  double friction_work = 0, springs = 0;
+                              const StepParams& p, double* spring_energy, double* integration_loss) {
+  double friction_work = 0, springs = 0, loss = 0;
   for (ContactRecord& c : contacts) {
     if (c.state == ContactState::Open) {  // no spring: nothing to evaluate
+      // A spring closed at the start that is left out of the step's solve (it opened) releases
+      // its stored energy without doing work: the all-or-nothing contact of the open-close loop.
+      if (c.prev_state != ContactState::Open) {
+        const double pen = std::max(-c.geom.d0, 0.0);
+        loss += 0.5 * normal_stiffness(c, p) * pen * pen + 0.5 * p.shear_stiffness * c.shear_history.squaredNorm();
+      }
       c.shear_history.setZero();
       c.normal_force = 0;
       c.prev_state = c.state;
       continue;
     }
     const ContactEval ev = evaluate_contact(c, blocks, D, p);
+    // A spring that was open at the start stored nothing across its gap d0 > 0.
+    const double dn = ev.d - c.geom.d0, gap = c.prev_state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
+    loss += 0.5 * normal_stiffness(c, p) * (dn * dn - gap * gap);
+    if (c.state == ContactState::Locked) loss += 0.5 * p.shear_stiffness * ev.slip.squaredNorm();
     switch (c.state) {
       case ContactState::Locked:
         c.shear_history = ev.shear;  // s0 <- P_t (s0 + T_i D_i - T_j D_j)
         c.normal_force = ev.normal_force;
-        springs += 0.5 * p.penalty * ev.d * ev.d + 0.5 * p.shear_stiffness * ev.shear.squaredNorm();
+        springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d + 0.5 * p.shear_stiffness * ev.shear.squaredNorm();
         break;
       case ContactState::Sliding:
         friction_work += std::max(0.0, c.normal_force) * p.tan_phi * ev.slip.norm();
+        // A shear spring that was locked at the start lets go: its stored energy goes to friction.
+        friction_work += 0.5 * p.shear_stiffness * c.shear_history.squaredNorm();
         c.shear_history.setZero();
         c.has_slid = true;
         c.normal_force = ev.normal_force;
-        springs += 0.5 * p.penalty * ev.d * ev.d;
+        springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d;
         break;
       case ContactState::Open:
         c.shear_history.setZero();
@@ -237,6 +274,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts,
     c.prev_state = c.state;
   }
   if (spring_energy) *spring_energy += springs;
+  if (integration_loss) *integration_loss += loss;
   return friction_work;
 }
 

@@ -25,7 +25,16 @@ struct StepParams {
   double open_tolerance = 0;     // a closed contact opens when d > open_tolerance (m)
   double max_penetration = 0;    // m; a larger penetration after the loop redoes the step (0 = off)
   double max_displacement = 0;   // m; a larger vertex displacement redoes the step (0 = off)
+  /// m; impact stiffness target (choose_contact_stiffness): a contact that closes at normal speed
+  /// v is stopped within about this depth. 0 = every contact uses p (the paper's single k).
+  double impact_penetration = 0;
+  double max_stiffness_ratio = 1000;  // impact stiffness at most this times p
 };
+
+/// The normal spring stiffness of a contact: its own (impact stiffness) or the run's penalty p.
+inline double normal_stiffness(const ContactRecord& c, const StepParams& p) {
+  return c.stiffness > 0 ? c.stiffness : p.penalty;
+}
 
 /// A fixed or loaded point that moves with its block.
 struct TrackedPoint {
@@ -55,10 +64,20 @@ struct ContactEval {
   Vec3 relative = Vec3::Zero();  // T_i D_i - T_j D_j at the contact points
   Vec3 slip = Vec3::Zero();      // tangential part of `relative`
   Vec3 shear = Vec3::Zero();     // P_t (s0 + relative): shear spring elongation if locked
-  double normal_force = 0;   // -p d (compression positive)
+  double normal_force = 0;   // -k d with k = normal_stiffness (compression positive)
 };
 ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks,
                              const Eigen::VectorXd& D, const StepParams& p);
+
+/// Stage "contact stiffness" (docs/departures.md): a penalty spring p stops a mass m arriving at
+/// normal speed v within v sqrt(m / p), whatever dt. For every contact that was open at the end of
+/// the last step (or is new), k = clamp(m v^2 / impact_penetration^2, p, max_stiffness_ratio p),
+/// with v the approach speed of the contact points at the start of the step and m the
+/// translational mass (reduced mass for two blocks; the terrain is fixed). A contact closed at
+/// the end of the last step keeps its k, so each closed period is one linear spring and conserves
+/// energy. A no-op when impact_penetration is 0.
+void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
+                              const StepParams& p);
 
 /// Stage "update states": Mohr-Coulomb (formulation 5) with the sliding direction rule of 4.5.
 /// Returns the number of contacts whose state changed; also updates N and t of each record.
@@ -82,11 +101,12 @@ void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& 
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 
 /// Stage "update contact history" after a converged step: shear history s0 of locked contacts
-/// accumulates, sliding and open ones release it; returns the friction work of this step (J) and
-/// adds the spring energy stored in closed contacts to *spring_energy.
+/// accumulates, sliding and open ones release it; returns the friction work of this step (J),
+/// adds the spring energy stored in closed contacts to *spring_energy and the springs' loss to
+/// the time integration, 1/2 k_n (d - d0)^2 + 1/2 k_s |slip|^2 (locked), to *integration_loss.
 double update_contact_history(std::vector<ContactRecord>& contacts,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                              const StepParams& p, double* spring_energy);
+                              const StepParams& p, double* spring_energy, double* integration_loss = nullptr);
 
 /// Stage "update geometry and velocity": moves every block (exact rotation), accumulates stress,
 /// v1 = 2 D / dt - v0, then v0(next) = k_d v1. Also moves the tracked points with their blocks.

@@ -6,6 +6,7 @@ steps 132000          # Table 2: 26.4 s
 gravity -9.8          # m/s^2 along z
 dynamic_ratio 1
 open_close_limit 6
+impact_stiffness on   # fast impacts get stiffer springs than k (docs/departures.md); off = Table 2's k only
 solver cg             # inertia dominates the diagonal: block-Jacobi CG, CHOLMOD fallback
 output_interval 500   # a frame every 0.1 s
 vertices_every 1

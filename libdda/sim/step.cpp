@@ -124,28 +124,36 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
   return ev;
 }
 
+namespace {
+
+// The impact stiffness of one contact (step.h, choose_contact_stiffness); 0 = p.
+double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& blocks, const StepParams& p) {
+  const ContactMatrices m = contact_matrices(c, blocks);
+  const BlockState& bi = blocks[static_cast<size_t>(c.geom.block_i)];
+  // Rigid-body velocity of the contact points (translation and rotation rows): the block's
+  // momentum is in its rigid motion, while strain rates oscillate about the centroid.
+  Vec3 v = m.Ti.leftCols<6>() * bi.velocity.head<6>();  // i's contact point relative to j's
+  double mass = bi.density * bi.mass.volume;
+  if (c.geom.block_j >= 0) {
+    const BlockState& bj = blocks[static_cast<size_t>(c.geom.block_j)];
+    v -= m.Tj.leftCols<6>() * bj.velocity.head<6>();
+    const double mj = bj.density * bj.mass.volume;
+    mass = mass * mj / (mass + mj);
+  }
+  const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
+  const double k = mass * (approach / p.impact_penetration) * (approach / p.impact_penetration);
+  return k > p.penalty ? std::min(k, p.max_stiffness_ratio * p.penalty) : 0.0;
+}
+
+}  // namespace
+
 void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
                               const StepParams& p) {
   if (!(p.impact_penetration > 0)) return;
-  const double k_max = p.max_stiffness_ratio * p.penalty;
-  for (ContactRecord& c : contacts) {
-    if (c.prev_state != ContactState::Open) continue;  // closed last step: keep its spring
-    const ContactMatrices m = contact_matrices(c, blocks);
-    const BlockState& bi = blocks[static_cast<size_t>(c.geom.block_i)];
-    // Rigid-body velocity of the contact points (translation and rotation rows): the block's
-    // momentum is in its rigid motion, while strain rates oscillate about the centroid.
-    Vec3 v = m.Ti.leftCols<6>() * bi.velocity.head<6>();  // i's contact point relative to j's
-    double mass = bi.density * bi.mass.volume;
-    if (c.geom.block_j >= 0) {
-      const BlockState& bj = blocks[static_cast<size_t>(c.geom.block_j)];
-      v -= m.Tj.leftCols<6>() * bj.velocity.head<6>();
-      const double mj = bj.density * bj.mass.volume;
-      mass = mass * mj / (mass + mj);
-    }
-    const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
-    const double k = mass * (approach / p.impact_penetration) * (approach / p.impact_penetration);
-    c.stiffness = k > p.penalty ? std::min(k, k_max) : 0.0;
-  }
+  // Contacts that start the step closed; those that close during it are handled on closing
+  // (update_contact_states), which most open contacts never do.
+  for (ContactRecord& c : contacts)
+    if (c.prev_state == ContactState::Open && c.state != ContactState::Open) c.stiffness = impact_stiffness(c, blocks, p);
 }
 
 StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
@@ -174,7 +182,8 @@ StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
       if (ev.d < -p.close_tolerance) {  // it penetrates: close, locked with a fresh shear spring
         c.state = ContactState::Locked;
         c.shear_history.setZero();
-        c.normal_force = ev.normal_force;
+        if (c.prev_state == ContactState::Open && p.impact_penetration > 0) c.stiffness = impact_stiffness(c, blocks, p);
+        c.normal_force = -normal_stiffness(c, p) * ev.d;
       }
     } else if (ev.d > p.open_tolerance) {  // the spring would pull: open
       c.state = ContactState::Open;

@@ -75,7 +75,9 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 /// with v the approach speed of the contact points at the start of the step and m the
 /// translational mass (reduced mass for two blocks; the terrain is fixed). A contact closed at
 /// the end of the last step keeps its k, so each closed period is one linear spring and conserves
-/// energy. A no-op when impact_penetration is 0.
+/// energy. This stage sets k for the contacts that start the step closed; update_contact_states
+/// sets it (from the same start-of-step velocities) for those that close during the step. A no-op
+/// when impact_penetration is 0.
 void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
                               const StepParams& p);
 

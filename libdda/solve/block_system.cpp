@@ -58,13 +58,15 @@ namespace {
 using Vec = Eigen::VectorXd;
 using SpMat = Eigen::SparseMatrix<double>;  // column major, int indices
 
+// Coefficient-based (lazy) 12x12 products: Eigen sends `*` of this size to its general
+// matrix-vector kernel, with run-time dispatch, at twice the instructions.
 void block_multiply(const BlockSystem& sys, const Vec& x, Vec& y) {
   y.resize(12 * sys.nblocks);
   for (int b = 0; b < sys.nblocks; ++b)
-    y.segment<12>(12 * b).noalias() = sys.diag[static_cast<size_t>(b)] * x.segment<12>(12 * b);
+    y.segment<12>(12 * b).noalias() = sys.diag[static_cast<size_t>(b)].lazyProduct(x.segment<12>(12 * b));
   for (const auto& o : sys.off) {
-    y.segment<12>(12 * o.i).noalias() += o.K * x.segment<12>(12 * o.j);
-    y.segment<12>(12 * o.j).noalias() += o.K.transpose() * x.segment<12>(12 * o.i);
+    y.segment<12>(12 * o.i).noalias() += o.K.lazyProduct(x.segment<12>(12 * o.j));
+    y.segment<12>(12 * o.j).noalias() += o.K.transpose().lazyProduct(x.segment<12>(12 * o.i));
   }
 }
 
@@ -83,6 +85,26 @@ double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F) {
 
 }  // namespace
 
+// The inverse of A = L L^T from its lower Cholesky factor: L^-1 by forward substitution, then
+// A^-1 = L^-T L^-1. The preconditioner is applied several times per factorisation (every CG
+// iteration of every open-close iteration), and a 12x12 matrix-vector product vectorises, while
+// the two triangular solves per application were a chain of dependent divisions and subtractions:
+// the largest single cost of the CG solve.
+namespace {
+Mat12 inverse_from_cholesky(const Mat12& L) {
+  Mat12 Li = Mat12::Zero();
+  for (int j = 0; j < 12; ++j) {
+    Li(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < 12; ++i) {
+      double s = 0;
+      for (int k = j; k < i; ++k) s += L(i, k) * Li(k, j);
+      Li(i, j) = -s / L(i, i);
+    }
+  }
+  return Li.transpose().lazyProduct(Li);
+}
+}  // namespace
+
 struct Solver::Impl {
   SolverKind preferred;
   double tol;
@@ -95,11 +117,9 @@ struct Solver::Impl {
   std::vector<std::pair<int, int>> pattern;  // unique (i, j), i < j, sorted
   SpMat A;
 
-  // Block-Jacobi state: the diagonal blocks the inverses were made from.
-  // Block-Jacobi preconditioner: the Cholesky factor of each diagonal block (applied by two
-  // triangular solves; forming the inverse cost more than all the applications of a solve), and
-  // the block it was made from, so that unchanged blocks keep their factor.
-  std::vector<Mat12> pre_src, pre_L;  // the block, its lower Cholesky factor
+  // Block-Jacobi preconditioner: the inverse of each diagonal block (inverse_from_cholesky) and
+  // the block it was made from, so that unchanged blocks keep their inverse.
+  std::vector<Mat12> pre_src, pre_inv;  // the block, its inverse
   bool pre_ok = false;
 
   // Builds or refills A from sys; returns true when the block pattern is the cached one.
@@ -198,7 +218,7 @@ struct Solver::Impl {
     const size_t n = static_cast<size_t>(sys.nblocks);
     if (pre_src.size() != n) {
       pre_src.assign(n, Mat12::Zero());
-      pre_L.assign(n, Mat12::Zero());
+      pre_inv.assign(n, Mat12::Zero());
       pre_ok = false;
     }
     bool all_reused = pre_ok;
@@ -211,7 +231,7 @@ struct Solver::Impl {
         pre_ok = false;  // refactor everything next time
         return false;
       }
-      pre_L[b] = llt.matrixL();
+      pre_inv[b] = inverse_from_cholesky(llt.matrixL());
     }
     // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;
@@ -221,12 +241,9 @@ struct Solver::Impl {
 
   void apply_pre(const Vec& r, Vec& z) const {
     z.resize(r.size());
-    for (size_t b = 0; b < pre_L.size(); ++b) {
+    for (size_t b = 0; b < pre_inv.size(); ++b) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
-      Vec12 y = r.segment<12>(o);
-      pre_L[b].triangularView<Eigen::Lower>().solveInPlace(y);              // L y = r
-      pre_L[b].transpose().triangularView<Eigen::Upper>().solveInPlace(y);  // L^T z = y
-      z.segment<12>(o) = y;
+      z.segment<12>(o).noalias() = pre_inv[b].lazyProduct(r.segment<12>(o));
     }
   }
 

@@ -168,7 +168,7 @@ TEST_CASE("CHOLMOD reuses its symbolic analysis while the block pattern is uncha
   CHECK(st.residual < 1e-13);
 }
 
-TEST_CASE("block-Jacobi inverses are reused while the diagonal blocks are unchanged", "[solve]") {
+TEST_CASE("block-Jacobi inverses are reused while the diagonal blocks change by less than 0.1 %", "[solve]") {
   BlockSystem sys = random_system(RandomScene{});
   Solver cg(SolverKind::BlockJacobiCG, 1e-13, 200);
   SolveStats st;
@@ -180,6 +180,13 @@ TEST_CASE("block-Jacobi inverses are reused while the diagonal blocks are unchan
   CHECK(st.preconditioner_reused);
   CHECK(st.residual < 1e-12);
   CHECK(rel_diff(D, dense_matrix(sys).ldlt().solve(dense_rhs(sys))) < 1e-11);
+  // a change far below the inertia of the block (one more contact spring): the old inverse
+  // still preconditions, and CG still reaches the exact solution
+  sys.diag[5](0, 0) *= 1 + 1e-5;
+  const Eigen::VectorXd D2 = cg.solve(sys, &st);
+  CHECK(st.preconditioner_reused);
+  CHECK(st.residual < 1e-12);
+  CHECK(rel_diff(D2, dense_matrix(sys).ldlt().solve(dense_rhs(sys))) < 1e-11);
   sys.diag[5](0, 0) *= 1.01;
   cg.solve(sys, &st);
   CHECK_FALSE(st.preconditioner_reused);

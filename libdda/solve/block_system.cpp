@@ -212,9 +212,22 @@ struct Solver::Impl {
     return D;
   }
 
-  // Inverts every diagonal block by LLT; false if one is not SPD. Reuses the inverses when the
-  // diagonal blocks are bitwise the ones they were made from.
-  bool prepare_preconditioner(const BlockSystem& sys, SolveStats& st) {
+  // Inverts every diagonal block by LLT; false if one is not SPD. A block keeps its inverse while
+  // it differs from the block the inverse was made from by at most kReuse in Jacobi scale,
+  // |dK_ab| <= kReuse sqrt(K_aa K_bb) (CG converges to the same tolerance with a preconditioner
+  // that close, in a few more iterations at most); `exact` asks for
+  // bitwise-equal blocks, for when the preconditioner is the solve itself (no off-diagonal).
+  // In a DDA step the inertia 2M/dt^2 dominates each block (about 1e4 times one contact spring),
+  // so the blocks change by ~1e-4 from one step to the next and were refactored every step.
+  static constexpr double kReuse = 1e-3;
+  static bool close_in_jacobi_scale(const Mat12& old_block, const Mat12& block) {
+    const Vec12 d = block.diagonal().cwiseAbs().cwiseSqrt();
+    for (int a = 0; a < 12; ++a)
+      for (int c = 0; c < 12; ++c)
+        if (std::abs(old_block(c, a) - block(c, a)) > kReuse * d[a] * d[c]) return false;
+    return true;
+  }
+  bool prepare_preconditioner(const BlockSystem& sys, SolveStats& st, bool exact) {
     const size_t n = static_cast<size_t>(sys.nblocks);
     if (pre_src.size() != n) {
       pre_src.assign(n, Mat12::Zero());
@@ -223,7 +236,10 @@ struct Solver::Impl {
     }
     bool all_reused = pre_ok;
     for (size_t b = 0; b < n; ++b) {
-      if (pre_ok && std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
+      if (pre_ok) {
+        if (std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
+        if (!exact && close_in_jacobi_scale(pre_src[b], sys.diag[b])) continue;
+      }
       all_reused = false;
       pre_src[b] = sys.diag[b];
       const Eigen::LLT<Mat12> llt(sys.diag[b]);
@@ -258,7 +274,7 @@ struct Solver::Impl {
       st.residual = 0;
       return true;
     }
-    if (!prepare_preconditioner(sys, st)) return false;
+    if (!prepare_preconditioner(sys, st, sys.off.empty())) return false;
     if (sys.off.empty()) {  // block diagonal: the preconditioner is the exact inverse
       apply_pre(F, x);
       st.block_diagonal = true;

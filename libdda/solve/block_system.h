@@ -36,7 +36,7 @@ struct SolveStats {
   bool symbolic_reused = false;
   double residual = 0;  // relative residual |K D - F| / |F|
   bool fell_back = false;               // CG was asked for but stalled or met a non-SPD matrix
-  bool preconditioner_reused = false;   // block-Jacobi factors all kept: diagonal blocks unchanged
+  bool preconditioner_reused = false;   // block-Jacobi inverses all kept: diagonal blocks within 0.1 %
   bool block_diagonal = false;          // no off-diagonal blocks: each 12x12 solved directly
 };
 

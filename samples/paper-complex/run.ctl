@@ -6,6 +6,8 @@ steps 132000          # Table 2: 26.4 s
 gravity -9.8          # m/s^2 along z
 dynamic_ratio 1
 open_close_limit 6
+contact_tolerance 0.25 # m (CTL; the paper gives none): 35x the fastest vertex's 7 mm per step; the
+                      # default (0.54 m: 2.5x the 1 % displacement limit) tracks more open contacts, 15 % slower
 impact_stiffness on   # fast impacts get stiffer springs than k (docs/departures.md); off = Table 2's k only
 solver cg             # inertia dominates the diagonal: block-Jacobi CG, CHOLMOD fallback
 output_interval 500   # a frame every 0.1 s

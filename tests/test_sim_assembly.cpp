@@ -58,6 +58,8 @@ TEST_CASE("folded contact assembly equals the term-by-term reference (locked, sl
       rec(2, kTerrain, ContactState::Sliding, Vec3(2, 2, 0), Vec3(2, 2, 0), Vec3(0, 0, 1), -1e-3),
       rec(1, kTerrain, ContactState::Open, Vec3(0.2, -0.3, 1.0), Vec3(0.2, -0.3, 0.0), Vec3(0, 0, 1), 1.0),
   };
+  contacts[1].stiffness = 3.7e10;  // an impact spring (choose_contact_stiffness) on a block pair
+  contacts[3].stiffness = 5e11;    // and on the terrain
   StepParams p;
   p.penalty = 1e9;
   p.shear_stiffness = 4e8;

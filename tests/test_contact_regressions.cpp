@@ -1,7 +1,9 @@
 // [contact] Geometry found on real runs that the narrow phase once got wrong, kept as scenes.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "contact/narrow_phase.h"
 
@@ -14,6 +16,32 @@ Polyhedron make(const std::vector<Vec3>& v, const std::vector<std::vector<int>>&
   p.vertices = v;
   p.faces = f;
   return p;
+}
+
+// Overlap of the two convex hulls along the best separating axis of face normals and edge
+// cross products (the separating axis theorem); <= 0 when the hulls are apart.
+double hull_overlap(const Polyhedron& a, const Polyhedron& b) {
+  std::vector<Vec3> axes;
+  std::vector<Vec3> ea, eb;
+  for (const Polyhedron* p : {&a, &b})
+    for (const auto& f : p->faces) {
+      const Vec3& v0 = p->vertices[f[0]];
+      axes.push_back((p->vertices[f[1]] - v0).cross(p->vertices[f[2]] - v0));
+      for (size_t k = 0; k < f.size(); ++k)
+        (p == &a ? ea : eb).push_back(p->vertices[f[(k + 1) % f.size()]] - p->vertices[f[k]]);
+    }
+  for (const Vec3& u : ea)
+    for (const Vec3& w : eb) axes.push_back(u.cross(w));
+  double best = -1e300;
+  for (const Vec3& ax : axes) {
+    if (ax.norm() < 1e-12) continue;
+    const Vec3 n = ax.normalized();
+    double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+    for (const Vec3& v : a.vertices) amin = std::min(amin, n.dot(v)), amax = std::max(amax, n.dot(v));
+    for (const Vec3& v : b.vertices) bmin = std::min(bmin, n.dot(v)), bmax = std::max(bmax, n.dot(v));
+    best = std::max(best, std::max(bmin - amax, amin - bmax));
+  }
+  return -best;
 }
 
 }  // namespace
@@ -55,4 +83,38 @@ TEST_CASE("a corner above a sloping column top, beside its acute edge, is not de
       CHECK(g.normal.dot(n_top) == Approx(1).margin(1e-9));
     }
   }
+}
+
+TEST_CASE("two tumbling blocks whose crossing edges change every step keep a confirmed deep E-E",
+          "[contact][regression]") {
+  // Stacked paper-complex mass run at dt = 4e-4, step 25,750 (blocks lb_c5_r15_l2, tumbled, and
+  // lb_c6_r15_l1). Their edges cross 2 cm deep, near an edge end, so the E-E is doubtful by its
+  // features; and the crossing edge pair changed from step to step, so no record continued it. The
+  // matcher dropped every contact of the pair and the blocks passed 3 m into each other. The
+  // hulls overlap by 3.2 cm along every separating axis, which confirms the contact.
+  const std::vector<std::vector<int>> faces_a = {{0, 3, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5, 4},
+                                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  const std::vector<std::vector<int>> faces_b = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                                                 {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  const Polyhedron a = make({{-125.971740983, 3.165964060, 45.301067816}, {-116.080521715, 12.110209477, 38.658643790},
+                             {-122.388486388, 22.157685218, 42.610221927}, {-132.279705655, 13.213439800, 49.252645953},
+                             {-125.011398992, 0.175906114, 54.076312347}, {-115.190232980, 9.338264760, 46.793767977},
+                             {-121.502833530, 19.400174464, 50.702985209}, {-131.314727787, 10.208947890, 58.070251389}},
+                            faces_a);
+  const Polyhedron b = make({{-129.855533003, 6.269937198, 39.873947910}, {-116.585711325, 7.858547111, 32.787527862},
+                             {-117.624000632, 20.318972303, 33.253254155}, {-130.893822310, 18.730362390, 40.339674203},
+                             {-130.750258453, 5.652144990, 48.418292164}, {-117.288112613, 7.373551359, 39.495237370},
+                             {-118.326401920, 19.833976551, 39.960963663}, {-131.788547760, 18.112570182, 48.884018457}},
+                            faces_b);
+  const double ctl = 0.25;  // the run's contact tolerance
+  int deep = 0;
+  for (const ContactGeometry& g : narrow_phase(a, b, ctl)) {
+    if (g.d0 > -0.05 * ctl) continue;
+    ++deep;
+    INFO("type " << static_cast<int>(g.type) << " d0 " << g.d0);
+    // The blocks do interpenetrate about that much: their hulls overlap along every axis.
+    CHECK(hull_overlap(a, b) >= 0.5 * -g.d0);
+    CHECK_FALSE(g.doubtful);
+  }
+  CHECK(deep >= 1);
 }

@@ -959,6 +959,56 @@ inline auto contact_key(const ContactGeometry& g) {
 
 void reduce_and_emit(Scratch& S, size_t n_point, const NarrowTolerances& tol, std::vector<ContactGeometry>& out);
 
+/// Largest separation of the two blocks' convex hulls over the separating-axis candidates (face
+/// normals of both, cross products of their edges): negative = the hulls overlap by at least that
+/// much along every axis. For small blocks only (landslide blocks, not the OBT).
+double hull_separation(const BlockFrame& a, const BlockFrame& b) {
+  const auto& va = a.shape->vertices;
+  const auto& vb = b.shape->vertices;
+  auto sep = [&](const Vec3& axis) {
+    const double l = axis.norm();
+    if (!(l > 1e-12)) return -std::numeric_limits<double>::infinity();
+    const Vec3 u = axis / l;
+    double amin = std::numeric_limits<double>::infinity(), amax = -amin, bmin = amin, bmax = -amin;
+    for (const Vec3& v : va) {
+      const double x = u.dot(v);
+      amin = std::min(amin, x);
+      amax = std::max(amax, x);
+    }
+    for (const Vec3& v : vb) {
+      const double x = u.dot(v);
+      bmin = std::min(bmin, x);
+      bmax = std::max(bmax, x);
+    }
+    return std::max(bmin - amax, amin - bmax);
+  };
+  double best = -std::numeric_limits<double>::infinity();
+  for (const Vec3& n : a.face_n) best = std::max(best, sep(n));
+  for (const Vec3& n : b.face_n) best = std::max(best, sep(n));
+  const Topology& ta = *a.topo;
+  const Topology& tb = *b.topo;
+  for (int e1 = 0; e1 < ta.num_edges(); ++e1) {
+    const Vec3 d1 = va[ta.edge_v[e1][1]] - va[ta.edge_v[e1][0]];
+    for (int e2 = 0; e2 < tb.num_edges(); ++e2)
+      best = std::max(best, sep(d1.cross(vb[tb.edge_v[e2][1]] - vb[tb.edge_v[e2][0]])));
+  }
+  return best;
+}
+
+/// A doubtful contact between two landslide blocks (contact.h) is confirmed when the blocks'
+/// hulls overlap by at least half its depth along every separating axis: then the blocks do
+/// interpenetrate that much, whatever the features say. Without this, two tumbling blocks whose
+/// crossing edges changed from step to step (each new E-E deep, so doubtful, and matching no
+/// record) lost every contact and passed into each other (paper-complex at dt = 4e-4).
+void confirm_doubtful(Scratch& S, const BlockFrame& fi, const BlockFrame& fj, const NarrowTolerances& tol) {
+  bool any = false;
+  for (const Cand& c : S.cands) any = any || c.g.doubtful;
+  if (!any || fi.topo->num_faces > kSmallBlockFaces || fj.topo->num_faces > kSmallBlockFaces) return;
+  const double overlap = -hull_separation(fi, fj);
+  for (Cand& c : S.cands)
+    if (c.g.doubtful && overlap >= 0.5 * -c.g.d0 - tol.eps_pos) c.g.doubtful = false;
+}
+
 }  // namespace
 
 void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j, const NarrowTolerances& tol,
@@ -1028,6 +1078,7 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   vertex_pass(J, I, false, tol, id_i, id_j, S, record ? &record->vj : nullptr, reach);
   const size_t n_point = S.cands.size();
   edge_pass(I, J, tol, id_i, id_j, S, record ? &record->ee : nullptr, reach);
+  confirm_doubtful(S, fi, fj, tol);
   reduce_and_emit(S, n_point, tol, out);
 }
 
@@ -1053,6 +1104,7 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
   replay(VertexPass{fj, fi, false, tol, id_i, id_j, S}, pairs.vj);
   const size_t n_point = S.cands.size();
   for (const FeaturePair& fp : pairs.ee) try_ee(fi, fj, fp.a, fp.b, tol, id_i, id_j, S);
+  confirm_doubtful(S, fi, fj, tol);
   reduce_and_emit(S, n_point, tol, out);
 }
 

@@ -70,3 +70,44 @@ TEST_CASE("paper-complex: 36 blocks run 26.4 s down the slope to its foot, no bl
   for (const ResultsFrame& fr : r.frames) peak = std::max(peak, fr.energy.kinetic);
   CHECK(r.frames.back().energy.kinetic < 1e-3 * peak);
 }
+
+TEST_CASE("paper-complex at twice Table 2's time step: the same run-out, no block 1 % deep",
+          "[slow][validation]") {
+  // The outcome must not hang on dt: at dt = 4e-4 s (66,000 steps, the same 26.4 s) the centre
+  // of mass comes to rest within 1 % of its travel at Table 2's 2e-4 s (323.5 m to s = 385.6 m;
+  // 323.5 m at 1e-4 s too), and the overlap stays below 1 % of the block size.
+  const fs::path dir = fs::path(DDA_BIN_DIR).parent_path() / "validation";
+  const fs::path out = dir / "paper-complex-dt4e-4";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  const fs::path ctl = out / "run.ctl";
+  {
+    std::ifstream in(fs::path(DDA_SOURCE_DIR) / "samples" / "paper-complex" / "run.ctl");
+    std::ofstream o(ctl);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("time_step ", 0) == 0) line = "time_step 4e-4";
+      else if (line.rfind("steps ", 0) == 0) line = "steps 66000";
+      else if (line.rfind("output_interval ", 0) == 0) line = "output_interval 250";
+      o << line << "\n";
+    }
+  }
+  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) +
+                          " -f Makefile.pipeline SITE=samples/paper-complex BIN=" + DDA_BIN_DIR +
+                          " OUT=" + out.string() + " RUN_CTL=" + ctl.string() + " > " +
+                          (dir / "paper-complex-dt4e-4.log").string() + " 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const Results r = read_results((out / "results.ddr").string());
+  REQUIRE(r.complete);
+  REQUIRE(r.steps.size() == 66000);
+  long forced = 0;
+  for (const ResultsStep& s : r.steps) forced += s.forced ? 1 : 0;
+  CHECK(forced == 0);
+  std::ifstream f(out / "post" / "summary.json");
+  REQUIRE(f.good());
+  const nlohmann::json o = nlohmann::json::parse(f)["overall"];
+  CHECK(o["max_overlap"]["fraction_of_block_size"].get<double>() < 0.01);
+  const double travel = o["centre_of_mass"]["horizontal_travel"].get<double>();
+  const double com_s = o["centre_of_mass"]["final"][0].get<double>() - 1756200;
+  CHECK(travel == Approx(323.5).epsilon(0.01));
+  CHECK(com_s == Approx(385.6).margin(3.2));
+}

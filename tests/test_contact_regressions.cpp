@@ -118,3 +118,36 @@ TEST_CASE("two tumbling blocks whose crossing edges change every step keep a con
   }
   CHECK(deep >= 1);
 }
+
+TEST_CASE("a vertex 9.5 cm behind a face of a block whose hull it overlaps by 1.4 cm is doubtful",
+          "[contact][regression]") {
+  // Stacked paper-complex mass, Table 2's dt, step 87,179 (blocks 13 and 30, model coordinates to
+  // 1 um). Vertex 1 of block a sits beside the top edge (4, 7) of block b, where a's edge (1, 5)
+  // crosses it about 2 cm deep. By its features the vertex is 9.5 cm behind b's top face, inside b,
+  // and that face is the shallowest way in. But the two convex blocks overlap by only 1.4 cm along
+  // the best separating axis, and a point inside b at depth delta would make them overlap by at least
+  // delta. The V-F was taken as a new 9.5 cm deep contact, and 6,971 steps were forced.
+  const Polyhedron a = make({{-18.983200, 13.566111, 18.946388}, {-5.078384, 14.542141, 17.604117},
+                             {-5.788417, 27.014999, 18.099203}, {-19.693233, 26.038969, 19.441474},
+                             {-22.075612, 12.892224, 26.963713}, {-8.430905, 13.811572, 26.295797},
+                             {-9.140939, 26.284429, 26.790883}, {-22.785645, 25.365081, 27.458799}},
+                            {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}});
+  const Polyhedron b = make({{-1.006926, 12.496970, 10.119668}, {13.097130, 12.927967, 10.227623},
+                             {12.935701, 25.430746, 9.719901}, {-1.286091, 24.998131, 9.832313},
+                             {-5.095635, 12.440782, 17.772500}, {9.939843, 12.884578, 16.137112},
+                             {9.719547, 25.386549, 15.739574}, {-5.315931, 24.942752, 17.374961}},
+                            {{0, 2, 1}, {0, 3, 2}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}});
+  const double ctl = 0.25;  // the run's contact tolerance
+  const double overlap = hull_overlap(a, b);
+  REQUIRE(overlap == Approx(0.014).margin(0.002));
+  int deep = 0;
+  for (const ContactGeometry& g : narrow_phase(a, b, ctl)) {
+    INFO("type " << static_cast<int>(g.type) << " d0 " << g.d0 << " doubtful " << g.doubtful);
+    // A contact deeper than twice the hulls' overlap cannot be a real penetration.
+    if (g.d0 < -2 * overlap - 1e-6) {
+      ++deep;
+      CHECK(g.doubtful);
+    }
+  }
+  CHECK(deep >= 1);  // the 9.5 cm V-F (and its 9.6 cm E-E twin) are found, as doubtful
+}

@@ -74,8 +74,8 @@ TEST_CASE("paper-complex: 36 blocks run 26.4 s down the slope to its foot, no bl
 TEST_CASE("paper-complex at twice Table 2's time step: the same run-out, no block 1 % deep",
           "[slow][validation]") {
   // The outcome must not hang on dt: at dt = 4e-4 s (66,000 steps, the same 26.4 s) the centre
-  // of mass comes to rest within 1 % of its travel at Table 2's 2e-4 s (323.5 m to s = 385.6 m;
-  // 323.5 m at 1e-4 s too), and the overlap stays below 1 % of the block size.
+  // of mass comes to rest within 1 % of its travel at Table 2's 2e-4 s (323.8 m to s = 385.9 m;
+  // the same at 1e-4 s), and the overlap stays below 1 % of the block size.
   const fs::path dir = fs::path(DDA_BIN_DIR).parent_path() / "validation";
   const fs::path out = dir / "paper-complex-dt4e-4";
   fs::remove_all(out);
@@ -108,6 +108,6 @@ TEST_CASE("paper-complex at twice Table 2's time step: the same run-out, no bloc
   CHECK(o["max_overlap"]["fraction_of_block_size"].get<double>() < 0.01);
   const double travel = o["centre_of_mass"]["horizontal_travel"].get<double>();
   const double com_s = o["centre_of_mass"]["final"][0].get<double>() - 1756200;
-  CHECK(travel == Approx(323.5).epsilon(0.01));
-  CHECK(com_s == Approx(385.6).margin(3.2));
+  CHECK(travel == Approx(323.8).epsilon(0.01));
+  CHECK(com_s == Approx(385.9).margin(3.2));
 }

@@ -995,18 +995,23 @@ double hull_separation(const BlockFrame& a, const BlockFrame& b) {
   return best;
 }
 
-/// A doubtful contact between two landslide blocks (contact.h) is confirmed when the blocks'
-/// hulls overlap by at least half its depth along every separating axis: then the blocks do
-/// interpenetrate that much, whatever the features say. Without this, two tumbling blocks whose
-/// crossing edges changed from step to step (each new E-E deep, so doubtful, and matching no
-/// record) lost every contact and passed into each other (paper-complex at dt = 4e-4).
-void confirm_doubtful(Scratch& S, const BlockFrame& fi, const BlockFrame& fj, const NarrowTolerances& tol) {
+/// Between two landslide blocks the hulls decide for every deep contact (deeper than 5 % of CTL).
+/// A vertex or edge point really inside the other block at depth delta makes the hulls overlap by
+/// at least delta along every axis (each block is wider than delta). So a contact is confirmed when
+/// the hull overlap is at least half its depth, and doubtful (contact.h) when it is less, whatever
+/// its features say. Both ways were seen on paper-complex: two tumbling blocks whose crossing
+/// edges changed from step to step (each new E-E deep by its features, and matching no record) lost
+/// every contact and passed 3 m into each other at dt = 4e-4; and a vertex beside an edge, 1.4 cm
+/// into the other block by its hull, came out 9.5 cm deep behind a face and forced thousands of
+/// steps at dt = 2e-4.
+void judge_deep_by_hulls(Scratch& S, const BlockFrame& fi, const BlockFrame& fj, const NarrowTolerances& tol) {
+  if (fi.topo->num_faces > kSmallBlockFaces || fj.topo->num_faces > kSmallBlockFaces) return;
   bool any = false;
-  for (const Cand& c : S.cands) any = any || c.g.doubtful;
-  if (!any || fi.topo->num_faces > kSmallBlockFaces || fj.topo->num_faces > kSmallBlockFaces) return;
+  for (const Cand& c : S.cands) any = any || c.g.d0 < -tol.deep();
+  if (!any) return;
   const double overlap = -hull_separation(fi, fj);
   for (Cand& c : S.cands)
-    if (c.g.doubtful && overlap >= 0.5 * -c.g.d0 - tol.eps_pos) c.g.doubtful = false;
+    if (c.g.d0 < -tol.deep()) c.g.doubtful = overlap < 0.5 * -c.g.d0 - tol.eps_pos;
 }
 
 }  // namespace
@@ -1078,7 +1083,7 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   vertex_pass(J, I, false, tol, id_i, id_j, S, record ? &record->vj : nullptr, reach);
   const size_t n_point = S.cands.size();
   edge_pass(I, J, tol, id_i, id_j, S, record ? &record->ee : nullptr, reach);
-  confirm_doubtful(S, fi, fj, tol);
+  judge_deep_by_hulls(S, fi, fj, tol);
   reduce_and_emit(S, n_point, tol, out);
 }
 
@@ -1104,7 +1109,7 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
   replay(VertexPass{fj, fi, false, tol, id_i, id_j, S}, pairs.vj);
   const size_t n_point = S.cands.size();
   for (const FeaturePair& fp : pairs.ee) try_ee(fi, fj, fp.a, fp.b, tol, id_i, id_j, S);
-  confirm_doubtful(S, fi, fj, tol);
+  judge_deep_by_hulls(S, fi, fj, tol);
   reduce_and_emit(S, n_point, tol, out);
 }
 

@@ -27,7 +27,7 @@ double potential_energy(const BlockState& b, const Vec3& gravity);
 double strain_energy(const BlockState& b);
 /// Energy the step D takes out of block b's elasticity: 1/2 V eps_D^T E eps_D (see `integration`).
 double elastic_integration_loss(const BlockState& b, const Vec12& D);
-/// Kinetic, potential and elastic parts summed over blocks (contact, friction, damping left 0).
+/// Kinetic, potential and elastic parts summed over blocks (the other parts left 0).
 Energies block_energies(const std::vector<BlockState>& blocks, const Vec3& gravity);
 
 }  // namespace dda

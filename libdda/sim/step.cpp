@@ -259,9 +259,9 @@ double update_contact_history(std::vector<ContactRecord>& contacts,
     // A spring that was open at the start stored nothing across its gap d0 > 0.
     const double dn = ev.d - c.geom.d0, gap = c.prev_state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
     loss += 0.5 * normal_stiffness(c, p) * (dn * dn - gap * gap);
-    if (c.state == ContactState::Locked) loss += 0.5 * p.shear_stiffness * ev.slip.squaredNorm();
     switch (c.state) {
       case ContactState::Locked:
+        loss += 0.5 * p.shear_stiffness * ev.slip.squaredNorm();
         c.shear_history = ev.shear;  // s0 <- P_t (s0 + T_i D_i - T_j D_j)
         c.normal_force = ev.normal_force;
         springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d + 0.5 * p.shear_stiffness * ev.shear.squaredNorm();
@@ -275,9 +275,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts,
         c.normal_force = ev.normal_force;
         springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d;
         break;
-      case ContactState::Open:
-        c.shear_history.setZero();
-        c.normal_force = 0;
+      case ContactState::Open:  // handled above
         break;
     }
     c.prev_state = c.state;

@@ -85,26 +85,6 @@ double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F) {
 
 }  // namespace
 
-// The inverse of A = L L^T from its lower Cholesky factor: L^-1 by forward substitution, then
-// A^-1 = L^-T L^-1. The preconditioner is applied several times per factorisation (every CG
-// iteration of every open-close iteration), and a 12x12 matrix-vector product vectorises, while
-// the two triangular solves per application were a chain of dependent divisions and subtractions:
-// the largest single cost of the CG solve.
-namespace {
-Mat12 inverse_from_cholesky(const Mat12& L) {
-  Mat12 Li = Mat12::Zero();
-  for (int j = 0; j < 12; ++j) {
-    Li(j, j) = 1.0 / L(j, j);
-    for (int i = j + 1; i < 12; ++i) {
-      double s = 0;
-      for (int k = j; k < i; ++k) s += L(i, k) * Li(k, j);
-      Li(i, j) = -s / L(i, i);
-    }
-  }
-  return Li.transpose().lazyProduct(Li);
-}
-}  // namespace
-
 struct Solver::Impl {
   SolverKind preferred;
   double tol;
@@ -117,8 +97,9 @@ struct Solver::Impl {
   std::vector<std::pair<int, int>> pattern;  // unique (i, j), i < j, sorted
   SpMat A;
 
-  // Block-Jacobi preconditioner: the inverse of each diagonal block (inverse_from_cholesky) and
-  // the block it was made from, so that unchanged blocks keep their inverse.
+  // Block-Jacobi preconditioner: the inverse of each diagonal block (applied as one vectorised
+  // 12x12 product per CG iteration) and the block it was made from, so that blocks that hardly
+  // changed keep their inverse.
   std::vector<Mat12> pre_src, pre_inv;  // the block, its inverse
   bool pre_ok = false;
 
@@ -215,8 +196,8 @@ struct Solver::Impl {
   // Inverts every diagonal block by LLT; false if one is not SPD. A block keeps its inverse while
   // it differs from the block the inverse was made from by at most kReuse in Jacobi scale,
   // |dK_ab| <= kReuse sqrt(K_aa K_bb) (CG converges to the same tolerance with a preconditioner
-  // that close, in a few more iterations at most); `exact` asks for
-  // bitwise-equal blocks, for when the preconditioner is the solve itself (no off-diagonal).
+  // that close, in a few more iterations at most); `exact` asks for bitwise-equal blocks, for when
+  // the preconditioner is the solve itself (no off-diagonal).
   // In a DDA step the inertia 2M/dt^2 dominates each block (about 1e4 times one contact spring),
   // so the blocks change by ~1e-4 from one step to the next and were refactored every step.
   static constexpr double kReuse = 1e-3;
@@ -247,7 +228,7 @@ struct Solver::Impl {
         pre_ok = false;  // refactor everything next time
         return false;
       }
-      pre_inv[b] = inverse_from_cholesky(llt.matrixL());
+      pre_inv[b] = llt.solve(Mat12::Identity());
     }
     // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;

@@ -233,7 +233,8 @@ TEST_CASE("BLK: comments, blank lines, tabs and CRLF line ends are accepted", "[
 }
 
 TEST_CASE("BLK errors: version line and syntax give file:line", "[blk]") {
-  check_error(edited({{1, "landslide-dda-blk 2"}}), 1, "unsupported BLK version '2'");
+  check_error(edited({{1, "landslide-dda-blk 3"}}), 1, "unsupported BLK version '3'");
+  check_error(edited({{1, "landslide-dda-blk 0"}}), 1, "unsupported BLK version '0'");
   check_error(edited({{1, "hello"}}), 1, "not a landslide-dda BLK file");
   check_error("", 1, "not a landslide-dda BLK file");
   check_error(edited({{4, "  origin 1 2"}}), 4, "'origin' needs 3 numbers");
@@ -362,4 +363,25 @@ TEST_CASE("BLK: a 2000 x 2000 terrain (4 million elevations) reads back byte-ide
   CHECK(b.terrain->z == s.terrain->z);
   CHECK(b.terrain->shape.faces.size() == obt.faces.size());
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("BLK version 2: initial block velocities round trip; version 1 files refuse them; a scene at rest stays version 1",
+          "[blk]") {
+  Scene s = make_scene();
+  CHECK(to_text(s).rfind("landslide-dda-blk 1\n", 0) == 0);
+  s.blocks[0].velocity = Vec3(5, 0, -0.25);
+  s.blocks[1].angular_velocity = Vec3(0, 0.1, 1.0 / 3);
+  const std::string text = to_text(s);
+  CHECK(text.rfind("landslide-dda-blk 2\n", 0) == 0);
+  const Scene back = parse_blk(text, "v2.blk");
+  CHECK(back.blocks[0].velocity == s.blocks[0].velocity);
+  CHECK(back.blocks[0].angular_velocity == Vec3::Zero());
+  CHECK(back.blocks[1].angular_velocity == s.blocks[1].angular_velocity);
+  CHECK(to_text(back) == text);
+  // The same keys in a file that says version 1: refused, naming the line.
+  std::string v1 = text;
+  v1.replace(0, std::string("landslide-dda-blk 2").size(), "landslide-dda-blk 1");
+  const std::string e = error_of(v1);
+  CHECK(e.find("'velocity' needs BLK version 2") != std::string::npos);
+  CHECK(e.rfind("t.blk:", 0) == 0);
 }

@@ -25,7 +25,10 @@ namespace dda {
 namespace {
 
 constexpr std::string_view kMagic = "landslide-dda-blk";
-constexpr int kVersion = 1;
+// Version 2 adds the optional initial velocities of a block; a scene that has none is written as
+// version 1, so older readers still read it. Both versions are read.
+constexpr int kVersion = 2;
+constexpr int kOldestVersion = 1;
 
 using Tokens = std::vector<std::string_view>;
 
@@ -99,6 +102,7 @@ class Parser {
   Scene scene_;
   std::map<std::string, long, std::less<>> material_line_, block_line_;
   long georef_line_ = 0, contact_line_ = 0, terrain_line_ = 0;
+  int version_ = kVersion;
 
   [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
   [[noreturn]] void fail_at(long line, const std::string& what) const {
@@ -151,9 +155,11 @@ class Parser {
     if (t.size() != 2 || t[0] != kMagic)
       fail_at(1, "not a landslide-dda BLK file (the first line must be '" + std::string(kMagic) + " " +
                      std::to_string(kVersion) + "')");
-    if (t[1] != std::to_string(kVersion))
-      fail_at(1, "unsupported BLK version " + q(t[1]) + " (this build reads version " +
-                     std::to_string(kVersion) + ")");
+    long long v = 0;
+    if (!parse_int(t[1].data(), t[1].data() + t[1].size(), v) || v < kOldestVersion || v > kVersion)
+      fail_at(1, "unsupported BLK version " + q(t[1]) + " (this build reads versions " +
+                     std::to_string(kOldestVersion) + " to " + std::to_string(kVersion) + ")");
+    version_ = static_cast<int>(v);
   }
 
   double number(std::string_view t) const {
@@ -195,7 +201,12 @@ class Parser {
   struct Keys {
     std::vector<std::string> names;
     std::vector<long> lines;
-    explicit Keys(std::initializer_list<const char*> k) : names(k.begin(), k.end()), lines(names.size(), 0) {}
+    size_t required;  // the first `required` names must appear; the others are optional
+    explicit Keys(std::initializer_list<const char*> k, std::initializer_list<const char*> optional = {})
+        : names(k.begin(), k.end()), required(names.size()) {
+      names.insert(names.end(), optional.begin(), optional.end());
+      lines.assign(names.size(), 0);
+    }
     int find(std::string_view k) const {
       for (size_t i = 0; i < names.size(); ++i)
         if (names[i] == k) return static_cast<int>(i);
@@ -212,7 +223,7 @@ class Parser {
   int section_key(Keys& keys, const std::string& section, long opened) {
     if (tok_[0] == "end") {
       if (tok_.size() != 1) fail("'end' takes no values");
-      for (size_t i = 0; i < keys.names.size(); ++i)
+      for (size_t i = 0; i < keys.required; ++i)
         if (!keys.lines[i]) fail(section + " is missing " + q(keys.names[i]));
       return -1;
     }
@@ -333,12 +344,17 @@ class Parser {
     b.name = section_name();
     const std::string sec = "block " + q(b.name);
     new_block_name(b.name, opened);
-    Keys keys{"material", "vertices", "faces"};
+    Keys keys{{"material", "vertices", "faces"}, {"velocity", "angular_velocity"}};
     for (;;) {
       next_in(sec, opened);
       const int k = section_key(keys, sec, opened);
       if (k < 0) break;
-      if (k == 0) {
+      if (k >= 3) {
+        if (version_ < 2)
+          fail(q(tok_[0]) + " needs BLK version 2 (the first line says version " + std::to_string(version_) + ")");
+        expect_values(3, k == 3 ? "numbers (vx vy vz, m/s)" : "numbers (wx wy wz, rad/s)");
+        (k == 3 ? b.velocity : b.angular_velocity) = vec3(1);
+      } else if (k == 0) {
         expect_values(1, "name");
         b.material = material_index(tok_[1]);
       } else if (k == 1) {
@@ -520,7 +536,10 @@ void write_blk(const Scene& sc, std::ostream& out) {
       throw std::invalid_argument("write_blk: block index " + std::to_string(b) + " out of range");
     return sc.blocks[static_cast<size_t>(b)].name;
   };
-  w.s(kMagic).s(" ").i(kVersion).nl();
+  const bool moving = std::any_of(sc.blocks.begin(), sc.blocks.end(), [](const Block& b) {
+    return b.velocity != Vec3::Zero() || b.angular_velocity != Vec3::Zero();
+  });
+  w.s(kMagic).s(" ").i(moving ? 2 : kOldestVersion).nl();
   w.s("# landslide-dda block file (docs/blk-format.md). SI units: m, kg, s, Pa, N; angles in degrees.").nl();
   w.s("# Model coordinates; map coordinates = model + georeference origin.").nl();
   w.nl();
@@ -548,6 +567,8 @@ void write_blk(const Scene& sc, std::ostream& out) {
     w.nl();
     w.s("block ").s(checked_name(b.name, "block")).nl();
     w.s("  material ").s(mat(b.material)).nl();
+    if (b.velocity != Vec3::Zero()) w.s("  velocity ").v3(b.velocity, "block velocity").nl();
+    if (b.angular_velocity != Vec3::Zero()) w.s("  angular_velocity ").v3(b.angular_velocity, "block angular velocity").nl();
     w.s("  vertices ").i(static_cast<long long>(b.shape.vertices.size())).nl();
     for (const Vec3& v : b.shape.vertices) w.s("    ").v3(v, "vertex coordinate").nl();
     w.s("  faces ").i(static_cast<long long>(b.shape.faces.size())).nl();

@@ -130,6 +130,14 @@ Results read_results(const std::string& path) {
         f.energy.integration = e.value("integration", 0.0);
         if (j.contains("measured_points")) f.measured_points = points(j.at("measured_points"));
         r.frames.push_back(std::move(f));
+      } else if (type == "warning") {
+        ResultsWarning w;
+        w.code = j.at("code").get<std::string>();
+        w.message = j.at("message").get<std::string>();
+        w.step = j.value("step", 0L);
+        w.time = j.value("time", 0.0);
+        w.block = j.value("block", -1);
+        r.warnings.push_back(std::move(w));
       } else if (type == "end") {
         r.complete = true;
         r.status = j.value("status", "");

@@ -49,6 +49,14 @@ struct ResultsFrame {
   bool has_vertices() const { return !blocks.empty() && !blocks[0].vertices.empty(); }
 };
 
+/// A `warning` line (docs/results-format.md): what makes the run's results doubtful.
+struct ResultsWarning {
+  std::string code, message;
+  long step = 0;
+  double time = 0;
+  int block = -1;  // -1 = the whole run
+};
+
 struct Results {
   int version = 0;
   std::string scene_file, control_file, run_control, crs_wkt;
@@ -60,6 +68,7 @@ struct Results {
   double contact_tolerance = 0;
   std::vector<ResultsStep> steps;
   std::vector<ResultsFrame> frames;
+  std::vector<ResultsWarning> warnings;  // in the order they were raised
   bool complete = false;     // the "end" line was read
   std::string status;        // its status ("complete", "interrupted", ...), empty if missing
   double wall_seconds = 0;

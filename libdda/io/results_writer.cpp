@@ -36,6 +36,17 @@ void ResultsWriter::line(const std::string& s, bool flush) {
   if (!out_) throw InputError(path_ + ": write error (disk full?)");
 }
 
+void ResultsWriter::warning(const RunWarning& w) {
+  json j;
+  j["type"] = "warning";
+  j["code"] = w.code;
+  j["step"] = w.step;
+  j["time"] = w.time;
+  if (w.block >= 0) j["block"] = w.block;
+  j["message"] = w.message;
+  line(j.dump(), true);
+}
+
 void ResultsWriter::header(const Simulation& sim, const std::string& scene_file, const std::string& control_file) {
   const Scene& sc = sim.scene();
   json h;

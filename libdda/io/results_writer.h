@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "sim/run_warning.h"
 #include "sim/simulation.h"
 
 namespace dda {
@@ -19,6 +20,8 @@ class ResultsWriter {
   void step(const StepReport& r);
   /// One output time; vertices of every block if `with_vertices`.
   void frame(const Simulation& sim, long frame_number, bool with_vertices);
+  /// A warning about the run (docs/results-format.md `warning`); flushed at once.
+  void warning(const RunWarning& w);
   /// Last line: status "complete", "interrupted" or "failed: ...", wall-clock seconds.
   void finish(const Simulation& sim, const std::string& status, double wall_seconds);
   const std::string& path() const { return path_; }

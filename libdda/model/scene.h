@@ -29,6 +29,10 @@ struct Block {
   std::string name;
   int material = 0;  // index into Scene::materials
   Polyhedron shape;  // model coordinates
+  /// Initial motion at the start of the run (BLK version 2): velocity of the centroid (m/s) and
+  /// angular velocity about it (rad/s, right-hand rule). A rockfall or a launched block.
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
 };
 
 /// The OBT: one fixed block. Top vertices on the grid with elevations z (vertex order of

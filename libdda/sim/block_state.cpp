@@ -16,6 +16,8 @@ std::vector<BlockState> initial_block_states(const Scene& scene) {
     b.density = m.density;
     b.elasticity = elastic_matrix(m.youngs_modulus, m.poisson_ratio);
     b.initial_centroid = b.mass.centroid;
+    b.velocity.head<3>() = blk.velocity;  // D's layout: translation, then rotation (formulation 0)
+    b.velocity.segment<3>(3) = blk.angular_velocity;
     out.push_back(std::move(b));
   }
   return out;

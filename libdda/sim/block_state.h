@@ -22,7 +22,7 @@ struct BlockState {
   Vec12 last_step = Vec12::Zero();   // D of the last accepted step
 };
 
-/// The block states at the start of a run (at rest, zero stress).
+/// The block states at the start of a run (zero stress; at rest unless the scene gives a block an initial velocity).
 std::vector<BlockState> initial_block_states(const Scene& scene);
 
 /// Rodrigues: the exact rotation matrix of the rotation vector r (angle |r|, right-hand rule).

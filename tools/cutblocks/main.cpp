@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "io/blk.h"
+#include "io/option_values.h"
 #include "io/vector_polygon.h"
 #include "terrain/cut_blocks.h"
 #include "util/tool_main.h"
@@ -12,7 +13,7 @@ int main(int argc, char** argv) {
                "The source area's cells become columns of blocks down to a bowl-shaped slip surface;\n"
                "the terrain under them is lowered to that surface. Coordinates are map coordinates.",
                "cutblocks"};
-  std::string in, out = "-", source_vector, material = "", material_values;
+  std::string in, out = "-", source_vector, material = "", material_values, velocity, angular_velocity;
   std::vector<double> rect;
   dda::CutBlocksOptions opt;
   bool quiet = false;
@@ -28,6 +29,8 @@ int main(int argc, char** argv) {
   app.add_option("--name-prefix", opt.name_prefix, "prefix of the block names")->capture_default_str();
   app.add_flag("--on-top", opt.on_top,
                "place the blocks on the terrain (base = terrain surface, --depth = thickness) instead of digging them out");
+  app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of the cut blocks (m/s; default at rest)");
+  app.add_option("--angular-velocity", angular_velocity, "wx,wy,wz: initial angular velocity of the cut blocks (rad/s)");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     if (rect.empty() == source_vector.empty())
@@ -59,7 +62,13 @@ int main(int argc, char** argv) {
     } else if (scene.materials.empty()) {
       throw dda::InputError(in + ": the BLK has no material; give --material NAME --material-values D,E,NU");
     }
+    const size_t before = scene.blocks.size();
     const dda::CutBlocksReport rep = dda::cut_landslide_blocks(scene, opt);
+    for (size_t k = before; k < scene.blocks.size(); ++k) {
+      if (!velocity.empty()) scene.blocks[k].velocity = dda::parse_vec3_option(velocity, "--velocity");
+      if (!angular_velocity.empty())
+        scene.blocks[k].angular_velocity = dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+    }
     dda::write_blk_file(scene, out);
     if (!quiet)
       std::cerr << "cutblocks: " << rep.blocks << " blocks from " << rep.cells << " cells, volume " << rep.volume << " m3\n";

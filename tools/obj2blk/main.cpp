@@ -2,33 +2,16 @@
 //   obj2blk terrain.obj [--blocks blocks.obj] -o site.blk [options]
 #include <CLI/CLI.hpp>
 
-#include <array>
-#include <charconv>
-#include <cmath>
 #include <string>
 #include <vector>
 
 #include "io/blk.h"
 #include "io/obj_blocks.h"
+#include "io/option_values.h"
 #include "util/error.h"
 #include "util/tool_main.h"
 
 namespace {
-
-dda::Vec3 parse_vec(const std::string& s, const std::string& what) {
-  std::array<double, 3> v{};
-  size_t pos = 0;
-  for (int i = 0; i < 3; ++i) {
-    const size_t end = i < 2 ? s.find(',', pos) : s.size();
-    if (end == std::string::npos) throw dda::InputError(what + ": expected x,y,z, got '" + s + "'");
-    const std::string tok = s.substr(pos, end - pos);
-    const auto r = std::from_chars(tok.data(), tok.data() + tok.size(), v[static_cast<size_t>(i)]);
-    if (tok.empty() || r.ec != std::errc() || r.ptr != tok.data() + tok.size() || !std::isfinite(v[static_cast<size_t>(i)]))
-      throw dda::InputError(what + ": '" + tok + "' is not a number (expected x,y,z)");
-    pos = end + 1;
-  }
-  return {v[0], v[1], v[2]};
-}
 
 // "BLOCK:x,y,z" or, with a force, "BLOCK:x,y,z:fx,fy,fz".
 dda::PointSpec parse_point(const std::string& s, bool with_force, const std::string& what) {
@@ -39,8 +22,8 @@ dda::PointSpec parse_point(const std::string& s, bool with_force, const std::str
   p.block = s.substr(0, a);
   const size_t b = s.find(':', a + 1);
   if (with_force != (b != std::string::npos)) throw dda::InputError(what + ": expected " + form + ", got '" + s + "'");
-  p.position = parse_vec(s.substr(a + 1, with_force ? b - a - 1 : std::string::npos), what);
-  if (with_force) p.force = parse_vec(s.substr(b + 1), what);
+  p.position = dda::parse_vec3_option(s.substr(a + 1, with_force ? b - a - 1 : std::string::npos), what);
+  if (with_force) p.force = dda::parse_vec3_option(s.substr(b + 1), what);
   return p;
 }
 
@@ -55,7 +38,7 @@ int main(int argc, char** argv) {
   dda::ObjToBlkOptions o;
   std::string output, reader = "auto";
   std::vector<std::string> materials, fixed, loads, measured;
-  std::string default_material;
+  std::string default_material, velocity, angular_velocity;
   bool no_sidecar = false, no_merge = false;
   app.add_option("terrain", o.terrain_path, "terrain mesh (OBJ, or any format assimp reads; - = stdin)")->required();
   app.add_option("--blocks", o.blocks_path, "a second mesh file whose objects are landslide blocks (- = stdin)");
@@ -82,6 +65,9 @@ int main(int argc, char** argv) {
   app.add_option("--fixed-point", fixed, "BLOCK:x,y,z (model coordinates); repeatable");
   app.add_option("--load-point", loads, "BLOCK:x,y,z:fx,fy,fz (model coordinates, N); repeatable");
   app.add_option("--measured-point", measured, "BLOCK:x,y,z (model coordinates); repeatable");
+  app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of every landslide block (m/s; default at rest)");
+  app.add_option("--angular-velocity", angular_velocity,
+                 "wx,wy,wz: initial angular velocity of every landslide block about its centroid (rad/s)");
   app.add_flag("--no-merge", no_merge, "keep the blocks' triangles (default: merge coplanar neighbours into polygons)");
 
   return dda::run_tool(app, argc, argv, [&] {
@@ -101,7 +87,11 @@ int main(int argc, char** argv) {
     for (const auto& s : fixed) o.fixed_points.push_back(parse_point(s, false, "--fixed-point"));
     for (const auto& s : loads) o.load_points.push_back(parse_point(s, true, "--load-point"));
     for (const auto& s : measured) o.measured_points.push_back(parse_point(s, false, "--measured-point"));
-    const dda::Scene scene = dda::obj_to_scene(o);
+    dda::Scene scene = dda::obj_to_scene(o);
+    for (dda::Block& b : scene.blocks) {
+      if (!velocity.empty()) b.velocity = dda::parse_vec3_option(velocity, "--velocity");
+      if (!angular_velocity.empty()) b.angular_velocity = dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+    }
     dda::write_blk_file(scene, output);
   });
 }

@@ -1,0 +1,83 @@
+// [determinism] A hash of every block state after a fixed number of steps, in the style of Box2D's
+// test_determinism.c. It guards every change that should not alter results: a refactoring keeps
+// the recorded hashes; a change that alters results on purpose updates them in the same commit
+// and says why. Two runs in one process must also agree (no state leaks from run to run).
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "io/blk.h"
+#include "io/run_control.h"
+#include "sim/simulation.h"
+
+using namespace dda;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// FNV-1a over the bytes of every block's vertices, velocity and accumulated stress.
+std::uint64_t state_hash(const Simulation& sim) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto eat = [&h](const double* p, size_t n) {
+    const unsigned char* b = reinterpret_cast<const unsigned char*>(p);
+    for (size_t k = 0; k < n * sizeof(double); ++k) {
+      h ^= b[k];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const BlockState& b : sim.blocks()) {
+    for (const Vec3& v : b.shape.vertices) eat(v.data(), 3);
+    eat(b.velocity.data(), 12);
+    eat(b.stress.data(), 6);
+  }
+  return h;
+}
+
+std::string hex(std::uint64_t h) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+/// The site's BLK through the real pipeline stages (Makefile.pipeline), into the build tree.
+fs::path site_blk(const std::string& site) {
+  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / "determinism" / site;
+  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
+                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + (out / "site.blk").string() +
+                          " > /dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return out / "site.blk";
+}
+
+std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps) {
+  rc.steps = steps;
+  Simulation sim(scene, rc);
+  while (!sim.finished()) sim.step();
+  return state_hash(sim);
+}
+
+void check_site(const std::string& site, long steps, std::uint64_t recorded) {
+  const Scene scene = read_blk(site_blk(site).string());
+  const RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+  const std::uint64_t a = run_hash(scene, rc, steps);
+  const std::uint64_t b = run_hash(scene, rc, steps);
+  INFO(site << " after " << steps << " steps: hash " << hex(a) << " (recorded " << hex(recorded) << ")");
+  CHECK(a == b);
+  CHECK(a == recorded);
+}
+
+}  // namespace
+
+// The recorded hashes. Update them only in a commit that changes results on purpose, and say why.
+TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "[determinism][sim]") {
+  check_site("paper-simple", 2000, 0x4c9535b249609f88ull);
+}
+
+TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
+  check_site("paper-complex", 2000, 0x5f3e457ff58b983bull);
+}

@@ -1,10 +1,22 @@
 #!/usr/bin/env bash
 # Installs the Debian packages landslide-dda needs, only those that are missing.
 # Uses sudo when not root. Safe to run again.
+#   bash scripts/install-deps.sh               # build, test and plot dependencies
+#   bash scripts/install-deps.sh --with-tools  # also the tools users open our outputs with
+#                                              # (Blender, VTK's Python reader, QGIS), for the
+#                                              # tests labelled "slow" that drive them
 set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
-      libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy time bc)
+      libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib time bc)
+TOOL_PKGS=(blender python3-vtk9 python3-qgis xvfb xauth)
+for a in "$@"; do
+  case "$a" in
+    --with-tools) PKGS+=("${TOOL_PKGS[@]}") ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    *) echo "install-deps: unknown option '$a' (see --help)" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

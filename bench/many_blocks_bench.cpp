@@ -170,7 +170,8 @@ Result run_case(int n, long steps, int validate_max) {
   for (int rep = 0; rep < 7; ++rep) {
     BlockSystem sys;
     auto t = bench::Clock::now();
-    assemble(sys, sim.blocks(), sim.contacts(), {}, {}, sim.params(), rc.time_step);
+    assemble(sys, sim.blocks(), sim.contacts(), start_trials(sim.contacts(), sim.params()), {}, {}, sim.params(),
+             rc.time_step);
     ta.push_back(bench::seconds_since(t));
     Solver solver(SolverKind::BlockJacobiCG, rc.cg_tolerance);
     SolveStats st;

@@ -54,12 +54,11 @@ TEST_CASE("match_records: exact key match carries state and shear history", "[co
   auto r0 = match_records({}, c0, 0.1 * ctl, &det);
   REQUIRE(r0.size() == 4);
   for (auto& r : r0) {
-    CHECK(r.state == ContactState::Locked);  // new, d0 = 0 < tol_open
-    r.shear_history = Vec3(1e-4, 2e-4, 0);
-    r.normal_force = 123;
-    r.state = ContactState::Sliding;
-    r.has_slid = true;
-    r.slide_dir = Vec3(1, 0, 0);
+    CHECK(r.history.state == ContactState::Locked);  // new, d0 = 0 < tol_open
+    r.history.shear = Vec3(1e-4, 2e-4, 0);
+    r.history.normal_force = 123;
+    r.history.state = ContactState::Sliding;
+    r.history.has_slid = true;
   }
   // Small move inside the same faces.
   for (Vec3& v : cur[0].vertices) v += Vec3(1e-3, 0, 0.1 * ctl);
@@ -67,15 +66,15 @@ TEST_CASE("match_records: exact key match carries state and shear history", "[co
   REQUIRE(c1.size() == 4);
   const auto r1 = match_records(r0, c1, 0.05 * ctl, &det);
   for (const auto& r : r1) {
-    CHECK(r.state == ContactState::Sliding);
-    CHECK(r.has_slid);
-    CHECK(r.normal_force == 123);
-    CHECK((r.shear_history - Vec3(1e-4, 2e-4, 0)).norm() < 1e-15);
+    CHECK(r.history.state == ContactState::Sliding);
+    CHECK(r.history.has_slid);
+    CHECK(r.history.normal_force == 123);
+    CHECK((r.history.shear - Vec3(1e-4, 2e-4, 0)).norm() < 1e-15);
     CHECK(r.geom.d0 == Approx(0.1 * ctl));
   }
   // Without history, a new contact at d0 = 0.1 CTL > tol_open starts open.
   const auto r2 = match_records({}, c1, 0.05 * ctl, &det);
-  for (const auto& r : r2) CHECK(r.state == ContactState::Open);
+  for (const auto& r : r2) CHECK(r.history.state == ContactState::Open);
 }
 
 TEST_CASE("match_records: a V-F moving to the neighbouring face of the same cluster keeps its record",
@@ -89,7 +88,7 @@ TEST_CASE("match_records: a V-F moving to the neighbouring face of the same clus
   // Vertex 0 at (0.3, 0.3): cell (0, 0), triangle 0 (below the diagonal: x >= y) -> face 0 or 1.
   const int f_before = a->feature_j.a;
   auto r0 = match_records({}, c0, 0.0, &det);
-  for (auto& r : r0) r.shear_history = Vec3(3e-4, -1e-4, 0);
+  for (auto& r : r0) r.history.shear = Vec3(3e-4, -1e-4, 0);
   // Move so that vertex 0 crosses the cell diagonal (and a grid line) onto another triangle.
   for (Vec3& v : cur[0].vertices) v += Vec3(-0.1, 0.15, 0);
   const auto c1 = det.detect(cur, DetectionSettings{});
@@ -99,7 +98,7 @@ TEST_CASE("match_records: a V-F moving to the neighbouring face of the same clus
   CHECK(det.face_cluster(kTerrain, b->feature_j.a) == det.face_cluster(kTerrain, f_before));
   const auto r1 = match_records(r0, c1, 0.0, &det);
   for (const auto& r : r1)
-    if (r.geom.feature_i.a == 0) CHECK((r.shear_history - Vec3(3e-4, -1e-4, 0)).norm() < 1e-15);
+    if (r.geom.feature_i.a == 0) CHECK((r.history.shear - Vec3(3e-4, -1e-4, 0)).norm() < 1e-15);
 }
 
 TEST_CASE("match_records: same vertex on an adjacent feature, E-E to V-E, hull loss", "[contact][records]") {
@@ -110,8 +109,8 @@ TEST_CASE("match_records: same vertex on an adjacent feature, E-E to V-E, hull l
   prev.geom.feature_i = Feature{4, -1, false};
   prev.geom.feature_j = Feature{2, 7, false};
   prev.geom.normal = Vec3::UnitZ();
-  prev.shear_history = Vec3(1e-3, 0, 0);
-  prev.state = ContactState::Locked;
+  prev.history.shear = Vec3(1e-3, 0, 0);
+  prev.history.state = ContactState::Locked;
   // V-E becomes V-V at the edge's end 7, with a normal tilted by more than eps_adm: s0 is dropped,
   // the state kept.
   ContactGeometry vv = prev.geom;
@@ -120,26 +119,26 @@ TEST_CASE("match_records: same vertex on an adjacent feature, E-E to V-E, hull l
   vv.normal = Vec3(0.1, 0, 1).normalized();
   auto r = match_records({prev}, {vv}, 0.0);
   REQUIRE(r.size() == 1);
-  CHECK(r[0].state == ContactState::Locked);
-  CHECK(r[0].shear_history.norm() == 0);
+  CHECK(r[0].history.state == ContactState::Locked);
+  CHECK(r[0].history.shear.norm() == 0);
   // Same normal: s0 kept (projected, length preserved).
   vv.normal = Vec3::UnitZ();
   r = match_records({prev}, {vv}, 0.0);
-  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
+  CHECK((r[0].history.shear - prev.history.shear).norm() < 1e-15);
   // E-E whose crossing runs off the end vertex 4 of edge 4-5 of i becomes the V-E of vertex 4.
   ContactRecord ee = prev;
   ee.geom.type = ContactType::EdgeEdge;
   ee.geom.feature_i = Feature{4, 5, false};
   r = match_records({ee}, {prev.geom}, 0.0);
-  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
+  CHECK((r[0].history.shear - prev.history.shear).norm() < 1e-15);
   // An unrelated new contact of the same pair and normal inherits a lost record's s0 (rule 4).
   ContactGeometry other = prev.geom;
   other.type = ContactType::VertexFace;
   other.feature_i = Feature{1, -1, false};
   other.feature_j = Feature{3, -1, true};
   r = match_records({prev}, {other}, 0.0);
-  CHECK((r[0].shear_history - prev.shear_history).norm() < 1e-15);
-  CHECK(r[0].state == ContactState::Open);  // new contact: d0 = 0 is not < tol_open = 0
+  CHECK((r[0].history.shear - prev.history.shear).norm() < 1e-15);
+  CHECK(r[0].history.state == ContactState::Open);  // new contact: d0 = 0 is not < tol_open = 0
 }
 
 TEST_CASE("match_records: a doubtful deep contact only continues a record of the same features",
@@ -161,16 +160,15 @@ TEST_CASE("match_records: a doubtful deep contact only continues a record of the
   auto out = match_records({}, {g, other}, 0.0, nullptr);
   REQUIRE(out.size() == 1);
   CHECK(out[0].geom.feature_i.a == 4);
-  CHECK(out[0].state == ContactState::Locked);
+  CHECK(out[0].history.state == ContactState::Locked);
   // Continuing a record of the same features: kept, with its state and history.
   ContactRecord prev;
   prev.geom = g;
   prev.geom.d0 = -0.19;
   prev.geom.doubtful = false;
-  prev.state = ContactState::Sliding;
-  prev.slide_dir = Vec3::UnitX();
+  prev.history.state = ContactState::Sliding;
   out = match_records({prev}, {g}, 0.0, nullptr);
   REQUIRE(out.size() == 1);
-  CHECK(out[0].state == ContactState::Sliding);
+  CHECK(out[0].history.state == ContactState::Sliding);
   CHECK(out[0].geom.d0 == -0.2);
 }

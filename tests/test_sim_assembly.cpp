@@ -44,10 +44,9 @@ TEST_CASE("folded contact assembly equals the term-by-term reference (locked, sl
     c.geom.point_j = pj;
     c.geom.normal = n.normalized();
     c.geom.d0 = d0;
-    c.state = st;
-    c.shear_history = Vec3(1e-5, -2e-5, 3e-6);
-    c.normal_force = 1234.5;
-    c.slide_dir = Vec3(0.6, 0.8, 0).normalized();
+    c.history.state = st;
+    c.history.shear = Vec3(1e-5, -2e-5, 3e-6);
+    c.history.normal_force = 1234.5;
     return c;
   };
   std::vector<ContactRecord> contacts = {
@@ -58,18 +57,22 @@ TEST_CASE("folded contact assembly equals the term-by-term reference (locked, sl
       rec(2, kTerrain, ContactState::Sliding, Vec3(2, 2, 0), Vec3(2, 2, 0), Vec3(0, 0, 1), -1e-3),
       rec(1, kTerrain, ContactState::Open, Vec3(0.2, -0.3, 1.0), Vec3(0.2, -0.3, 0.0), Vec3(0, 0, 1), 1.0),
   };
-  contacts[1].stiffness = 3.7e10;  // an impact spring (choose_contact_stiffness) on a block pair
-  contacts[3].stiffness = 5e11;    // and on the terrain
+  contacts[1].history.stiffness = 3.7e10;  // an impact spring (choose_contact_stiffness) on a block pair
+  contacts[3].history.stiffness = 5e11;    // and on the terrain
   StepParams p;
   p.penalty = 1e9;
   p.shear_stiffness = 4e8;
   p.tan_phi = std::tan(20 * kPi / 180);
+  std::vector<ContactTrial> trials = start_trials(contacts, p);
+  // A sliding contact in a later iteration: direction and tangent of the return mapping.
+  trials[4].slide_dir = Vec3(0.6, 0.8, 0).normalized();
+  trials[4].sideways_stiffness = 1.5e8;
   std::vector<TrackedPoint> fixed = {{2, Vec3(2.1, 2.1, 0.1), Vec3(2.1, 2.1, 0.1), Vec3::Zero()}};
   std::vector<TrackedPoint> loads = {{1, Vec3(1, 0, 1.5), Vec3(1, 0, 1.5), Vec3(10, 20, -30)}};
   for (double dt : {5e-4, 1e-2}) {
     BlockSystem fast, ref;
-    assemble(fast, blocks, contacts, fixed, loads, p, dt);
-    assemble_reference(ref, blocks, contacts, fixed, loads, p, dt);
+    assemble(fast, blocks, contacts, trials, fixed, loads, p, dt);
+    assemble_reference(ref, blocks, contacts, trials, fixed, loads, p, dt);
     const Eigen::MatrixXd Kf = dense(fast), Kr = dense(ref);
     CHECK((Kf - Kr).norm() <= 1e-12 * Kr.norm());
     CHECK((dense_rhs(fast) - dense_rhs(ref)).norm() <= 1e-12 * dense_rhs(ref).norm());

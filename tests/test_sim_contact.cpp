@@ -120,7 +120,7 @@ TEST_CASE("two stacked blocks on flat ground stay at rest (face-face between lan
     sim.step();
     int n = 0;
     for (const ContactRecord& c : sim.contacts())
-      if (c.geom.block_j >= 0 && c.state != ContactState::Open) ++n;
+      if (c.geom.block_j >= 0 && c.history.state != ContactState::Open) ++n;
     block_contacts = std::max(block_contacts, n);
   }
   const Vec3 d0 = sim.blocks()[0].mass.centroid - c0, d1 = sim.blocks()[1].mass.centroid - c1;

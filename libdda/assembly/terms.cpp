@@ -91,19 +91,22 @@ void add_normal_spring(PairTerms& t, const Row12& e, const Row12& g, double pena
   t.Fj += penalty * d0 * g.transpose();
 }
 
-// 4.4: k_s/2 |P_t (s0 + T_i D_i - T_j D_j)|^2 with the tangent projector P_t = I - n n^T
-// (P_t is idempotent, so P_t^T P_t = P_t).
-void add_shear_spring(PairTerms& t, const Mat3x12& Ti, const Mat3x12& Tj, const Vec3& normal,
-                      double shear_stiffness, const Vec3& s0) {
-  const Vec3 n = normal.normalized();
-  const Mat3 Pt = Mat3::Identity() - n * n.transpose();
-  const Eigen::Matrix<double, 12, 3> TiP = Ti.transpose() * Pt, TjP = Tj.transpose() * Pt;
-  const double k = shear_stiffness;
+// k/2 |P (s0 + T_i D_i - T_j D_j)|^2; P symmetric and idempotent, so P^T P = P.
+void add_projected_spring(PairTerms& t, const Mat3x12& Ti, const Mat3x12& Tj, const Mat3& P, double k,
+                          const Vec3& s0) {
+  const Eigen::Matrix<double, 12, 3> TiP = Ti.transpose() * P, TjP = Tj.transpose() * P;
   t.Kii += k * TiP * Ti;
   t.Kij -= k * TiP * Tj;
   t.Kjj += k * TjP * Tj;
   t.Fi -= k * TiP * s0;
   t.Fj += k * TjP * s0;
+}
+
+// 4.4: the tangent projector P_t = I - n n^T.
+void add_shear_spring(PairTerms& t, const Mat3x12& Ti, const Mat3x12& Tj, const Vec3& normal,
+                      double shear_stiffness, const Vec3& s0) {
+  const Vec3 n = normal.normalized();
+  add_projected_spring(t, Ti, Tj, Mat3::Identity() - n * n.transpose(), shear_stiffness, s0);
 }
 
 // 4.5: friction of magnitude F_f against the slip direction t of i relative to j, as a pair of point loads.

@@ -42,7 +42,10 @@ struct PairTerms {
 
 /// Normal spring p/2 d(D)^2 with d = d0 + e D_i - g D_j (4.1-4.3). e = n^T T_i(x_i), g = n^T T_j(x_j).
 void add_normal_spring(PairTerms& t, const Row12& e, const Row12& g, double penalty, double d0);
-/// Shear spring k_s/2 |P_t (s0 + T_i D_i - T_j D_j)|^2 (4.4).
+/// Spring k/2 |P (s0 + T_i D_i - T_j D_j)|^2 along the directions a symmetric projector P keeps.
+void add_projected_spring(PairTerms& t, const Mat3x12& Ti, const Mat3x12& Tj, const Mat3& P, double stiffness,
+                          const Vec3& s0);
+/// Shear spring k_s/2 |P_t (s0 + T_i D_i - T_j D_j)|^2 (4.4): the projected spring with P_t = I - n n^T.
 void add_shear_spring(PairTerms& t, const Mat3x12& Ti, const Mat3x12& Tj, const Vec3& normal,
                       double shear_stiffness, const Vec3& s0);
 /// Friction pair: F_i -= F_f T_i^T t, F_j += F_f T_j^T t (4.5).

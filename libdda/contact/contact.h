@@ -43,19 +43,28 @@ struct ContactGeometry {
   bool doubtful = false;
 };
 
-/// The persistent part, matched from step to step by its key (type, owner, features).
-struct ContactRecord {
-  ContactGeometry geom;
-  ContactState state = ContactState::Open;
-  ContactState prev_state = ContactState::Open;
+/// What a contact carries from one accepted step to the next (contact-detection.md section 7):
+/// the Mohr-Coulomb state it ended the step in and the springs' history. The per-step geometry
+/// comes from detection (ContactGeometry); the per-try state of the open-close loop is apart
+/// (sim/contact_law.h ContactTrial), so a redone try never sees a half-updated history.
+struct ContactHistory {
+  ContactState state = ContactState::Open;  // at the end of the last accepted step
   bool has_slid = false;              // cohesion lost once slid
-  Vec3 shear_history = Vec3::Zero();  // s0: accumulated tangential offset (m)
-  Vec3 lock_point_j = Vec3::Zero();   // locking point as a material point of j, start of step
-  double normal_force = 0;            // last N (compression positive, N)
-  Vec3 slide_dir = Vec3::Zero();      // unit sliding direction of i relative to j
+  /// Elastic elongation of the shear spring (m), in the tangent plane: the shear force is k_s
+  /// times it. Kept while sliding, where it sits on the friction cone (|k_s shear| = mu N), so a
+  /// contact that stops slipping locks again with the force it carried (sim/contact_law.h).
+  Vec3 shear = Vec3::Zero();
+  double normal_force = 0;            // N at the end of the last step (compression positive, N)
   /// Normal spring stiffness of this contact (N/m); 0 = the run's penalty p. Chosen when the
   /// contact closes and kept while it stays closed (sim/step.h choose_contact_stiffness).
   double stiffness = 0;
+};
+
+/// A persistent contact: this step's geometry and the history matched to it by its key
+/// (type, owner, features; contact/records.h).
+struct ContactRecord {
+  ContactGeometry geom;
+  ContactHistory history;
 };
 
 }  // namespace dda

@@ -140,21 +140,8 @@ Vec3 rotate_shear(const Vec3& s0, const Vec3& n_old, const Vec3& n_new) {
 }
 
 void carry(ContactRecord& to, const ContactRecord& from, bool exact) {
-  to.state = from.state;
-  to.prev_state = from.prev_state;
-  to.has_slid = from.has_slid;
-  to.normal_force = from.normal_force;
-  to.slide_dir = from.slide_dir;
-  to.lock_point_j = from.lock_point_j;
-  to.stiffness = from.stiffness;
-  if (exact) {
-    to.shear_history = from.shear_history;
-  } else {
-    to.shear_history = rotate_shear(from.shear_history, from.geom.normal, to.geom.normal);
-    const Vec3& n = to.geom.normal;
-    to.slide_dir = to.slide_dir - to.slide_dir.dot(n) * n;
-    if (to.slide_dir.norm() > 0) to.slide_dir.normalize();
-  }
+  to.history = from.history;
+  if (!exact) to.history.shear = rotate_shear(from.history.shear, from.geom.normal, to.geom.normal);
 }
 
 /// Indices of contacts by block pair (in increasing order): rules 2-4 only ever relate contacts
@@ -242,16 +229,14 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
   // 5. New records.
   for (size_t k = 0; k < current.size(); ++k) {
     if (got[k]) continue;
-    out[k].state = current[k].d0 < tol_open ? ContactState::Locked : ContactState::Open;
-    out[k].prev_state = out[k].state;
-    out[k].lock_point_j = current[k].point_j;
+    out[k].history.state = current[k].d0 < tol_open ? ContactState::Locked : ContactState::Open;
   }
   // 4. A lost record with shear history passes it to the nearest new point of the same pair and
   // normal, only if that point has none.
   std::vector<char> gift(current.size(), 0);
   std::optional<PairIndex> cur_by_pair;
   for (size_t p = 0; p < previous.size(); ++p) {
-    if (used[p] || previous[p].shear_history.squaredNorm() == 0) continue;
+    if (used[p] || previous[p].history.shear.squaredNorm() == 0) continue;
     if (!cur_by_pair) cur_by_pair.emplace(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; });
     const ContactGeometry& g = previous[p].geom;
     size_t best = current.size();
@@ -259,7 +244,7 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     for (size_t k : cur_by_pair->of(g.block_i, g.block_j)) {
       if (gift[k] || drop[k]) continue;
       if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
-      if (out[k].shear_history.squaredNorm() > 0) continue;
+      if (out[k].history.shear.squaredNorm() > 0) continue;
       const double d = (current[k].point_i - g.point_i).norm();
       if (d < bd) {
         bd = d;
@@ -268,7 +253,7 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     }
     if (best == current.size()) continue;
     gift[best] = 1;
-    out[best].shear_history = rotate_shear(previous[p].shear_history, g.normal, current[best].normal);
+    out[best].history.shear = rotate_shear(previous[p].history.shear, g.normal, current[best].normal);
   }
   if (std::find(drop.begin(), drop.end(), 1) != drop.end()) {
     size_t w = 0;

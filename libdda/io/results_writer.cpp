@@ -140,9 +140,9 @@ void ResultsWriter::frame(const Simulation& sim, long frame_number, bool with_ve
   int counts[3] = {0, 0, 0};
   double max_pen = 0;
   for (const ContactRecord& c : sim.contacts()) {
-    ++counts[static_cast<int>(c.state)];
+    ++counts[static_cast<int>(c.history.state)];
     (void)state_name;
-    if (c.state != ContactState::Open) max_pen = std::max(max_pen, -c.geom.d0);
+    if (c.history.state != ContactState::Open) max_pen = std::max(max_pen, -c.geom.d0);
   }
   f["contacts"] = {{"open", counts[0]}, {"locked", counts[1]}, {"sliding", counts[2]}};
   const Energies e = sim.energies();

@@ -101,6 +101,11 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     if (v < 0 || v > 1) throw input_error(name, line, "dynamic_ratio must be in [0, 1] (got " + a[0] + ")");
     rc.dynamic_ratio = v;
   }};
+  keys["strain_damping"] = Key{1, 1, [&](const Args& a, long line) {
+    const double v = num(a, line, "strain_damping", 0);
+    if (v < 0 || v > 10) throw input_error(name, line, "strain_damping must be in [0, 10] (got " + a[0] + ")");
+    rc.strain_damping = v;
+  }};
   keys["penalty"] = positive("penalty", rc.penalty);
   keys["shear_stiffness_ratio"] = positive("shear_stiffness_ratio", rc.shear_stiffness_ratio);
   keys["fixed_point_penalty"] = positive("fixed_point_penalty", rc.fixed_point_penalty);
@@ -111,6 +116,11 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   }};
   keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance);
   keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio);
+  keys["settle"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "on") rc.settle = true;
+    else if (a[0] == "off") rc.settle = false;
+    else throw input_error(name, line, "settle must be 'on' or 'off' (got '" + a[0] + "')");
+  }};
   keys["impact_stiffness"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "on") rc.impact_stiffness = true;
     else if (a[0] == "off") rc.impact_stiffness = false;
@@ -178,6 +188,7 @@ std::string format_run_control(const RunControl& rc) {
   else o << "end_time " << fmt(rc.end_time) << "\n";
   o << "gravity " << fmt(rc.gravity.x()) << " " << fmt(rc.gravity.y()) << " " << fmt(rc.gravity.z()) << "\n";
   o << "dynamic_ratio " << fmt(rc.dynamic_ratio) << "\n";
+  o << "strain_damping " << fmt(rc.strain_damping) << "\n";
   if (rc.penalty > 0) o << "penalty " << fmt(rc.penalty) << "\n";
   if (rc.shear_stiffness_ratio > 0) o << "shear_stiffness_ratio " << fmt(rc.shear_stiffness_ratio) << "\n";
   if (rc.fixed_point_penalty > 0) o << "fixed_point_penalty " << fmt(rc.fixed_point_penalty) << "\n";
@@ -185,6 +196,7 @@ std::string format_run_control(const RunControl& rc) {
   if (rc.contact_tolerance > 0) o << "contact_tolerance " << fmt(rc.contact_tolerance) << "\n";
   o << "max_penetration_ratio " << fmt(rc.max_penetration_ratio) << "\n";
   o << "impact_stiffness " << (rc.impact_stiffness ? "on" : "off") << "\n";
+  o << "settle " << (rc.settle ? "on" : "off") << "\n";
   o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
   o << "output_interval " << rc.output_interval << "\n";

@@ -24,6 +24,7 @@ struct RunControl {
   // physics
   Vec3 gravity = Vec3(0, 0, -9.81);     // m/s^2
   double dynamic_ratio = 1;             // k_d in [0, 1]: v0 of the next step = k_d v1
+  double strain_damping = 0.5;          // damping ratio of the blocks' deformation modes (sim/step.h)
   double penalty = 0;                   // N/m: normal contact stiffness; 0 = the scene's
   double shear_stiffness_ratio = 0;     // k_s / p; 0 = the scene's k_s (or k_s = p if it has none)
   double fixed_point_penalty = 0;       // N/m; 0 = 10 * penalty
@@ -32,6 +33,7 @@ struct RunControl {
   double contact_tolerance = 0;         // m: detection distance CTL; 0 = derived from block size
   double max_penetration_ratio = 0.3;   // largest penetration / contact_tolerance before a redo
   bool impact_stiffness = true;         // stiffer springs for fast impacts (sim/step.h), or p for all
+  bool settle = true;                   // contacts touching at the start begin in equilibrium (Simulation::settle)
   // solver
   SolverChoice solver = SolverChoice::Cholmod;
   double cg_tolerance = 1e-12;

@@ -142,8 +142,7 @@ std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& p
     } else if (g.doubtful) {
       continue;  // as match_records: a doubtful contact only continues a record
     } else {
-      r.state = g.d0 < tol_open ? ContactState::Locked : ContactState::Open;
-      r.prev_state = ContactState::Open;
+      r.history.state = g.d0 < tol_open ? ContactState::Locked : ContactState::Open;
     }
     r.geom = g;
     out.push_back(r);

@@ -25,20 +25,6 @@ double characteristic_block_size(const Scene& scene) {
 
 namespace {
 
-/// Adds the wall time since the last lap to a stage total.
-class StageClock {
- public:
-  StageClock() : t_(std::chrono::steady_clock::now()) {}
-  void lap(double& total) {
-    const auto now = std::chrono::steady_clock::now();
-    total += std::chrono::duration<double>(now - t_).count();
-    t_ = now;
-  }
-
- private:
-  std::chrono::steady_clock::time_point t_;
-};
-
 StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
   StepParams p;
   p.gravity = rc.gravity;
@@ -57,6 +43,7 @@ StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) 
   p.fixed_point_penalty = rc.fixed_point_penalty > 0 ? rc.fixed_point_penalty : 10 * p.penalty;
   p.dynamic_ratio = rc.dynamic_ratio;
   p.open_close_limit = rc.open_close_limit;
+  p.strain_damping = rc.strain_damping;
   // A narrow band around d = 0 (1e-6 CTL) in which a contact keeps its state: blocks that start in
   // exact face-face contact (d0 = 0) otherwise flip open/closed on round-off (d ~ 1e-18 m) and the
   // open-close loop never settles. The band allows a tension of at most p * 1e-6 CTL.
@@ -90,7 +77,7 @@ std::vector<TrackedPoint> track(const std::vector<MeasuredPoint>& pts) {
 // The outcome of one try at a step with a given dt.
 struct Simulation::Attempt {
   Eigen::VectorXd D;
-  std::vector<ContactRecord> contacts;
+  std::vector<ContactTrial> trials;  // per record: the open-close state of this try
   int iterations = 0;
   bool converged = false;
   double max_penetration = 0, max_displacement = 0;
@@ -123,6 +110,87 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   fixed_ = track(scene_.fixed_points);
   loads_ = track(scene_.load_points);
   measured_ = track(scene_.measured_points);
+  settle();
+}
+
+// The start-of-run equilibrium (docs/departures.md, "Start of a run"). Contacts that touch at the
+// start (resting blocks, cut columns: d0 = 0) have springs at zero force; left so, the blocks fall
+// onto them in the first steps, the springs overshoot to about twice the static load and ring,
+// and a resting block slips while they do (accuracy-root-causes.md 1). Instead, before time
+// starts, static steps (no inertia; a stiffness p / m_i M_i stands in for it so that every block
+// has a unique solution) bring each block with a closed contact to the equilibrium of its springs
+// and the Mohr-Coulomb law under the loads. Velocities are not touched. A block whose contacts
+// cannot hold it (it keeps moving by the same amount each static step) is left to slide from t = 0.
+void Simulation::settle() {
+  if (!rc_.settle || blocks_.empty()) return;
+  StageClock clock;
+  records_ = matcher_(records_, detect_now(), params_.open_tolerance);
+  std::vector<char> supported(blocks_.size(), 0);
+  for (const ContactRecord& c : records_) {
+    if (c.history.state == ContactState::Open) continue;
+    supported[static_cast<size_t>(c.geom.block_i)] = 1;
+    if (c.geom.block_j >= 0) supported[static_cast<size_t>(c.geom.block_j)] = 1;
+  }
+  settle_.blocks = static_cast<int>(std::count(supported.begin(), supported.end(), 1));
+  if (settle_.blocks == 0) return;
+  constexpr int kMaxSteps = 40;  // per phase
+  // The stand-in for inertia, K_ii += reg_i M_i: a quarter of one contact spring on the block's
+  // translation, so that the springs dominate and the steps converge fast; an unsupported block
+  // is held where it is.
+  std::vector<double> reg(blocks_.size());
+  for (size_t b = 0; b < blocks_.size(); ++b)
+    reg[b] = 0.25 * params_.penalty / (blocks_[b].density * blocks_[b].mass.volume) * (supported[b] ? 1.0 : 1e12);
+  const double impact_penetration = params_.impact_penetration;
+  params_.impact_penetration = 0;  // nothing arrives at speed in a static step
+  std::vector<double> moved;
+  // Static steps until no supported block's step changes any more: in equilibrium the steps
+  // shrink to zero; a block its contacts cannot hold ends up moving by the same step each time,
+  // which the stand-in carries as inertia would carry m a, and its springs are as when it slides.
+  auto relax = [&]() {
+    Eigen::VectorXd last = Eigen::VectorXd::Zero(12 * static_cast<long>(blocks_.size()));
+    for (int it = 1; it <= kMaxSteps; ++it) {
+      Attempt a = open_close(0.0, start_trials(records_, params_), &reg, clock);
+      for (size_t b = 0; b < blocks_.size(); ++b)
+        if (!supported[b]) a.D.segment<12>(12 * static_cast<long>(b)).setZero();
+      spring_energy_ = 0;
+      update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_);
+      vertex_reach(blocks_, a.D - last, moved);  // how much this step differs from the last
+      vertex_reach(blocks_, a.D, reach_);
+      move_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D);
+      last = a.D;
+      ++settle_.steps;
+      // Converged when no step changes by more than 1e-3 of the deepest spring.
+      const double tol = std::max(1e-3 * a.max_penetration, 1e-12 * block_size_);
+      bool done = a.converged;
+      for (size_t b = 0; b < blocks_.size(); ++b) {
+        if (!supported[b]) continue;
+        settle_.max_move = std::max(settle_.max_move, reach_[b]);
+        if (moved[b] > tol) done = false;
+      }
+      records_ = matcher_(records_, detect_now(), params_.open_tolerance);
+      project_shear_history(records_);
+      if (done) return;
+    }
+    settle_.converged = false;
+  };
+  // 1. Every closed contact sticks: the springs' linear equilibrium (normal forces, rocking,
+  //    elastic shear). Without it, a block that slides never finds its normal springs' rest.
+  params_.stick = true;
+  relax();
+  params_.stick = false;
+  // 2. The Mohr-Coulomb law: shear beyond the cone moves to the contacts that can take it (or
+  //    the block slides). Left to the first steps of the run, this redistribution is a jolt that
+  //    makes a block that should just hold creep, and one that should just slide run ahead.
+  relax();
+  std::vector<char> holds(blocks_.size(), 0);  // a block with a locked contact is held by it
+  for (const ContactRecord& c : records_) {
+    if (c.history.state != ContactState::Locked) continue;
+    holds[static_cast<size_t>(c.geom.block_i)] = 1;
+    if (c.geom.block_j >= 0) holds[static_cast<size_t>(c.geom.block_j)] = 1;
+  }
+  for (size_t b = 0; b < blocks_.size(); ++b) settle_.sliding += supported[b] && !holds[b];
+  params_.impact_penetration = impact_penetration;
+  times_ = StageTimes{};  // the run's stage times start at t = 0
 }
 
 Simulation::~Simulation() = default;
@@ -152,6 +220,35 @@ Energies Simulation::energies() const {
   return e;
 }
 
+// Stage 3 of a step (and of the start-of-run equilibrium): assemble -> solve -> states until
+// every contact's force agrees with the law, at most open_close_limit times.
+Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactTrial>& start,
+                                           const std::vector<double>* regularization, StageClock& clock) {
+  Attempt a;
+  a.trials = start;
+  BlockSystem& sys = system_;
+  ++times_.attempts;
+  for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
+    ++times_.iterations;
+    assemble(sys, blocks_, records_, a.trials, fixed_, loads_, params_, dt);  // stage 3a
+    if (regularization) add_settle_regularization(sys, blocks_, *regularization);
+    clock.lap(times_.assemble);
+    a.D = solver_->solve(sys);  // stage 3b
+    clock.lap(times_.solve);
+    vertex_reach(blocks_, a.D, reach_);  // stage 3c
+    const StateUpdate u = update_contact_states(records_, a.trials, blocks_, a.D, reach_, params_);
+    clock.lap(times_.states);
+    a.max_penetration = u.max_penetration;
+    a.max_displacement = u.max_displacement;  // of this D: the last iteration's is the try's
+    if (u.changes == 0) {
+      a.converged = true;
+      break;
+    }
+  }
+  a.iterations = std::min(a.iterations, params_.open_close_limit);
+  return a;
+}
+
 StepReport Simulation::step() {
   StepReport rep;
   StageClock clock;
@@ -159,42 +256,20 @@ StepReport Simulation::step() {
   const std::vector<ContactGeometry> geometry = detect_now();
   clock.lap(times_.detect);
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if touching.
-  records_ = matcher_(records_, geometry, 0.0);
+  records_ = matcher_(records_, geometry, params_.open_tolerance);
   project_shear_history(records_);
-  // Stage 2b: contacts that were open choose their spring from their approach speed.
-  choose_contact_stiffness(records_, blocks_, params_);
+  // Stage 2b: every contact starts the step in the state it ended the last one; contacts that
+  // were open choose their spring from their approach speed.
+  std::vector<ContactTrial> start = start_trials(records_, params_);
+  choose_contact_stiffness(records_, start, blocks_, params_);
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
-  auto attempt = [&](double dt) {
-    Attempt a;
-    a.contacts = records_;
-    BlockSystem& sys = system_;
-    slip_flips_.assign(a.contacts.size(), 0);
-    ++times_.attempts;
-    for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
-      ++times_.iterations;
-      assemble(sys, blocks_, a.contacts, fixed_, loads_, params_, dt);   // stage 3a
-      clock.lap(times_.assemble);
-      a.D = solver_->solve(sys);                                          // stage 3b
-      clock.lap(times_.solve);
-      const StateUpdate u = update_contact_states(a.contacts, blocks_, a.D, params_, &slip_flips_);  // stage 3c
-      clock.lap(times_.states);
-      a.max_penetration = u.max_penetration;
-      a.max_displacement = u.max_displacement;  // of this D: the last iteration's is the try's
-      if (u.changes == 0) {
-        a.converged = true;
-        break;
-      }
-    }
-    a.iterations = std::min(a.iterations, params_.open_close_limit);
-    return a;
-  };
   double dt = dt_control_.current();
   if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
   Attempt a;
   for (;;) {
-    a = attempt(dt);
+    a = open_close(dt, start, nullptr, clock);
     std::string why;
     if (!a.converged) why = "open-close";
     else if (params_.max_penetration > 0 && a.max_penetration > params_.max_penetration) why = "penetration";
@@ -213,9 +288,17 @@ StepReport Simulation::step() {
   // Stage 4: accept: contact history and friction work (start-of-step geometry), then geometry,
   // stresses and velocities.
   spring_energy_ = 0;
-  friction_work_ += update_contact_history(a.contacts, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
+  friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
   for (size_t i = 0; i < blocks_.size(); ++i)
     integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
+  if (params_.strain_damping > 0) {  // work of the strain-rate damping: D_s . C v1_s
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+      const BlockState& b = blocks_[i];
+      const Vec12 Di = a.D.segment<12>(12 * static_cast<long>(i));
+      const Vec6 v1 = (2.0 / dt) * Di.tail<6>() - b.velocity.tail<6>();
+      damping_work_ += Di.tail<6>().dot(strain_damping_matrix(b, params_.strain_damping) * v1);
+    }
+  }
   if (params_.dynamic_ratio < 1) {
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const BlockState& b = blocks_[i];
@@ -225,7 +308,6 @@ StepReport Simulation::step() {
     }
   }
   update_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D, dt, params_.dynamic_ratio);
-  records_ = std::move(a.contacts);
   time_ += dt;
   ++steps_;
   dt_control_.accepted(a.max_displacement, params_.max_displacement);
@@ -238,8 +320,8 @@ StepReport Simulation::step() {
   rep.max_penetration = a.max_penetration;
   rep.max_displacement = a.max_displacement;
   for (const ContactRecord& c : records_) {
-    if (c.state == ContactState::Open) ++rep.open;
-    else if (c.state == ContactState::Locked) ++rep.locked;
+    if (c.history.state == ContactState::Open) ++rep.open;
+    else if (c.history.state == ContactState::Locked) ++rep.locked;
     else ++rep.sliding;
   }
   return rep;

@@ -11,6 +11,7 @@
 #include "model/scene.h"
 #include "sim/block_state.h"
 #include "sim/energy.h"
+#include "sim/stage_clock.h"
 #include "sim/step.h"
 #include "sim/time_step.h"
 #include "solve/block_system.h"
@@ -46,6 +47,15 @@ struct StageTimes {
   long attempts = 0, iterations = 0;  // dt attempts and open-close iterations in them
 };
 
+/// What the start-of-run equilibrium did (Simulation::settle).
+struct SettleReport {
+  int steps = 0;          // static steps taken (0: nothing touched at the start, or settle off)
+  int blocks = 0;         // blocks with a closed contact at the start
+  int sliding = 0;        // of those, blocks with no locked contact at the end (they slide from t = 0)
+  double max_move = 0;    // largest vertex displacement over the settle (m)
+  bool converged = true;  // every supported block reached its equilibrium or was found sliding
+};
+
 class Simulation {
  public:
   /// Takes copies; the scene must have passed validate_run (sim/validate_run.h).
@@ -70,12 +80,16 @@ class Simulation {
   const std::vector<TrackedPoint>& measured_points() const { return measured_; }
   Energies energies() const;
   const StageTimes& stage_times() const { return times_; }
+  const SettleReport& settle_report() const { return settle_; }
 
   /// Contacts of the current geometry (for start-of-run checks), without changing the state.
   std::vector<ContactGeometry> detect_now() const;
 
  private:
   struct Attempt;
+  Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
+                     StageClock& clock);
+  void settle();
   Scene scene_;
   RunControl rc_;
   StepParams params_;
@@ -92,8 +106,9 @@ class Simulation {
   long steps_ = 0;
   double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0, integration_loss_ = 0;
   StageTimes times_;
+  SettleReport settle_;
   mutable std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
-  std::vector<std::uint8_t> slip_flips_;  // per contact, within one try (update_contact_states)
+  std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).

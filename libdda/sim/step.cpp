@@ -27,6 +27,14 @@ Mat3 tangent_projector(const Vec3& n) { return Mat3::Identity() - n * n.transpos
 
 }  // namespace
 
+Mat6 strain_damping_matrix(const BlockState& b, double ratio) {
+  // C = beta V E (stiffness-proportional) with beta = 2 ratio / omega, omega the block's lowest
+  // normal-strain frequency sqrt(E_11 V / (rho S_max)).
+  const double s_max = b.mass.second_moments.diagonal().maxCoeff();
+  const double omega = std::sqrt(b.elasticity(0, 0) * b.mass.volume / (b.density * s_max));
+  return (2 * ratio / omega * b.mass.volume) * b.elasticity;
+}
+
 namespace {
 
 // Block terms (formulation 3.1-3.6), point loads and fixed points: shared by both assemblies.
@@ -42,7 +50,12 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
     add_elastic(K, b.mass.volume, b.elasticity);
     add_initial_stress(F, b.mass.volume, b.stress);
     add_body_force(F, b.mass.volume, b.density * p.gravity);
-    add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
+    if (dt > 0) add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
+    if (dt > 0 && p.strain_damping > 0) {
+      const Mat6 C = strain_damping_matrix(b, p.strain_damping);
+      K.bottomRightCorner<6, 6>() += (2.0 / dt) * C;
+      F.tail<6>() += C * b.velocity.tail<6>();
+    }
   }
   for (const TrackedPoint& lp : loads) {
     const BlockState& b = blocks[static_cast<size_t>(lp.block)];
@@ -59,26 +72,63 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
 
 }  // namespace
 
-void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
-              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+FrictionLaw friction_law(const StepParams& p) {
+  FrictionLaw law;
+  law.shear_stiffness = p.shear_stiffness;
+  law.tan_phi = p.tan_phi;
+  law.cohesion = p.cohesion;
+  law.tolerance = p.friction_tolerance;
+  law.stick = p.stick;
+  // Cones near zero (no friction, no load) are compared with the force of a shear spring
+  // stretched by the open/close band: far below anything that moves a block.
+  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(p.open_tolerance, 1e-12);
+  return law;
+}
+
+std::vector<ContactTrial> start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p) {
+  const FrictionLaw law = friction_law(p);
+  std::vector<ContactTrial> trials;
+  trials.reserve(contacts.size());
+  for (const ContactRecord& c : contacts) trials.push_back(start_trial(c.history, law));
+  return trials;
+}
+
+namespace {
+
+// The folded 3x3 stiffness C and load f of one closed contact's springs: the force on i is
+// -(C (T_i D_i - T_j D_j) + f) (formulation 4.2, 4.4; sliding: sim/contact_law.h).
+void contact_springs(const ContactRecord& c, const ContactTrial& t, const StepParams& p, Mat3& C, Vec3& f) {
+  const Vec3& n = c.geom.normal;
+  const Mat3 nn = n * n.transpose();
+  const double kn = normal_stiffness(t, p);
+  C = kn * nn;
+  f = kn * c.geom.d0 * n;
+  const Vec3& s0 = c.history.shear;
+  if (t.state == ContactState::Locked) {
+    C += p.shear_stiffness * (Mat3::Identity() - nn);
+    f += p.shear_stiffness * (s0 - n * n.dot(s0));
+  } else {  // sliding: mu N along t, and the consistent tangent across it
+    const Vec3& d = t.slide_dir;
+    const Mat3 side = Mat3::Identity() - nn - d * d.transpose();
+    C += t.sideways_stiffness * side;
+    f += t.friction_force * d + t.sideways_stiffness * (side * s0);
+  }
+}
+
+}  // namespace
+
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
+              const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
               const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
   assemble_block_terms(sys, blocks, fixed, loads, p, dt);
-  for (const ContactRecord& c : contacts) {  // contact terms, formulation 4.2-4.6
-    if (c.state == ContactState::Open) continue;
+  for (size_t k = 0; k < contacts.size(); ++k) {  // contact terms, formulation 4.2-4.6
+    const ContactTrial& t = trials[k];
+    if (t.state == ContactState::Open) continue;
+    const ContactRecord& c = contacts[k];
     const int i = c.geom.block_i, j = c.geom.block_j;
-    const Vec3& n = c.geom.normal;
-    const Mat3 nn = n * n.transpose();
-    // Stiffness C and load f of the springs: F_i -= T_i^T f, F_j += T_j^T f.
-    const double kn = normal_stiffness(c, p);
-    Mat3 C = kn * nn;
-    Vec3 f = kn * c.geom.d0 * n;
-    if (c.state == ContactState::Locked) {
-      const Mat3 Pt = Mat3::Identity() - nn;
-      C += p.shear_stiffness * Pt;
-      f += p.shear_stiffness * (Pt * c.shear_history);
-    } else {  // sliding: the friction pair is a load (4.5)
-      f += std::max(0.0, c.normal_force) * p.tan_phi * c.slide_dir;
-    }
+    Mat3 C;
+    Vec3 f;
+    contact_springs(c, t, p, C, f);  // F_i -= T_i^T f, F_j += T_j^T f
     const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
     const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
     sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
@@ -92,25 +142,30 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
 }
 
 void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
-                        const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
-                        const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+                        const std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
+                        const std::vector<TrackedPoint>& fixed, const std::vector<TrackedPoint>& loads,
+                        const StepParams& p, double dt) {
   assemble_block_terms(sys, blocks, fixed, loads, p, dt);
-  for (const ContactRecord& c : contacts) {
-    if (c.state == ContactState::Open) continue;
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    const ContactTrial& tr = trials[k];
+    if (tr.state == ContactState::Open) continue;
+    const ContactRecord& c = contacts[k];
     const ContactMatrices m = contact_matrices(c, blocks);
     const Vec3& nrm = c.geom.normal;
     PairTerms t;
-    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, normal_stiffness(c, p), c.geom.d0);
-    if (c.state == ContactState::Locked)
-      add_shear_spring(t, m.Ti, m.Tj, nrm, p.shear_stiffness, c.shear_history);
-    else
-      add_friction(t, m.Ti, m.Tj, c.slide_dir, std::max(0.0, c.normal_force) * p.tan_phi);
+    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, normal_stiffness(tr, p), c.geom.d0);
+    if (tr.state == ContactState::Locked) {
+      add_shear_spring(t, m.Ti, m.Tj, nrm, p.shear_stiffness, c.history.shear);
+    } else {
+      add_friction(t, m.Ti, m.Tj, tr.slide_dir, tr.friction_force);
+      const Mat3 side = tangent_projector(nrm) - tr.slide_dir * tr.slide_dir.transpose();
+      add_projected_spring(t, m.Ti, m.Tj, side, tr.sideways_stiffness, c.history.shear);
+    }
     sys.add_pair(c.geom.block_i, c.geom.block_j, t);
   }
 }
 
-ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks,
-                             const Eigen::VectorXd& D, const StepParams& p) {
+ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
   const ContactMatrices m = contact_matrices(c, blocks);
   ContactEval ev;
   ev.relative = m.Ti * block_D(D, c.geom.block_i);
@@ -119,8 +174,7 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
   ev.d = c.geom.d0 + n.dot(ev.relative);  // d = d0 + e D_i - g D_j (4.1)
   const Mat3 Pt = tangent_projector(n);
   ev.slip = Pt * ev.relative;
-  ev.shear = Pt * (c.shear_history + ev.relative);
-  ev.normal_force = -normal_stiffness(c, p) * ev.d;
+  ev.shear = Pt * (c.history.shear + ev.relative);
   return ev;
 }
 
@@ -147,79 +201,59 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
 
 }  // namespace
 
-void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
-                              const StepParams& p) {
+void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
+                              const std::vector<BlockState>& blocks, const StepParams& p) {
   if (!(p.impact_penetration > 0)) return;
   // Contacts that start the step closed; those that close during it are handled on closing
   // (update_contact_states), which most open contacts never do.
-  for (ContactRecord& c : contacts)
-    if (c.prev_state == ContactState::Open && c.state != ContactState::Open) c.stiffness = impact_stiffness(c, blocks, p);
+  for (size_t k = 0; k < contacts.size(); ++k)
+    if (contacts[k].history.state == ContactState::Open && trials[k].state != ContactState::Open)
+      trials[k].stiffness = impact_stiffness(contacts[k], blocks, p);
 }
 
-StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
+StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                                   const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                                  const StepParams& p, std::vector<std::uint8_t>* slip_flips) {
+                                  const std::vector<double>& reach, const StepParams& p) {
   StateUpdate out;
-  if (slip_flips) slip_flips->resize(contacts.size(), 0);
-  // No point of a block moves further than its farthest vertex (the step map is affine), so an
-  // open contact with d0 > reach_i + reach_j cannot close in this solve: skip its kinematics.
-  thread_local std::vector<double> reach;
-  vertex_reach(blocks, D, reach);
   for (double r : reach) out.max_displacement = std::max(out.max_displacement, r);
+  const FrictionLaw law = friction_law(p);
   for (size_t k = 0; k < contacts.size(); ++k) {
-    ContactRecord& c = contacts[k];
-    if (c.state == ContactState::Open) {
-      const double r = reach[c.geom.block_i] + (c.geom.block_j >= 0 ? reach[c.geom.block_j] : 0.0);
+    const ContactRecord& c = contacts[k];
+    ContactTrial& t = trials[k];
+    if (t.state == ContactState::Open) {
+      // No point of a block moves further than its farthest vertex (the step map is affine), so
+      // an open contact with d0 > reach_i + reach_j cannot close in this solve.
+      const double r = reach[static_cast<size_t>(c.geom.block_i)] +
+                       (c.geom.block_j >= 0 ? reach[static_cast<size_t>(c.geom.block_j)] : 0.0);
       if (c.geom.d0 - r > p.open_tolerance + p.close_tolerance) continue;
     }
-    const ContactEval ev = evaluate_contact(c, blocks, D, p);
-    const ContactState before = c.state;
-    // A contact that already switched between locked and sliding kMaxSlipFlips times in this try
-    // sits at the stick-slip limit; either state carries the same force, so keep it. It may still
-    // open (tension), and an open contact still closes when it penetrates.
-    const bool pinned = slip_flips && (*slip_flips)[k] >= kMaxSlipFlips && c.state != ContactState::Open;
-    if (c.state == ContactState::Open) {
+    const ContactEval ev = evaluate_contact(c, blocks, D);
+    if (t.state == ContactState::Open) {
       if (ev.d < -p.close_tolerance) {  // it penetrates: close, locked with a fresh shear spring
-        c.state = ContactState::Locked;
-        c.shear_history.setZero();
-        if (c.prev_state == ContactState::Open && p.impact_penetration > 0) c.stiffness = impact_stiffness(c, blocks, p);
-        c.normal_force = -normal_stiffness(c, p) * ev.d;
+        t = ContactTrial{};
+        t.state = ContactState::Locked;
+        t.cohesion_lost = c.history.has_slid;
+        if (c.history.state == ContactState::Open && p.impact_penetration > 0)
+          t.stiffness = impact_stiffness(c, blocks, p);
+        else
+          t.stiffness = c.history.stiffness;
+        t.normal_force = -normal_stiffness(t, p) * ev.d;
+        ++out.changes;
+        out.max_penetration = std::max(out.max_penetration, -ev.d);
       }
-    } else if (ev.d > p.open_tolerance) {  // the spring would pull: open
-      c.state = ContactState::Open;
-      c.normal_force = 0;
-    } else if (pinned) {
-      c.normal_force = ev.normal_force;
-    } else if (c.state == ContactState::Locked) {
-      const double demand = p.shear_stiffness * ev.shear.norm();
-      const double strength = ev.normal_force * p.tan_phi + (c.has_slid ? 0.0 : p.cohesion * c.geom.area);
-      c.normal_force = ev.normal_force;
-      if (demand > strength) {
-        // Direction rule (4.5): from the locked trial's shear displacement, not the vertex increment.
-        c.state = ContactState::Sliding;
-        c.slide_dir = ev.shear.norm() > 0 ? Vec3(ev.shear.normalized()) : Vec3(Vec3::Zero());
-      }
-    } else {  // sliding: follow the slip of this iteration; a reversal locks the contact again
-      const double friction = std::max(0.0, c.normal_force) * p.tan_phi;  // as assembled
-      c.normal_force = ev.normal_force;
-      const double slip = ev.slip.norm();
-      if (slip > 0) {
-        const Vec3 t = ev.slip / slip;
-        if (c.slide_dir.squaredNorm() > 0 && t.dot(c.slide_dir) < 0) {
-          // Locks again. The new shear spring starts preloaded with the friction force the
-          // contact was carrying, so the force on the blocks is continuous (practical).
-          c.state = ContactState::Locked;
-          c.shear_history = (friction / p.shear_stiffness) * c.slide_dir;
-        } else {
-          c.slide_dir = t;
-        }
-      }
+      continue;
     }
-    if (c.state != before) {
+    if (ev.d > p.open_tolerance) {  // the spring would pull: open
+      const double k = t.stiffness;
+      t = ContactTrial{};
+      t.stiffness = k;  // kept for the try; a contact that closes again in it is the same spring
       ++out.changes;
-      if (slip_flips && before != ContactState::Open && c.state != ContactState::Open) ++(*slip_flips)[k];
+      continue;
     }
-    if (c.state != ContactState::Open) out.max_penetration = std::max(out.max_penetration, -ev.d);
+    const LawOutcome law_out = return_map(t, -normal_stiffness(t, p) * ev.d, ev.shear, c.geom.area, law);
+    if (!law_out.consistent) ++out.changes;
+    t = law_out.next;
+    out.max_penetration = std::max(out.max_penetration, -ev.d);
   }
   return out;
 }
@@ -238,55 +272,55 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
   return reach.empty() ? 0.0 : *std::max_element(reach.begin(), reach.end());
 }
 
-double update_contact_history(std::vector<ContactRecord>& contacts,
+double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
                               const StepParams& p, double* spring_energy, double* integration_loss) {
+  const FrictionLaw law = friction_law(p);
   double friction_work = 0, springs = 0, loss = 0;
-  for (ContactRecord& c : contacts) {
-    if (c.state == ContactState::Open) {  // no spring: nothing to evaluate
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    ContactRecord& c = contacts[k];
+    const ContactTrial& t = trials[k];
+    ContactHistory& h = c.history;
+    if (t.state == ContactState::Open) {  // no spring: nothing to evaluate
       // A spring closed at the start that is left out of the step's solve (it opened) releases
       // its stored energy without doing work: the all-or-nothing contact of the open-close loop.
-      if (c.prev_state != ContactState::Open) {
+      if (h.state != ContactState::Open) {
         const double pen = std::max(-c.geom.d0, 0.0);
-        loss += 0.5 * normal_stiffness(c, p) * pen * pen + 0.5 * p.shear_stiffness * c.shear_history.squaredNorm();
+        loss += 0.5 * (h.stiffness > 0 ? h.stiffness : p.penalty) * pen * pen +
+                0.5 * p.shear_stiffness * h.shear.squaredNorm();
       }
-      c.shear_history.setZero();
-      c.normal_force = 0;
-      c.prev_state = c.state;
+      const bool slid = h.has_slid;
+      h = ContactHistory{};
+      h.has_slid = slid;
       continue;
     }
-    const ContactEval ev = evaluate_contact(c, blocks, D, p);
+    const ContactEval ev = evaluate_contact(c, blocks, D);
+    const double kn = normal_stiffness(t, p);
     // A spring that was open at the start stored nothing across its gap d0 > 0.
-    const double dn = ev.d - c.geom.d0, gap = c.prev_state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
-    loss += 0.5 * normal_stiffness(c, p) * (dn * dn - gap * gap);
-    switch (c.state) {
-      case ContactState::Locked:
-        loss += 0.5 * p.shear_stiffness * ev.slip.squaredNorm();
-        c.shear_history = ev.shear;  // s0 <- P_t (s0 + T_i D_i - T_j D_j)
-        c.normal_force = ev.normal_force;
-        springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d + 0.5 * p.shear_stiffness * ev.shear.squaredNorm();
-        break;
-      case ContactState::Sliding:
-        friction_work += std::max(0.0, c.normal_force) * p.tan_phi * ev.slip.norm();
-        // A shear spring that was locked at the start lets go: its stored energy goes to friction.
-        friction_work += 0.5 * p.shear_stiffness * c.shear_history.squaredNorm();
-        c.shear_history.setZero();
-        c.has_slid = true;
-        c.normal_force = ev.normal_force;
-        springs += 0.5 * normal_stiffness(c, p) * ev.d * ev.d;
-        break;
-      case ContactState::Open:  // handled above
-        break;
-    }
-    c.prev_state = c.state;
+    const double dn = ev.d - c.geom.d0, gap = h.state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
+    loss += 0.5 * kn * (dn * dn - gap * gap);
+    // The law at the accepted solution (consistent with the solve within the friction tolerance).
+    const LawOutcome o = return_map(t, -kn * ev.d, ev.shear, c.geom.area, law);
+    const Vec3 s0 = h.state == ContactState::Open ? Vec3(Vec3::Zero()) : h.shear;
+    // Work of the shear force on the tangential motion = change of the spring's energy + friction
+    // (mu N times the plastic slip s_trial - s_new) + the time integration's 1/2 k_s |s_new - s0|^2.
+    const Vec3 plastic = ev.shear - o.elastic_shear;
+    friction_work += o.shear_force.norm() * plastic.norm();
+    loss += 0.5 * p.shear_stiffness * (o.elastic_shear - s0).squaredNorm();
+    springs += 0.5 * kn * ev.d * ev.d + 0.5 * p.shear_stiffness * o.elastic_shear.squaredNorm();
+    h.state = o.next.state;
+    h.has_slid = o.next.cohesion_lost;
+    h.shear = o.elastic_shear;
+    h.normal_force = o.next.normal_force;
+    h.stiffness = t.stiffness;
   }
   if (spring_energy) *spring_energy += springs;
   if (integration_loss) *integration_loss += loss;
   return friction_work;
 }
 
-void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
-                   const Eigen::VectorXd& D, double dt, double dynamic_ratio) {
+void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                 const Eigen::VectorXd& D) {
   for (std::vector<TrackedPoint>* list : points) {  // points first: they use the old centroids
     if (!list) continue;
     for (TrackedPoint& tp : *list) {
@@ -294,23 +328,31 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
       tp.current = step_map(b.mass.centroid, block_D(D, tp.block)).apply(tp.current);
     }
   }
+  for (size_t i = 0; i < blocks.size(); ++i) apply_increment(blocks[i], block_D(D, static_cast<int>(i)));
+}
+
+void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                   const Eigen::VectorXd& D, double dt, double dynamic_ratio) {
+  move_blocks(blocks, points, D);
   for (size_t i = 0; i < blocks.size(); ++i) {
     BlockState& b = blocks[i];
-    const Vec12 Di = block_D(D, static_cast<int>(i));
-    apply_increment(b, Di);
-    const Vec12 v1 = (2.0 / dt) * Di - b.velocity;  // formulation 3.6
+    const Vec12 v1 = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
     b.velocity = dynamic_ratio * v1;
+  }
+}
+
+void add_settle_regularization(BlockSystem& sys, const std::vector<BlockState>& blocks,
+                               const std::vector<double>& factor) {
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const BlockState& b = blocks[i];
+    sys.diag[i] += factor[i] * mass_matrix(b.density, b.mass.volume, b.mass.second_moments);
   }
 }
 
 void project_shear_history(std::vector<ContactRecord>& contacts) {
   for (ContactRecord& c : contacts) {
     const Vec3& n = c.geom.normal;
-    c.shear_history -= n * n.dot(c.shear_history);
-    if (c.slide_dir.squaredNorm() > 0) {
-      Vec3 t = c.slide_dir - n * n.dot(c.slide_dir);
-      c.slide_dir = t.norm() > 1e-12 ? Vec3(t.normalized()) : Vec3(Vec3::Zero());
-    }
+    c.history.shear -= n * n.dot(c.history.shear);
   }
 }
 

@@ -7,6 +7,7 @@
 
 #include "contact/contact.h"
 #include "sim/block_state.h"
+#include "sim/contact_law.h"
 #include "solve/block_system.h"
 
 namespace dda {
@@ -29,12 +30,27 @@ struct StepParams {
   /// v is stopped within about this depth. 0 = every contact uses p (the paper's single k).
   double impact_penetration = 0;
   double max_stiffness_ratio = 1000;  // impact stiffness at most this times p
+  /// Damping ratio of the blocks' deformation modes (stiffness-proportional on the strain rows).
+  double strain_damping = 0;
+  bool stick = false;  // every closed contact sticks, whatever its shear (FrictionLaw::stick)
+  /// Force consistency of the open-close loop (FrictionLaw::tolerance): relative to the cone.
+  double friction_tolerance = 1e-3;
 };
 
-/// The normal spring stiffness of a contact: its own (impact stiffness) or the run's penalty p.
-inline double normal_stiffness(const ContactRecord& c, const StepParams& p) {
-  return c.stiffness > 0 ? c.stiffness : p.penalty;
+/// C of the strain-rate damping of block b (6x6, on the strain unknowns): damping ratio `ratio` at
+/// the block's lowest normal-strain frequency. The force is -C times the end-of-step strain rate.
+Mat6 strain_damping_matrix(const BlockState& b, double ratio);
+
+/// The friction law of the run (sim/contact_law.h).
+FrictionLaw friction_law(const StepParams& p);
+
+/// The normal spring stiffness of a contact in a try: its own (impact stiffness) or the run's p.
+inline double normal_stiffness(const ContactTrial& t, const StepParams& p) {
+  return t.stiffness > 0 ? t.stiffness : p.penalty;
 }
+
+/// Every contact's state at the start of a try, from the history it ended the last step with.
+std::vector<ContactTrial> start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p);
 
 /// A fixed or loaded point that moves with its block.
 struct TrackedPoint {
@@ -45,29 +61,30 @@ struct TrackedPoint {
 };
 
 /// Stage "assemble": every block term (elastic, initial stress, body force, point loads, inertia,
-/// fixed points) and every closed contact (normal spring; shear spring if locked, friction pair
-/// if sliding). Terrain contacts add only to the block's own sub-matrix (formulation 4.6).
-/// Each contact's normal and shear springs are folded into one 3x3 stiffness C = p n n^T + k_s P_t,
-/// so K_ii += T_i^T C T_i costs one product, and terrain contacts build no K_ij / K_jj at all.
-void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks,
-              const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
+/// fixed points) and every closed contact of the try (normal spring; shear spring if locked; if
+/// sliding, the friction load mu N t and the sideways tangent of sim/contact_law.h). Terrain
+/// contacts add only to the block's own sub-matrix (formulation 4.6). Each contact's springs are
+/// folded into one 3x3 stiffness C (p n n^T + k_s P_t, or p n n^T + k_side (P_t - t t^T)), so
+/// K_ii += T_i^T C T_i costs one product, and terrain contacts build no K_ij / K_jj at all.
+/// `dt` = 0 assembles no inertia (the start-of-run equilibrium, sim/settle.h, adds its own).
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
+              const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
               const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
 /// Reference for `assemble`: every contact term through the separate functions of
-/// assembly/terms.h (add_normal_spring, add_shear_spring, add_friction). Same K and F.
+/// assembly/terms.h (add_normal_spring, add_shear_spring, add_projected_spring, add_friction).
 void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
-                        const std::vector<ContactRecord>& contacts, const std::vector<TrackedPoint>& fixed,
-                        const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
+                        const std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
+                        const std::vector<TrackedPoint>& fixed, const std::vector<TrackedPoint>& loads,
+                        const StepParams& p, double dt);
 
 /// The kinematics of one contact for a trial solution D (formulation 4.1-4.4).
 struct ContactEval {
   double d = 0;              // signed normal distance after the step (negative = penetrating)
   Vec3 relative = Vec3::Zero();  // T_i D_i - T_j D_j at the contact points
   Vec3 slip = Vec3::Zero();      // tangential part of `relative`
-  Vec3 shear = Vec3::Zero();     // P_t (s0 + relative): shear spring elongation if locked
-  double normal_force = 0;   // -k d with k = normal_stiffness (compression positive)
+  Vec3 shear = Vec3::Zero();     // P_t (s0 + relative): the trial shear elongation (sticking)
 };
-ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks,
-                             const Eigen::VectorXd& D, const StepParams& p);
+ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 
 /// Stage "contact stiffness" (docs/departures.md): a penalty spring p stops a mass m arriving at
 /// normal speed v within v sqrt(m / p), whatever dt. For every contact that was open at the end of
@@ -78,23 +95,23 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 /// energy. This stage sets k for the contacts that start the step closed; update_contact_states
 /// sets it (from the same start-of-step velocities) for those that close during the step. A no-op
 /// when impact_penetration is 0.
-void choose_contact_stiffness(std::vector<ContactRecord>& contacts, const std::vector<BlockState>& blocks,
-                              const StepParams& p);
+void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
+                              const std::vector<BlockState>& blocks, const StepParams& p);
 
-/// Stage "update states": Mohr-Coulomb (formulation 5) with the sliding direction rule of 4.5.
-/// Returns the number of contacts whose state changed; also updates N and t of each record.
+/// Stage "update states": after a solve, closed contacts that pull open, open ones that
+/// penetrate close (locked, fresh shear spring), and every closed contact goes through the
+/// Mohr-Coulomb return mapping (sim/contact_law.h). `changes` counts the contacts whose force in
+/// this solve disagrees with the law at its solution (opened, closed, or a shear force off the
+/// law by more than the friction tolerance): the loop has converged when it is 0.
 struct StateUpdate {
   int changes = 0;
   double max_penetration = 0;  // largest -d over contacts that are closed after the update (m)
   double max_displacement = 0;  // largest vertex displacement of this D (max_vertex_displacement)
 };
-/// `slip_flips` (optional, one entry per contact, zeroed at the start of each try at a step)
-/// counts locked <-> sliding switches: after kMaxSlipFlips in one try a contact keeps its closed
-/// state for the rest of the try (stick-slip chatter at zero relative velocity; docs/departures.md).
-constexpr int kMaxSlipFlips = 2;
-StateUpdate update_contact_states(std::vector<ContactRecord>& contacts,
+/// `reach` is vertex_reach of D (an open contact farther than the two blocks' reach cannot close).
+StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                                   const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                                  const StepParams& p, std::vector<std::uint8_t>* slip_flips = nullptr);
+                                  const std::vector<double>& reach, const StepParams& p);
 
 /// Per block, the largest displacement of its vertices under the step map of D (m): no point of
 /// the block moves further (the map is affine).
@@ -102,11 +119,12 @@ void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& 
 /// Largest vertex displacement of the step map of D over all blocks (m).
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 
-/// Stage "update contact history" after a converged step: shear history s0 of locked contacts
-/// accumulates, sliding and open ones release it; returns the friction work of this step (J),
-/// adds the spring energy stored in closed contacts to *spring_energy and the springs' loss to
-/// the time integration, 1/2 k_n (d - d0)^2 + 1/2 k_s |slip|^2 (locked), to *integration_loss.
-double update_contact_history(std::vector<ContactRecord>& contacts,
+/// Stage "update contact history" after a converged step: each record's history becomes what the
+/// law gives at the accepted solution (state, N, elastic shear elongation, impact stiffness).
+/// Returns the friction work of this step, mu N |plastic slip| (J); adds the spring energy stored
+/// in closed contacts to *spring_energy and the springs' loss to the time integration,
+/// 1/2 k_n (d - d0)^2 + 1/2 k_s |s_new - s0|^2, to *integration_loss.
+double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
                               const StepParams& p, double* spring_energy, double* integration_loss = nullptr);
 
@@ -114,6 +132,15 @@ double update_contact_history(std::vector<ContactRecord>& contacts,
 /// v1 = 2 D / dt - v0, then v0(next) = k_d v1. Also moves the tracked points with their blocks.
 void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
                    const Eigen::VectorXd& D, double dt, double dynamic_ratio);
+
+/// Moves every block and its tracked points by D (exact rotation, stress += E eps); velocities
+/// are not touched.
+void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                 const Eigen::VectorXd& D);
+
+/// The start-of-run equilibrium's stand-in for inertia (sim/simulation.h settle): K_ii += factor_i M_i.
+void add_settle_regularization(BlockSystem& sys, const std::vector<BlockState>& blocks,
+                               const std::vector<double>& factor);
 
 /// Projects a carried shear history onto the tangent plane of the (re-detected) normal.
 void project_shear_history(std::vector<ContactRecord>& contacts);

@@ -75,9 +75,9 @@ void check_site(const std::string& site, long steps, std::uint64_t recorded) {
 
 // The recorded hashes. Update them only in a commit that changes results on purpose, and say why.
 TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-simple", 2000, 0x4c9535b249609f88ull);
+  check_site("paper-simple", 2000, 0x5652f3e9d518389aull);
 }
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-complex", 2000, 0x5f3e457ff58b983bull);
+  check_site("paper-complex", 2000, 0x89faecd50114f811ull);
 }

@@ -55,7 +55,7 @@ int bench_blk(const std::string& blk, const std::string& ctl_from, double min_se
     ctl = rc.contact_tolerance > 0 ? rc.contact_tolerance : default_contact_tolerance(scene, rc.max_displacement_ratio);
   }
   const auto tb = bench::Clock::now();
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double build_s = bench::seconds_since(tb);
   DetectionSettings set;
   set.ctl = ctl;

@@ -155,7 +155,7 @@ void fast_equals_plain(int poses, unsigned seed) {
   const double dl = kRoughCell;
   std::vector<Polyhedron> shapes;
   const Scene scene = rough_scene(rng, shapes);
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   REQUIRE(ctl == Approx(0.05 * std::cbrt(0.5 * 0.8 * 0.48 * 0.8)));  // 0.05 L of the wedge, the smallest block
   DetectionSettings set;
@@ -213,7 +213,7 @@ void skin_equals_plain(int steps, unsigned seed) {
   std::uniform_real_distribution<double> U(0, 1);
   std::vector<Polyhedron> shapes;
   const Scene scene = rough_scene(rng, shapes);
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   DetectionSettings set;
   set.skin = 0.5 * ctl;
@@ -300,7 +300,7 @@ TEST_CASE("a cube on flat or inclined triangulated OBT gives exactly its 4 corne
     Block b;
     b.shape = centred(box(1, 1, 1));
     scene.blocks.push_back(b);
-    const ContactDetector det(scene);
+    ContactDetector det(scene);
     const double ctl = det.default_ctl();
     const Vec3 n = Vec3(-slope, -0.5 * slope, 1).normalized();
     const Mat3 tilt = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n).toRotationMatrix();
@@ -334,7 +334,7 @@ TEST_CASE("two stacked cubes, offset: the contact polygon's corners only", "[con
   b.shape = box(1, 1, 1);
   scene.blocks.push_back(b);
   scene.blocks.push_back(b);
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   // Upper cube shifted by (0.3, 0.4) and rotated by 0.2 rad about z, 0.2 CTL above the lower one.
   const Mat3 R = Eigen::AngleAxisd(0.2, Vec3::UnitZ()).toRotationMatrix();
@@ -361,7 +361,7 @@ TEST_CASE("aligned stacked cubes and a cube flush with a box edge keep their cor
   scene.blocks.push_back(b);
   b.shape = box(2, 1, 1);
   scene.blocks.push_back(b);
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   for (double gap : {0.3, 1e-4, 0.0, -1e-4, -0.3}) {
     for (double dx : {0.0, 0.4}) {  // 0: all four corners on the lower block's corners/edge; 0.4: two on its edge
@@ -394,9 +394,10 @@ TEST_CASE("pruned narrow phase == unpruned on packed columns and random poses", 
     BlockFrame fa, fb;
     fa.prepare(a, ta);
     fb.prepare(b, tb);
+    NarrowScratch scratch;
     std::vector<ContactGeometry> x, y;
-    narrow_phase(fa, fb, FeatureSubset{}, on, 0, 1, x);
-    narrow_phase(fa, fb, FeatureSubset{}, off, 0, 1, y);
+    narrow_phase(fa, fb, FeatureSubset{}, on, 0, 1, scratch, x);
+    narrow_phase(fa, fb, FeatureSubset{}, off, 0, 1, scratch, y);
     REQUIRE(x.size() == y.size());
     for (size_t k = 0; k < x.size(); ++k) {
       INFO(describe(x[k]) << " vs " << describe(y[k]));

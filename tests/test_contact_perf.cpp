@@ -16,7 +16,7 @@ TEST_CASE("detect() timing on a BLK scene", "[.contact-perf]") {
   const char* blk = std::getenv("DDA_PERF_BLK");
   if (!blk) return;
   const Scene scene = read_blk(blk);
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   DetectionSettings set;
   if (const char* c = std::getenv("DDA_PERF_CTL")) set.ctl = std::atof(c);
   std::vector<Polyhedron> cur;

@@ -46,7 +46,7 @@ const ContactGeometry* vertex_contact(const std::vector<ContactGeometry>& cs, in
 
 TEST_CASE("match_records: exact key match carries state and shear history", "[contact][records]") {
   const Scene scene = flat_scene();
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   std::vector<Polyhedron> cur = {scene.blocks[0].shape};
   const auto c0 = det.detect(cur, DetectionSettings{});
@@ -81,7 +81,7 @@ TEST_CASE("match_records: exact key match carries state and shear history", "[co
 TEST_CASE("match_records: a V-F moving to the neighbouring face of the same cluster keeps its record",
           "[contact][records]") {
   const Scene scene = flat_scene();
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   std::vector<Polyhedron> cur = {scene.blocks[0].shape};
   const auto c0 = det.detect(cur, DetectionSettings{});
   const ContactGeometry* a = vertex_contact(c0, 0);

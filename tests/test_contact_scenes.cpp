@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "contact/entrance_planes.h"
 #include "contact/narrow_phase.h"
 
 using namespace dda;

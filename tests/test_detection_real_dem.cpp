@@ -132,7 +132,7 @@ void compare_on_real_dem(int poses, unsigned seed) {
     b.shape = shapes[k];
     scene.blocks.push_back(b);
   }
-  const ContactDetector det(scene);
+  ContactDetector det(scene);
   const double ctl = det.default_ctl();
   REQUIRE(ctl > 0.05);
   REQUIRE(ctl < 0.5);

@@ -12,6 +12,7 @@
 
 namespace dda {
 
+/// The detector's fixed data: topologies, the OBT and its per-cell maxima.
 struct ContactDetector::Impl {
   std::vector<Topology> topo;  // landslide blocks
   bool has_terrain = false;
@@ -23,49 +24,49 @@ struct ContactDetector::Impl {
   std::vector<int> extra_faces;   // side walls and base (faces after the top triangles)
   double ctl_default = 0;
 
-  // Scratch (detect is not reentrant on one detector).
-  mutable std::vector<BlockFrame> frames;
-  mutable std::vector<int> faces, verts, edges;
+  double ctl_of(const DetectionSettings& s) const { return s.ctl > 0 ? s.ctl : ctl_default; }
+
+  /// Terrain candidate faces for block frame f (paper eq. 6-9), with their vertices and edges;
+  /// false if the early exit applies. `reach` is CTL, or CTL + skin while recording.
+  bool terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces, std::vector<int>& verts,
+                      std::vector<int>& edges) const;
+};
+
+struct DetectionCache::Impl {
+  const ContactDetector::Impl* detector = nullptr;  // the detector the Verlet list belongs to
+
+  // Scratch, rebuilt by every call.
+  std::vector<BlockFrame> frames;        // per landslide block, current pose
+  std::vector<int> faces, verts, edges;  // OBT window of one block
   struct Box {
     double lo, hi;
     int b;
   };
-  mutable std::vector<Box> sweep;
-  mutable std::vector<int> active;
+  std::vector<Box> sweep;
+  std::vector<int> active;
+  NarrowScratch narrow;
 
-  // Verlet cache (DetectionSettings::skin): the pairs recorded by the last full search and the
-  // block vertices at that time.
+  // Verlet list (DetectionSettings::skin): the pairs recorded by the last full search and the
+  // block vertices and settings at that time.
   struct PairRecord {
     int i = 0, j = kTerrain;
     RecordedPairs pairs;
   };
-  mutable std::vector<PairRecord> recorded;
-  mutable size_t n_recorded = 0;
-  mutable std::vector<std::vector<Vec3>> recorded_pose;
-  mutable bool recorded_valid = false;
-  mutable double recorded_ctl = 0, recorded_skin = 0;
-  mutable bool recorded_prune = true;
-  mutable DetectionCounters counters;
+  std::vector<PairRecord> recorded;
+  size_t n_recorded = 0;
+  std::vector<std::vector<Vec3>> recorded_pose;
+  bool recorded_valid = false;
+  double recorded_ctl = 0, recorded_skin = 0;
+  bool recorded_prune = true;
 
-  /// Runs the narrow phase of pair (i, j); when recording, keeps its feature pairs.
-  void pair_phase(int i, int j, const FeatureSubset& sub, const NarrowTolerances& tol, double skin,
-                  std::vector<ContactGeometry>& out) const {
-    const BlockFrame& fj = j == kTerrain ? terrain_frame : frames[j];
-    if (skin <= 0) {
-      narrow_phase(frames[i], fj, sub, tol, i, j, out);
-      return;
-    }
-    if (n_recorded == recorded.size()) recorded.emplace_back();
-    PairRecord& r = recorded[n_recorded];
-    narrow_phase(frames[i], fj, sub, tol, i, j, out, &r.pairs, skin);
-    if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
-    r.i = i;
-    r.j = j;
-    ++n_recorded;
-  }
+  DetectionCounters counters;
 
-  /// True if every block vertex is within `r` of where it was at the last recording.
-  bool pose_within(const std::vector<Polyhedron>& blocks, double r) const {
+  /// True if the recorded pairs may be replayed: same detector and settings, and every block
+  /// vertex within `r` of where it was at the recording.
+  bool replayable(const ContactDetector::Impl* det, const std::vector<Polyhedron>& blocks, double ctl, double skin,
+                  bool prune, double r) const {
+    if (!recorded_valid || detector != det || recorded_ctl != ctl || recorded_skin != skin || recorded_prune != prune)
+      return false;
     if (recorded_pose.size() != blocks.size()) return false;
     const double r2 = r * r;
     for (size_t b = 0; b < blocks.size(); ++b) {
@@ -78,48 +79,72 @@ struct ContactDetector::Impl {
     return true;
   }
 
-  void prepare_frames(const std::vector<Polyhedron>& blocks) const {
-    if (blocks.size() != topo.size())
+  void prepare_frames(const ContactDetector::Impl& det, const std::vector<Polyhedron>& blocks) {
+    if (blocks.size() != det.topo.size())
       throw std::invalid_argument("ContactDetector: block count differs from the scene");
     frames.resize(blocks.size());
-    for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], topo[b]);
+    for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], det.topo[b]);
   }
 
-  double ctl_of(const DetectionSettings& s) const { return s.ctl > 0 ? s.ctl : ctl_default; }
+  const BlockFrame& frame(const ContactDetector::Impl& det, int b) const {
+    return b == kTerrain ? det.terrain_frame : frames[b];
+  }
 
-  /// Terrain candidate faces for block frame f (paper eq. 6-9); false if the early exit applies.
-  bool terrain_window(const BlockFrame& f, double ctl) const {
-    // (ctl here is the reach: CTL, or CTL + skin while recording.)
-    faces.clear();
-    verts.clear();
-    edges.clear();
-    const CellRange r = cell_range_1based(grid, f.lo.x(), f.lo.y(), f.hi.x(), f.hi.y(), ctl);
-    if (r.empty()) return false;
-    double zmax = -std::numeric_limits<double>::infinity();
-    for (int c = r.xcell_min - 1; c < r.xcell_max; ++c)
-      for (int w = r.ycell_min - 1; w < r.ycell_max; ++w) zmax = std::max(zmax, cell_zmax[c * grid.nrows + w]);
-    if (f.lo.z() - ctl > zmax) return false;  // bmin.z > Zmax (seed section 4.3)
-    faces = candidate_faces(grid, r);
-    // Side walls (and base) when the enlarged box reaches the OBT's outline.
-    if (f.lo.x() - ctl <= grid.x0 || f.lo.y() - ctl <= grid.y0 || f.hi.x() + ctl >= grid.x1() ||
-        f.hi.y() + ctl >= grid.y1())
-      faces.insert(faces.end(), extra_faces.begin(), extra_faces.end());
-    const Topology& T = terrain_topo;
-    for (int fc : faces) {
-      for (int k = T.face_offset[fc]; k < T.face_offset[fc + 1]; ++k) {
-        const int e = T.face_edges[k];
-        edges.push_back(e);
-        verts.push_back(T.edge_v[e][0]);
-        verts.push_back(T.edge_v[e][1]);
-      }
+  /// Runs the narrow phase of pair (i, j); with a skin, records its feature pairs.
+  void pair_phase(const ContactDetector::Impl& det, int i, int j, const FeatureSubset& sub,
+                  const NarrowTolerances& tol, double skin, std::vector<ContactGeometry>& out) {
+    const BlockFrame& fj = frame(det, j);
+    if (skin <= 0) {
+      narrow_phase(frames[i], fj, sub, tol, i, j, narrow, out);
+      return;
     }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-    std::sort(verts.begin(), verts.end());
-    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-    return true;
+    if (n_recorded == recorded.size()) recorded.emplace_back();
+    PairRecord& r = recorded[n_recorded];
+    narrow_phase(frames[i], fj, sub, tol, i, j, narrow, out, &r.pairs, skin);
+    if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
+    r.i = i;
+    r.j = j;
+    ++n_recorded;
   }
 };
+
+DetectionCache::DetectionCache() : impl_(std::make_unique<Impl>()) {}
+DetectionCache::~DetectionCache() = default;
+DetectionCache::DetectionCache(DetectionCache&&) noexcept = default;
+DetectionCache& DetectionCache::operator=(DetectionCache&&) noexcept = default;
+const DetectionCounters& DetectionCache::counters() const { return impl_->counters; }
+
+bool ContactDetector::Impl::terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces,
+                                           std::vector<int>& verts, std::vector<int>& edges) const {
+  faces.clear();
+  verts.clear();
+  edges.clear();
+  const CellRange r = cell_range_1based(grid, f.lo.x(), f.lo.y(), f.hi.x(), f.hi.y(), reach);
+  if (r.empty()) return false;
+  double zmax = -std::numeric_limits<double>::infinity();
+  for (int c = r.xcell_min - 1; c < r.xcell_max; ++c)
+    for (int w = r.ycell_min - 1; w < r.ycell_max; ++w) zmax = std::max(zmax, cell_zmax[c * grid.nrows + w]);
+  if (f.lo.z() - reach > zmax) return false;  // bmin.z > Zmax (seed section 4.3)
+  faces = candidate_faces(grid, r);
+  // Side walls (and base) when the enlarged box reaches the OBT's outline.
+  if (f.lo.x() - reach <= grid.x0 || f.lo.y() - reach <= grid.y0 || f.hi.x() + reach >= grid.x1() ||
+      f.hi.y() + reach >= grid.y1())
+    faces.insert(faces.end(), extra_faces.begin(), extra_faces.end());
+  const Topology& T = terrain_topo;
+  for (int fc : faces) {
+    for (int k = T.face_offset[fc]; k < T.face_offset[fc + 1]; ++k) {
+      const int e = T.face_edges[k];
+      edges.push_back(e);
+      verts.push_back(T.edge_v[e][0]);
+      verts.push_back(T.edge_v[e][1]);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  return true;
+}
 
 ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -194,25 +219,34 @@ bool sort_less(const ContactGeometry& a, const ContactGeometry& b) {
 }
 }  // namespace
 
-const DetectionCounters& ContactDetector::counters() const { return impl_->counters; }
+const DetectionCounters& ContactDetector::counters() const { return cache_.counters(); }
 
 std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
-                                                     const DetectionSettings& settings) const {
-  const Impl& m = *impl_;
-  m.prepare_frames(blocks);
-  const double ctl = m.ctl_of(settings);
+                                                     const DetectionSettings& settings) {
+  return detect(blocks, settings, cache_);
+}
+
+std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Polyhedron>& blocks,
+                                                           const DetectionSettings& settings) {
+  return detect_plain(blocks, settings, cache_);
+}
+
+std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
+                                                     const DetectionSettings& settings, DetectionCache& cache) const {
+  const Impl& d = *impl_;
+  DetectionCache::Impl& m = *cache.impl_;
+  m.prepare_frames(d, blocks);
+  const double ctl = d.ctl_of(settings);
   NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
   tol.prune = settings.prune;
   std::vector<ContactGeometry> out;
   const double skin = settings.skin > 0 ? settings.skin : 0;
-  if (skin > 0 && m.recorded_valid && m.recorded_ctl == ctl && m.recorded_skin == skin &&
-      m.recorded_prune == settings.prune && m.pose_within(blocks, 0.5 * skin)) {
+  if (skin > 0 && m.replayable(&d, blocks, ctl, skin, settings.prune, 0.5 * skin)) {
     // Replay: no block moved more than skin / 2, every contact is among the recorded pairs.
     ++m.counters.replays;
     for (size_t k = 0; k < m.n_recorded; ++k) {
-      const Impl::PairRecord& r = m.recorded[k];
-      narrow_phase_recorded(m.frames[r.i], r.j == kTerrain ? m.terrain_frame : m.frames[r.j], r.pairs, tol, r.i,
-                            r.j, out);
+      const DetectionCache::Impl::PairRecord& r = m.recorded[k];
+      narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j, m.narrow, out);
     }
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
     if (!std::is_sorted(out.begin(), out.end(), sort_less)) std::sort(out.begin(), out.end(), sort_less);
@@ -220,15 +254,17 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   }
   ++m.counters.full_searches;
   m.n_recorded = 0;
+  m.recorded_valid = false;
   const double reach = ctl + skin;  // boxes and windows look this far while recording
   // Block pairs: sweep and prune along x on boxes enlarged by reach/2 each side.
   const int nb = static_cast<int>(blocks.size());
   m.sweep.clear();
   for (int b = 0; b < nb; ++b)
     m.sweep.push_back({m.frames[b].lo.x() - 0.5 * reach, m.frames[b].hi.x() + 0.5 * reach, b});
-  std::sort(m.sweep.begin(), m.sweep.end(), [](const Impl::Box& a, const Impl::Box& b) { return a.lo < b.lo; });
+  using Box = DetectionCache::Impl::Box;
+  std::sort(m.sweep.begin(), m.sweep.end(), [](const Box& a, const Box& b) { return a.lo < b.lo; });
   m.active.clear();
-  for (const Impl::Box& s : m.sweep) {
+  for (const Box& s : m.sweep) {
     size_t w = 0;
     for (size_t k = 0; k < m.active.size(); ++k) {
       const int a = m.active[k];
@@ -240,30 +276,32 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
           fb.lo.z() > fa.hi.z() + reach)
         continue;
       const int i = std::min(a, s.b), j = std::max(a, s.b);
-      m.pair_phase(i, j, FeatureSubset{}, tol, skin, out);
+      m.pair_phase(d, i, j, FeatureSubset{}, tol, skin, out);
     }
     m.active.resize(w);
     m.active.push_back(s.b);
   }
   // Block-terrain via the OBT cell window.
-  if (m.has_terrain) {
+  if (d.has_terrain) {
     for (int b = 0; b < nb; ++b) {
-      if (!m.terrain_window(m.frames[b], reach)) continue;
+      if (!d.terrain_window(m.frames[b], reach, m.faces, m.verts, m.edges)) continue;
       FeatureSubset sub;
       sub.faces = &m.faces;
       sub.vertices = &m.verts;
       sub.edges = &m.edges;
-      m.pair_phase(b, kTerrain, sub, tol, skin, out);
+      m.pair_phase(d, b, kTerrain, sub, tol, skin, out);
     }
   }
-  m.recorded_valid = skin > 0;
-  if (m.recorded_valid) {
+  if (skin > 0) {
     // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
-    auto rank = [](const Impl::PairRecord& r) {
+    using PairRecord = DetectionCache::Impl::PairRecord;
+    auto rank = [](const PairRecord& r) {
       return std::make_pair(r.i, r.j == kTerrain ? std::numeric_limits<int>::max() : r.j);
     };
     std::sort(m.recorded.begin(), m.recorded.begin() + static_cast<long>(m.n_recorded),
-              [&](const Impl::PairRecord& a, const Impl::PairRecord& b) { return rank(a) < rank(b); });
+              [&](const PairRecord& a, const PairRecord& b) { return rank(a) < rank(b); });
+    m.recorded_valid = true;
+    m.detector = &d;
     m.recorded_ctl = ctl;
     m.recorded_skin = skin;
     m.recorded_prune = settings.prune;
@@ -275,18 +313,22 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
 }
 
 std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Polyhedron>& blocks,
-                                                           const DetectionSettings& settings) const {
-  const Impl& m = *impl_;
-  m.prepare_frames(blocks);
-  const double ctl = m.ctl_of(settings);
+                                                           const DetectionSettings& settings,
+                                                           DetectionCache& cache) const {
+  const Impl& d = *impl_;
+  DetectionCache::Impl& m = *cache.impl_;
+  m.prepare_frames(d, blocks);
+  // The frames are rebuilt, but the recorded pairs stay valid: they are bound to the recorded pose.
+  const double ctl = d.ctl_of(settings);
   NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
   tol.prune = settings.prune;
   std::vector<ContactGeometry> out;
   const int nb = static_cast<int>(blocks.size());
   for (int i = 0; i < nb; ++i)
-    for (int j = i + 1; j < nb; ++j) narrow_phase(m.frames[i], m.frames[j], FeatureSubset{}, tol, i, j, out);
-  if (m.has_terrain)
-    for (int b = 0; b < nb; ++b) narrow_phase(m.frames[b], m.terrain_frame, FeatureSubset{}, tol, b, kTerrain, out);
+    for (int j = i + 1; j < nb; ++j) narrow_phase(m.frames[i], m.frames[j], FeatureSubset{}, tol, i, j, m.narrow, out);
+  if (d.has_terrain)
+    for (int b = 0; b < nb; ++b)
+      narrow_phase(m.frames[b], d.terrain_frame, FeatureSubset{}, tol, b, kTerrain, m.narrow, out);
   std::sort(out.begin(), out.end(), sort_less);
   return out;
 }

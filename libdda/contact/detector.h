@@ -25,6 +25,26 @@ struct DetectionCounters {
   long full_searches = 0, replays = 0;
 };
 
+/// What detect() carries from call to call, owned by its caller: the Verlet list (the feature
+/// pairs recorded by the last full search, the block vertices and settings then), the counters,
+/// and scratch (block frames, OBT window, sweep, narrow phase). A detector is read-only in
+/// detect(), so callers that each own a cache (threads) can share one detector. A cache serves one
+/// detector (given another, it searches in full).
+class DetectionCache {
+ public:
+  DetectionCache();
+  ~DetectionCache();
+  DetectionCache(DetectionCache&&) noexcept;
+  DetectionCache& operator=(DetectionCache&&) noexcept;
+
+  const DetectionCounters& counters() const;
+
+ private:
+  friend class ContactDetector;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 class ContactDetector {
  public:
   /// Precomputes topology for every landslide block and the terrain (OBT clusters once).
@@ -36,13 +56,19 @@ class ContactDetector {
   /// Contacts at the start of a step, given the current vertex positions of the landslide blocks
   /// (same topology as scene.blocks[k].shape; terrain fixed). Block pairs by sweep and prune on
   /// enlarged AABBs; block-terrain via the OBT cell window with the bmin.z > Zmax early exit.
-  /// Output sorted by (block_i, block_j, type, features). Not reentrant on one detector.
-  std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks,
-                                      const DetectionSettings& settings) const;
+  /// Output sorted by (block_i, block_j, type, features). `cache` holds the Verlet list from the
+  /// previous call and scratch: one cache per sequence of calls (per thread).
+  std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings,
+                                      DetectionCache& cache) const;
+  /// The same with the detector's own cache.
+  std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings);
+  /// Counters of the detector's own cache.
   const DetectionCounters& counters() const;
-  /// Reference: all block pairs, and every terrain face. Same contacts as detect().
-  std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks,
-                                            const DetectionSettings& settings) const;
+  /// Reference: all block pairs, and every terrain face. Same contacts as detect(). Uses only the
+  /// scratch of `cache`.
+  std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings,
+                                            DetectionCache& cache) const;
+  std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings);
   /// min over blocks of min(0.05 L_b, 0.25 h_b) (and 0.25 h of the terrain top), section 2.
   double default_ctl() const;
 
@@ -51,8 +77,10 @@ class ContactDetector {
   int face_cluster(int b, int f) const;
 
  private:
+  friend class DetectionCache;
   struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;  // fixed after construction
+  DetectionCache cache_;        // for the two-argument detect / detect_plain
 };
 
 }  // namespace dda

@@ -1,0 +1,29 @@
+#pragma once
+// From the candidates of one block pair to its contacts (contact-detection.md 5): de-duplication
+// (5.1) and the lower-hull reduction of each group of equal normals (5.2), emitted in a canonical
+// order.
+#include <vector>
+
+#include "contact/candidate.h"
+#include "contact/lower_hull.h"
+#include "contact/tolerances.h"
+
+namespace dda {
+
+struct ReductionScratch {
+  std::vector<int> group, members;
+  std::vector<Vec3> group_n;
+  std::vector<HullPoint> pts;
+  std::vector<char> alive;
+  LowerHullScratch hull;
+};
+
+/// 5.1: an E-E (cands[n_point..]) at the point of a V-F / V-E / V-V (cands[0, n_point)) is the
+/// same contact and goes. 5.2: the rest, in the order of their keys (block pair, type, plane
+/// owner, features), are grouped by normal (within eps_ang of a group's first normal) and each
+/// group reduced to its lower hull; the kept ones share the group's hull area as their tributary
+/// area. Appends the kept ones to `out` in key order.
+void reduce_and_emit(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerances& tol, ReductionScratch& S,
+                     std::vector<ContactGeometry>& out);
+
+}  // namespace dda

@@ -1,6 +1,6 @@
 #pragma once
 // How the simulation gets its contacts: the default finder and matcher (libdda's contact
-// detector), the derived default contact tolerance, and a simple vertex-face reference finder.
+// detector) and the derived default contact tolerance.
 #include <vector>
 
 #include "contact/contact.h"
@@ -28,15 +28,5 @@ struct ContactHooks {
   double detector_ctl = 0;  // the shared detector's default_ctl()
 };
 ContactHooks default_contact_hooks(const Scene& scene);
-
-/// Reference finder, vertex-face only: block vertices against the terrain's top triangles and
-/// against the faces of other blocks (both ways). Enough for blocks resting on faces; it has no
-/// edge-edge, vertex-edge or vertex-vertex contacts.
-std::vector<ContactGeometry> vertex_face_contacts(const Scene& scene, const std::vector<Polyhedron>& shapes,
-                                                  double ctl);
-/// Reference matcher: same type, blocks and features keep state, shear history, N and t;
-/// a new contact starts locked if d0 < tol_open, else open.
-std::vector<ContactRecord> match_by_features(const std::vector<ContactRecord>& previous,
-                                             const std::vector<ContactGeometry>& current, double tol_open);
 
 }  // namespace dda

@@ -12,6 +12,10 @@
 
 namespace dda {
 
+namespace {
+constexpr double kTerrainFlatFraction = 0.1;  // of the detector's CTL (docs/departures.md)
+}  // namespace
+
 /// The detector's fixed data: topologies, the OBT and its per-cell maxima.
 struct ContactDetector::Impl {
   std::vector<Topology> topo;  // landslide blocks
@@ -165,7 +169,9 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
     if (m.terrain_shape.faces.empty()) m.terrain_shape = build_obt_polyhedron(tr.grid, tr.z, tr.base_z);
     if (static_cast<int>(m.terrain_shape.faces.size()) < m.grid.start_fid + m.grid.triangle_count())
       throw std::invalid_argument("ContactDetector: terrain shape has fewer faces than its grid");
-    m.terrain_topo = build_topology(m.terrain_shape);
+    ctl = std::min(ctl, 0.25 * tr.grid.cell_size);
+    // Terrain kinks that lift the surface by less than a tenth of the contact tolerance are flat.
+    m.terrain_topo = build_topology(m.terrain_shape, 1e-6, kTerrainFlatFraction * ctl);
     m.terrain_frame.prepare(m.terrain_shape, m.terrain_topo);
     const ObtGrid& g = m.grid;
     m.cell_zmax.assign(static_cast<size_t>(g.ncols) * g.nrows, -std::numeric_limits<double>::infinity());
@@ -180,7 +186,6 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
     const int ntri = g.start_fid + g.triangle_count();
     for (int f = 0; f < static_cast<int>(m.terrain_shape.faces.size()); ++f)
       if (f < g.start_fid || f >= ntri) m.extra_faces.push_back(f);
-    ctl = std::min(ctl, 0.25 * g.cell_size);
   }
   m.ctl_default = std::isfinite(ctl) ? ctl : 0;
 }

@@ -45,7 +45,21 @@ int find_root(std::vector<int>& parent, int x) {
 }
 }  // namespace
 
-Topology build_topology(const Polyhedron& p, double eps_ang) {
+namespace {
+// Farthest distance from the line of edge (a, b) of a vertex of face f: how far the face reaches
+// across the edge, the lever of a kink at it.
+double reach_across(const Polyhedron& p, int f, const Vec3& a, const Vec3& b) {
+  const Vec3 u = (b - a).normalized();
+  double r = 0;
+  for (int v : p.faces[static_cast<size_t>(f)]) {
+    const Vec3 w = p.vertices[static_cast<size_t>(v)] - a;
+    r = std::max(r, (w - u * u.dot(w)).norm());
+  }
+  return r;
+}
+}  // namespace
+
+Topology build_topology(const Polyhedron& p, double eps_ang, double flat_length) {
   Topology t;
   t.num_vertices = static_cast<int>(p.vertices.size());
   t.num_faces = static_cast<int>(p.faces.size());
@@ -96,7 +110,14 @@ Topology build_topology(const Polyhedron& p, double eps_ang) {
     t.shortest_edge = std::min(t.shortest_edge, ev.norm());
     const Vec3& n1 = fn[t.edge_f[e][0]];
     const Vec3& n2 = fn[t.edge_f[e][1]];
-    if (n1.cross(n2).norm() < eps_ang && n1.dot(n2) > 0) {
+    const double kink = n1.cross(n2).norm();
+    // Flat by angle, or (flat_length) by the height the kink makes across its faces.
+    const bool flat =
+        n1.dot(n2) > 0 &&
+        (kink < eps_ang || (flat_length > 0 && kink * std::max(reach_across(p, t.edge_f[e][0], xa, xb),
+                                                               reach_across(p, t.edge_f[e][1], xa, xb)) <
+                                                    flat_length));
+    if (flat) {
       t.edge_kind[e] = EdgeKind::Flat;
       continue;
     }
@@ -147,9 +168,14 @@ Topology build_topology(const Polyhedron& p, double eps_ang) {
   for (int v = 0; v < t.num_vertices; ++v) {
     if (vf[v].empty()) continue;
     bool flat = true;
-    const Vec3& n0 = fn[vf[v][0]];
-    for (int f : vf[v])
-      if (n0.cross(fn[f]).norm() >= eps_ang || n0.dot(fn[f]) <= 0) flat = false;
+    if (flat_length > 0) {  // every edge around it flat
+      for (int e : ve[v])
+        if (t.edge_kind[e] != EdgeKind::Flat) flat = false;
+    } else {
+      const Vec3& n0 = fn[vf[v][0]];
+      for (int f : vf[v])
+        if (n0.cross(fn[f]).norm() >= eps_ang || n0.dot(fn[f]) <= 0) flat = false;
+    }
     if (flat) continue;
     bool convex = true;
     for (int e : ve[v])

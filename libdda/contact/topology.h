@@ -40,7 +40,11 @@ struct Topology {
 };
 
 /// Builds the topology and classifies edges and vertices from p's geometry (eps_ang in radians).
+/// With `flat_length` > 0 an edge is also flat when its kink (the sine of the angle between its
+/// faces' normals) times how far its faces reach across it is below that length, and a vertex is
+/// flat when all its edges are: kinks that lift the surface by far less than the contact tolerance
+/// (a DEM's rounding and noise) are not contact features (docs/departures.md, "Terrain kinks").
 /// Throws std::invalid_argument if an edge does not have exactly two faces.
-Topology build_topology(const Polyhedron& p, double eps_ang = 1e-6);
+Topology build_topology(const Polyhedron& p, double eps_ang = 1e-6, double flat_length = 0);
 
 }  // namespace dda

@@ -116,6 +116,12 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   }};
   keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance);
   keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio);
+  keys["off_terrain"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "stop") rc.off_terrain = OffTerrain::Stop;
+    else if (a[0] == "remove") rc.off_terrain = OffTerrain::Remove;
+    else if (a[0] == "continue") rc.off_terrain = OffTerrain::Continue;
+    else throw input_error(name, line, "off_terrain must be 'stop', 'remove' or 'continue' (got '" + a[0] + "')");
+  }};
   keys["settle"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "on") rc.settle = true;
     else if (a[0] == "off") rc.settle = false;
@@ -197,6 +203,9 @@ std::string format_run_control(const RunControl& rc) {
   o << "max_penetration_ratio " << fmt(rc.max_penetration_ratio) << "\n";
   o << "impact_stiffness " << (rc.impact_stiffness ? "on" : "off") << "\n";
   o << "settle " << (rc.settle ? "on" : "off") << "\n";
+  o << "off_terrain "
+    << (rc.off_terrain == OffTerrain::Stop ? "stop" : rc.off_terrain == OffTerrain::Remove ? "remove" : "continue")
+    << "\n";
   o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
   o << "output_interval " << rc.output_interval << "\n";

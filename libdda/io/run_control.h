@@ -10,6 +10,8 @@ namespace dda {
 
 enum class TimeStepRule { Fixed, Automatic };
 enum class SolverChoice { Cholmod, BlockJacobiCG };
+/// What the run does with a block that leaves the OBT's footprint or falls below its base.
+enum class OffTerrain { Stop, Remove, Continue };
 
 struct RunControl {
   // time stepping
@@ -33,6 +35,7 @@ struct RunControl {
   double contact_tolerance = 0;         // m: detection distance CTL; 0 = derived from block size
   double max_penetration_ratio = 0.3;   // largest penetration / contact_tolerance before a redo
   bool impact_stiffness = true;         // stiffer springs for fast impacts (sim/step.h), or p for all
+  OffTerrain off_terrain = OffTerrain::Stop;  // a block leaving the terrain ends the run (sim/run_checks.h)
   bool settle = true;                   // contacts touching at the start begin in equilibrium (Simulation::settle)
   // solver
   SolverChoice solver = SolverChoice::Cholmod;

@@ -20,6 +20,9 @@ struct BlockState {
   Mat3 rotation = Mat3::Identity();  // accumulated rigid rotation since the start of the run
   Vec3 initial_centroid = Vec3::Zero();
   Vec12 last_step = Vec12::Zero();   // D of the last accepted step
+  /// Taken out of the run (it left the terrain, run control off_terrain remove): it stays where it
+  /// is, at rest, with no loads and no contacts.
+  bool removed = false;
 };
 
 /// The block states at the start of a run (zero stress; at rest unless the scene gives a block an initial velocity).

@@ -111,6 +111,9 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   loads_ = track(scene_.load_points);
   measured_ = track(scene_.measured_points);
   settle();
+  for (RunWarning& w : start_checks(scene_, blocks_, energies(), dt_control_.current(), params_.penalty, ctl_,
+                                    settle_.converged, checks_))
+    warnings_.push_back(std::move(w));
 }
 
 // The start-of-run equilibrium (docs/departures.md, "Start of a run"). Contacts that touch at the
@@ -195,7 +198,15 @@ void Simulation::settle() {
 
 Simulation::~Simulation() = default;
 
+void Simulation::finish_checks() {
+  StepFacts last;
+  last.step = steps_;
+  last.time = time_;
+  for (RunWarning& w : end_checks(last, checks_)) warnings_.push_back(std::move(w));
+}
+
 bool Simulation::finished() const {
+  if (!stop_reason_.empty()) return true;
   if (rc_.steps > 0) return steps_ >= rc_.steps;
   return time_ >= rc_.end_time * (1 - 1e-12);
 }
@@ -249,13 +260,24 @@ Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactT
   return a;
 }
 
+void Simulation::drop_removed(std::vector<ContactGeometry>& g) const {
+  if (std::none_of(blocks_.begin(), blocks_.end(), [](const BlockState& b) { return b.removed; })) return;
+  auto removed = [&](const ContactGeometry& c) {
+    return blocks_[static_cast<size_t>(c.block_i)].removed ||
+           (c.block_j >= 0 && blocks_[static_cast<size_t>(c.block_j)].removed);
+  };
+  g.erase(std::remove_if(g.begin(), g.end(), removed), g.end());
+}
+
 StepReport Simulation::step() {
   StepReport rep;
   StageClock clock;
   // Stage 1: detect contacts in the start-of-step geometry.
-  const std::vector<ContactGeometry> geometry = detect_now();
+  std::vector<ContactGeometry> geometry = detect_now();
   clock.lap(times_.detect);
-  // Stage 2: match them to last step's records (state, shear history), new ones start locked if touching.
+  // Stage 2: match them to last step's records (state, shear history), new ones start locked if
+  // touching. Blocks taken out of the run (off_terrain remove) touch nothing.
+  drop_removed(geometry);
   records_ = matcher_(records_, geometry, params_.open_tolerance);
   project_shear_history(records_);
   // Stage 2b: every contact starts the step in the state it ended the last one; contacts that
@@ -315,6 +337,29 @@ StepReport Simulation::step() {
 
   rep.step = steps_;
   rep.time = time_;
+  // Stage 5: the run checks itself (sim/run_checks.h).
+  StepFacts facts;
+  facts.step = steps_;
+  facts.time = time_;
+  facts.dt = dt;
+  facts.time_step = dt_control_.max();
+  facts.forced = rep.forced;
+  for (size_t k = rep.cut_reasons.find("displacement"); k != std::string::npos;
+       k = rep.cut_reasons.find("displacement", k + 1))
+    ++facts.displacement_cuts;
+  facts.energies = energies();
+  std::vector<int> left;
+  for (RunWarning& w : step_checks(scene_, blocks_, facts, checks_, left)) warnings_.push_back(std::move(w));
+  for (int b : left) {
+    if (rc_.off_terrain == OffTerrain::Stop) {
+      if (stop_reason_.empty()) stop_reason_ = warnings_.back().message;
+    } else if (rc_.off_terrain == OffTerrain::Remove) {
+      BlockState& blk = blocks_[static_cast<size_t>(b)];
+      damping_work_ += kinetic_energy(blk);  // its motion leaves the run with it
+      blk.velocity.setZero();
+      blk.removed = true;
+    }
+  }
   rep.dt = dt;
   rep.open_close = a.iterations;
   rep.max_penetration = a.max_penetration;

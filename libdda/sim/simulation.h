@@ -11,6 +11,8 @@
 #include "model/scene.h"
 #include "sim/block_state.h"
 #include "sim/energy.h"
+#include "sim/run_checks.h"
+#include "sim/run_warning.h"
 #include "sim/stage_clock.h"
 #include "sim/step.h"
 #include "sim/time_step.h"
@@ -66,7 +68,15 @@ class Simulation {
 
   /// One accepted time step (with any dt cuts it needed).
   StepReport step();
+  /// The run is over: its length is reached, or it was stopped (stop_reason()).
   bool finished() const;
+  /// Why the run stopped before its length ("" if it did not): a block left the terrain under
+  /// off_terrain stop.
+  const std::string& stop_reason() const { return stop_reason_; }
+  /// Every warning raised so far, in order (sim/run_checks.h); the caller reports new ones.
+  const std::vector<RunWarning>& warnings() const { return warnings_; }
+  /// Totals of repeated warnings; call once when the run ends (they are added to warnings()).
+  void finish_checks();
 
   double time() const { return time_; }
   long steps_done() const { return steps_; }
@@ -90,6 +100,7 @@ class Simulation {
   Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
                      StageClock& clock);
   void settle();
+  void drop_removed(std::vector<ContactGeometry>& geometry) const;
   Scene scene_;
   RunControl rc_;
   StepParams params_;
@@ -107,6 +118,10 @@ class Simulation {
   double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0, integration_loss_ = 0;
   StageTimes times_;
   SettleReport settle_;
+  RunCheckState checks_;
+  std::vector<RunWarning> warnings_;
+  std::string stop_reason_;
+  StepReport last_report_;
   mutable std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };

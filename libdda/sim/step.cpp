@@ -47,6 +47,10 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
+    if (b.removed) {  // D = 0: a stiffness of the block's own scale and no load
+      K = (b.elasticity(0, 0) * b.mass.volume) * Mat12::Identity();
+      continue;
+    }
     add_elastic(K, b.mass.volume, b.elasticity);
     add_initial_stress(F, b.mass.volume, b.stress);
     add_body_force(F, b.mass.volume, b.density * p.gravity);
@@ -59,11 +63,13 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
   }
   for (const TrackedPoint& lp : loads) {
     const BlockState& b = blocks[static_cast<size_t>(lp.block)];
+    if (b.removed) continue;
     add_point_load(sys.rhs[static_cast<size_t>(lp.block)], displacement_matrix(lp.current, b.mass.centroid),
                    lp.force);
   }
   for (const TrackedPoint& fp : fixed) {
     const BlockState& b = blocks[static_cast<size_t>(fp.block)];
+    if (b.removed) continue;
     add_fixed_point(sys.diag[static_cast<size_t>(fp.block)], sys.rhs[static_cast<size_t>(fp.block)],
                     displacement_matrix(fp.current, b.mass.centroid), p.fixed_point_penalty,
                     fp.original - fp.current);

@@ -11,4 +11,5 @@ gravity -9.8          # m/s^2 along z (Table 1)
 dynamic_ratio 1       # fully dynamic
 open_close_limit 6
 output_interval 20    # a frame every 0.01 s
+off_terrain continue  # the cube leaves the OBT over its south edge at about 2 s (README); follow it to 2.8 s
 vertices_every 1

@@ -51,11 +51,13 @@ int main(int argc, char** argv) {
   CLI::App app{"Runs a 3D-DDA landslide simulation: scene (BLK) + run control -> results (JSON Lines)",
                "dda-run"};
   std::string blk_path, ctl_path, out_path = "results.ddr";
-  bool quiet = false;
+  bool quiet = false, strict = false;
   app.add_option("scene", blk_path, "scene file (.blk)")->required();
   app.add_option("control", ctl_path, "run control file (docs/run-control.md)")->required();
   app.add_option("-o,--output", out_path, "results file, JSON Lines (docs/results-format.md)")->capture_default_str();
-  app.add_flag("-q,--quiet", quiet, "no progress line on stderr");
+  app.add_flag("-q,--quiet", quiet, "no progress line on stderr (warnings are still printed)");
+  app.add_flag("--strict", strict, "a warning about the run (forced steps, energy balance, a block off the terrain...) "
+                                   "ends it with exit code 1");
   return dda::run_tool(app, argc, argv, [&] {
     using Clock = std::chrono::steady_clock;
     // 1. read and check everything before the results file is created
@@ -73,22 +75,38 @@ int main(int argc, char** argv) {
       out.frame(sim, frame++, verts);
       frames_with_vertices += verts;
     };
+    const bool tty_progress = !quiet;
+    bool tty_progress_line = false;  // the progress line is on the terminal without its newline
+    // Warnings go to stderr and into the results as they arise; with --strict the first ends the run.
+    size_t reported = 0;
+    std::string strict_failure;
+    auto report_warnings = [&] {
+      for (; reported < sim.warnings().size(); ++reported) {
+        const dda::RunWarning& w = sim.warnings()[reported];
+        if (tty_progress_line) std::cerr << "\n";
+        tty_progress_line = false;
+        std::cerr << "dda-run: warning: " << w.message << "\n";
+        out.warning(w);
+        if (strict && strict_failure.empty()) strict_failure = w.message;
+      }
+    };
     write_frame(false);
+    report_warnings();
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const auto t0 = Clock::now();
     auto last_progress = t0;
     double next_time = rc.output_time_interval;
-    const bool tty_progress = !quiet;
     std::string status = "complete";
     try {
-      while (!sim.finished()) {
+      while (!sim.finished() && strict_failure.empty()) {
         if (g_interrupted) {
           status = "interrupted";
           break;
         }
         const dda::StepReport r = sim.step();
         out.step(r);
+        report_warnings();
         const bool last = sim.finished();
         if (frame_due(rc, sim, next_time)) write_frame(last);
         const auto now = Clock::now();
@@ -103,6 +121,7 @@ int main(int argc, char** argv) {
                         sim.steps_done(), rc.steps > 0 ? ("/" + std::to_string(rc.steps)).c_str() : "",
                         sim.time(), r.dt, rate, fmt_seconds(wall * (1 - frac) / frac).c_str());
           std::cerr << buf << std::flush;
+          tty_progress_line = true;
         }
       }
     } catch (const std::exception& e) {
@@ -111,10 +130,21 @@ int main(int argc, char** argv) {
                  std::chrono::duration<double>(Clock::now() - t0).count());
       throw;
     }
-    if (status != "complete") write_frame(true);
+    const bool interrupted = status == "interrupted";
+    if (!interrupted) {
+      sim.finish_checks();
+      report_warnings();
+      // A block that left the terrain under off_terrain stop ends the run early (the last step's
+      // frame is written by the loop); --strict ends it at the first warning.
+      if (!strict_failure.empty()) status = "failed: --strict: " + strict_failure;
+      else if (!sim.stop_reason().empty()) status = "stopped: " + sim.stop_reason();
+    }
+    if (interrupted || !strict_failure.empty()) write_frame(true);
     out.finish(sim, status, std::chrono::duration<double>(Clock::now() - t0).count());
-    if (tty_progress) std::cerr << "\n";
-    if (status != "complete") throw dda::InputError("interrupted at step " + std::to_string(sim.steps_done()) +
+    if (tty_progress_line) std::cerr << "\n";
+    if (!strict_failure.empty())
+      throw dda::InputError("--strict: " + strict_failure + " (" + out_path + " holds the run up to there)");
+    if (interrupted) throw dda::InputError("interrupted at step " + std::to_string(sim.steps_done()) +
                                                     "; " + out_path + " holds the frames so far");
   });
 }

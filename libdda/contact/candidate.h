@@ -12,6 +12,9 @@ struct Candidate {
   bool a_is_i = true;
   int feature_a = -1, feature_b = -1;
   double end_margin = 0;
+  // The features named independently of the face order (primitives.h canonical_feature; a V-F by
+  // the face whose plane gave d0): the reduction sees the candidates in this order.
+  Feature order_i, order_j;
   int cluster = -1;      // V-F: cluster of the plane face (one V-F per vertex and cluster)
   bool dropped = false;  // by the reduction (contact-detection.md 5)
 };

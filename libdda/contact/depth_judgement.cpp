@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "contact/point_location.h"
+#include "contact/primitives.h"
 
 namespace dda {
 
@@ -57,8 +58,14 @@ bool confirmed_by_features(const Candidate& c, const BlockFrame& fi, const Block
     case ContactType::VertexEdge:
       return really_inside(B, -1, c.feature_b, A.shape->vertices[c.feature_a], ep);
     case ContactType::VertexVertex: {
+      // Inside by an edge at the vertex: the one to its lowest neighbour (not the first in the
+      // star, whose order follows the face order).
       const Topology& TB = *B.topo;
-      return really_inside(B, -1, TB.vedges[TB.vedge_offset[c.feature_b]], A.shape->vertices[c.feature_a], ep);
+      const int q = c.feature_b;
+      int e = TB.vedges[TB.vedge_offset[q]];
+      for (int k = TB.vedge_offset[q] + 1; k < TB.vedge_offset[q + 1]; ++k)
+        if (other_end(TB, TB.vedges[k], q) < other_end(TB, e, q)) e = TB.vedges[k];
+      return really_inside(B, -1, e, A.shape->vertices[c.feature_a], ep);
     }
     case ContactType::EdgeEdge: {
       // Near an edge end the end vertex's V-F / V-E / V-V describe the corner.

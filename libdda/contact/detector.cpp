@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -23,8 +24,19 @@ struct ContactDetector::Impl {
   std::vector<double> cell_zmax;  // per cell (col * nrows + row)
   std::vector<int> extra_faces;   // side walls and base (faces after the top triangles)
   double ctl_default = 0;
+  // Position of each landslide block in an order that does not depend on the order of the blocks
+  // in the scene (their vertex counts, then their start vertices; see canonical_ranks).
+  std::vector<int> rank;
 
   double ctl_of(const DetectionSettings& s) const { return s.ctl > 0 ? s.ctl : ctl_default; }
+
+  /// The roles in which the narrow phase looks at the pair of blocks i < j (or j = kTerrain): the
+  /// block first in the canonical order plays i (its vertices first, V-V and E-E from its side),
+  /// so that the contacts found do not depend on which of the two comes first in the scene. A
+  /// landslide block always plays i against the terrain.
+  std::pair<int, int> roles(int i, int j) const {
+    return (j == kTerrain || rank[i] < rank[j]) ? std::make_pair(i, j) : std::make_pair(j, i);
+  }
 
   /// Terrain candidate faces for block frame f (paper eq. 6-9), with their vertices and edges;
   /// false if the early exit applies. `reach` is CTL, or CTL + skin while recording.
@@ -49,7 +61,7 @@ struct DetectionCache::Impl {
   // Verlet list (DetectionSettings::skin): the pairs recorded by the last full search and the
   // block vertices and settings at that time.
   struct PairRecord {
-    int i = 0, j = kTerrain;
+    int i = 0, j = kTerrain;  // in the roles of the narrow phase (ContactDetector::Impl::roles)
     RecordedPairs pairs;
   };
   std::vector<PairRecord> recorded;
@@ -90,20 +102,21 @@ struct DetectionCache::Impl {
     return b == kTerrain ? det.terrain_frame : frames[b];
   }
 
-  /// Runs the narrow phase of pair (i, j); with a skin, records its feature pairs.
+  /// Runs the narrow phase of the pair i < j (or j = kTerrain) in its roles; with a skin,
+  /// records its feature pairs.
   void pair_phase(const ContactDetector::Impl& det, int i, int j, const FeatureSubset& sub,
                   const NarrowTolerances& tol, double skin, std::vector<ContactGeometry>& out) {
-    const BlockFrame& fj = frame(det, j);
+    const auto [a, b] = det.roles(i, j);
     if (skin <= 0) {
-      narrow_phase(frames[i], fj, sub, tol, i, j, narrow, out);
+      narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out);
       return;
     }
     if (n_recorded == recorded.size()) recorded.emplace_back();
     PairRecord& r = recorded[n_recorded];
-    narrow_phase(frames[i], fj, sub, tol, i, j, narrow, out, &r.pairs, skin);
+    narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out, &r.pairs, skin);
     if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
-    r.i = i;
-    r.j = j;
+    r.i = a;
+    r.j = b;
     ++n_recorded;
   }
 };
@@ -146,6 +159,31 @@ bool ContactDetector::Impl::terrain_window(const BlockFrame& f, double reach, st
   return true;
 }
 
+namespace {
+
+/// Rank of every landslide block in an order of the blocks by their vertex counts, then their
+/// vertices' coordinates (x, y, z, vertex by vertex): it does not depend on the order of the
+/// blocks in the scene nor on the order of their faces. Blocks with equal vertex lists keep their
+/// scene order.
+std::vector<int> canonical_ranks(const Scene& scene) {
+  const int n = static_cast<int>(scene.blocks.size());
+  std::vector<int> order(n), rank(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int a, int b) {
+    const auto& va = scene.blocks[a].shape.vertices;
+    const auto& vb = scene.blocks[b].shape.vertices;
+    if (va.size() != vb.size()) return va.size() < vb.size();
+    return std::lexicographical_compare(va.begin(), va.end(), vb.begin(), vb.end(), [](const Vec3& x, const Vec3& y) {
+      return std::make_tuple(x.x(), x.y(), x.z()) < std::make_tuple(y.x(), y.y(), y.z());
+    });
+  };
+  std::stable_sort(order.begin(), order.end(), less);
+  for (int k = 0; k < n; ++k) rank[order[k]] = k;
+  return rank;
+}
+
+}  // namespace
+
 ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   double ctl = std::numeric_limits<double>::infinity();
@@ -183,6 +221,7 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
     ctl = std::min(ctl, 0.25 * g.cell_size);
   }
   m.ctl_default = std::isfinite(ctl) ? ctl : 0;
+  m.rank = canonical_ranks(scene);
 }
 
 ContactDetector::~ContactDetector() = default;
@@ -296,7 +335,8 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
     // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
     using PairRecord = DetectionCache::Impl::PairRecord;
     auto rank = [](const PairRecord& r) {
-      return std::make_pair(r.i, r.j == kTerrain ? std::numeric_limits<int>::max() : r.j);
+      if (r.j == kTerrain) return std::make_pair(r.i, std::numeric_limits<int>::max());
+      return std::make_pair(std::min(r.i, r.j), std::max(r.i, r.j));
     };
     std::sort(m.recorded.begin(), m.recorded.begin() + static_cast<long>(m.n_recorded),
               [&](const PairRecord& a, const PairRecord& b) { return rank(a) < rank(b); });
@@ -325,7 +365,10 @@ std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Pol
   std::vector<ContactGeometry> out;
   const int nb = static_cast<int>(blocks.size());
   for (int i = 0; i < nb; ++i)
-    for (int j = i + 1; j < nb; ++j) narrow_phase(m.frames[i], m.frames[j], FeatureSubset{}, tol, i, j, m.narrow, out);
+    for (int j = i + 1; j < nb; ++j) {
+      const auto [a, b] = d.roles(i, j);
+      narrow_phase(m.frames[a], m.frames[b], FeatureSubset{}, tol, a, b, m.narrow, out);
+    }
   if (d.has_terrain)
     for (int b = 0; b < nb; ++b)
       narrow_phase(m.frames[b], d.terrain_frame, FeatureSubset{}, tol, b, kTerrain, m.narrow, out);

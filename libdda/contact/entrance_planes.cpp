@@ -1,5 +1,6 @@
 #include "contact/entrance_planes.h"
 
+#include <tuple>
 #include <utility>
 
 #include "contact/admissibility.h"
@@ -20,18 +21,30 @@ std::pair<Vec3, bool> oriented_ll_normal(const Vec3& c, const Vec3& r, const Adm
 
 /// The choice of section 6 over the candidates as they are generated (no list kept).
 struct Choice {
+  const BlockFrame& A;
+  const BlockFrame& B;
   PlaneCandidate best;
   bool parallel = false, any = false;
+
+  /// The order among equal candidates, independent of the numbering of faces and edges: P-P
+  /// before L-L, B's face before A's, then the face or the edges by their names.
+  std::tuple<int, bool, std::int64_t, std::int64_t> key(const PlaneCandidate& c) const {
+    if (c.kind == PlaneKind::PointPlane)
+      return {0, c.plane_owner_a, (c.plane_owner_a ? A : B).topo->face_key[c.face], 0};
+    return {c.kind == PlaneKind::LineLine ? 1 : 2, false, edge_key(*A.topo, c.edge_a), edge_key(*B.topo, c.edge_b)};
+  }
+
   void operator()(const PlaneCandidate& c) {
-    if (parallel) return;
-    if (c.kind == PlaneKind::ParallelEdges) {
-      if (c.admissible) {
-        best = c;
-        parallel = any = true;
-      }
+    if (!c.admissible) return;
+    const bool par = c.kind == PlaneKind::ParallelEdges;
+    if (parallel && !par) return;  // an admissible parallel-edge normal overrides
+    if (par && !parallel) {
+      best = c;
+      parallel = any = true;
       return;
     }
-    if (c.admissible && (!any || c.d > best.d)) {
+    // Parallel: the first by name. Else the largest d, the first by name on ties.
+    if (!any || (!par && c.d > best.d) || ((par || c.d == best.d) && key(c) < key(best))) {
       best = c;
       any = true;
     }
@@ -148,14 +161,14 @@ void vv_planes(const BlockFrame& A, int p, const BlockFrame& B, int q, const Nar
 
 std::optional<PlaneCandidate> choose_ve_plane(const BlockFrame& A, int p, const BlockFrame& B, int e, const Vec3& q,
                                               const NarrowTolerances& tol) {
-  Choice c;
+  Choice c{A, B, {}};
   ve_planes(A, p, B, e, q, tol, c);
   return c.result();
 }
 
 std::optional<PlaneCandidate> choose_vv_plane(const BlockFrame& A, int p, const BlockFrame& B, int q,
                                               const NarrowTolerances& tol) {
-  Choice c;
+  Choice c{A, B, {}};
   vv_planes(A, p, B, q, tol, c);
   return c.result();
 }

@@ -30,7 +30,10 @@ struct PlaneCandidate {
 };
 
 /// The choice (section 6 rule 3): an admissible parallel-edge normal overrides; else the
-/// admissible candidate with the largest d (the first on ties). Empty if no candidate separates
+/// admissible candidate with the largest d. Ties (and several parallel normals) go to the first
+/// by kind (P-P, then L-L), owner (B's plane, then A's) and the names of the face or edges
+/// (Topology::face_key, vertex pairs), so that the choice does not depend on the order of the
+/// faces in the input. Empty if no candidate separates
 /// locally: the pair is then not a V-E / V-V contact (the vertex is inside the other block's
 /// corner, and a V-F or E-E describes it; docs/contact-detection.md departure 3).
 /// V-E: vertex p of A, convex edge e of B with q the closest point of e to P.
@@ -40,8 +43,8 @@ std::optional<PlaneCandidate> choose_ve_plane(const BlockFrame& A, int p, const 
 std::optional<PlaneCandidate> choose_vv_plane(const BlockFrame& A, int p, const BlockFrame& B, int q,
                                               const NarrowTolerances& tol);
 
-/// All candidates, in the order the choice sees them: parallel, P-P with B's faces at the edge,
-/// L-L of the edge with each edge at P.
+/// All candidates, as generated: parallel, P-P with B's faces at the edge, L-L of the edge with
+/// each edge at P.
 std::vector<PlaneCandidate> ve_plane_candidates(const BlockFrame& A, int p, const BlockFrame& B, int e, const Vec3& q,
                                                 const NarrowTolerances& tol);
 /// Parallel, P-P with B's faces at Q, P-P with A's faces at P, L-L of the edge pairs.

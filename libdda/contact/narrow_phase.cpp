@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "contact/depth_judgement.h"
 #include "contact/feature_tests.h"
@@ -94,30 +95,35 @@ struct VertexPass {
   int id_i, id_j;
   std::vector<Candidate>& cands;
 
-  void add(const PairContact& c, int cluster) const {
-    Candidate k;
+  void fill(Candidate& k, const PairContact& c, int cluster) const {
     k.g = oriented(c, FA, FB, a_is_i, id_i, id_j);
     k.a_is_i = a_is_i;
     k.feature_a = c.feature_a;
     k.feature_b = c.feature_b;
     k.end_margin = c.end_margin;
+    k.order_i = canonical_feature(*(a_is_i ? FA : FB).topo, k.g.feature_i);
+    k.order_j = canonical_feature(*(a_is_i ? FB : FA).topo, k.g.feature_j);
     k.cluster = cluster;
-    cands.push_back(k);
+    k.dropped = false;
   }
+  void add(const PairContact& c, int cluster) const { fill(cands.emplace_back(), c, cluster); }
 
-  /// V-F; `first` = first candidate of vertex p: one V-F per vertex and coplanar cluster, named
-  /// by the cluster's lowest face id whose polygon holds the foot (note 4.1 step 3).
+  /// V-F; `first` = first candidate of vertex p. One V-F per vertex and coplanar cluster: its
+  /// geometry is that of the cluster's face with the lowest Topology::face_key whose polygon holds
+  /// the foot, its name the lowest such face id (note 4.1 step 3); neither depends on the order in
+  /// which the faces are visited or numbered.
   void try_vf(int p, int f, size_t first) const {
     const std::optional<PairContact> c = vertex_face(FA, p, FB, f, tol);
     if (!c) return;
-    const int cl = FB.topo->cluster[f];
+    const Topology& TB = *FB.topo;
+    const int cl = TB.cluster[f];
     for (size_t k = first; k < cands.size(); ++k) {
       Candidate& x = cands[k];
-      if (x.g.type == ContactType::VertexFace && x.cluster == cl) {
-        Feature& face = a_is_i ? x.g.feature_j : x.g.feature_i;
-        if (f < face.a) face = face_feature(f);
-        return;
-      }
+      if (x.g.type != ContactType::VertexFace || x.cluster != cl) continue;
+      const int name = std::min(f, (a_is_i ? x.g.feature_j : x.g.feature_i).a);
+      if (TB.face_key[f] < TB.face_key[x.feature_b]) fill(x, *c, cl);
+      (a_is_i ? x.g.feature_j : x.g.feature_i) = face_feature(name);
+      return;
     }
     add(*c, cl);
   }
@@ -217,6 +223,32 @@ void features_in_region(const BlockFrame& F, const std::vector<int>* fs, const s
   });
 }
 
+/// Appends the kept candidates to `out` in the contact convention (block_i < block_j, the
+/// terrain as block_j: a pair run with the higher block id as i is turned round), sorted by type,
+/// plane owner and feature ids.
+void emit(const std::vector<Candidate>& cands, std::vector<int>& order, std::vector<ContactGeometry>& out) {
+  order.clear();
+  for (size_t k = 0; k < cands.size(); ++k)
+    if (!cands[k].dropped) order.push_back(static_cast<int>(k));
+  if (order.empty()) return;
+  const ContactGeometry& g0 = cands[order[0]].g;
+  const bool turn = g0.block_j != kTerrain && g0.block_i > g0.block_j;  // the same for the whole pair
+  auto key = [&](int k) {
+    const ContactGeometry& g = cands[k].g;
+    if (!turn)
+      return std::make_tuple(static_cast<int>(g.type), g.plane_owner_i, g.feature_i.a, g.feature_i.b,
+                             g.feature_i.is_face, g.feature_j.a, g.feature_j.b, g.feature_j.is_face);
+    return std::make_tuple(static_cast<int>(g.type), g.type != ContactType::EdgeEdge && !g.plane_owner_i, g.feature_j.a,
+                           g.feature_j.b, g.feature_j.is_face, g.feature_i.a, g.feature_i.b, g.feature_i.is_face);
+  };
+  auto less = [&](int a, int b) { return key(a) < key(b); };
+  if (!std::is_sorted(order.begin(), order.end(), less)) std::sort(order.begin(), order.end(), less);
+  for (int k : order) {
+    out.push_back(cands[k].g);
+    if (turn) swap_roles(out.back());
+  }
+}
+
 }  // namespace
 
 void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j, const NarrowTolerances& tol,
@@ -272,7 +304,8 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   const size_t n_point = S.cands.size();
   edge_pass(I, J, pass_i, record ? &record->ee : nullptr, reach);
   judge_depth(S.cands, fi, fj, tol);
-  reduce_and_emit(S.cands, n_point, tol, S.reduction, out);
+  reduce(S.cands, n_point, tol, S.reduction);
+  emit(S.cands, S.emit_order, out);
 }
 
 void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
@@ -303,7 +336,8 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
   const size_t n_point = S.cands.size();
   for (const FeaturePair& fp : pairs.ee) pass_i.try_ee(fp.a, fp.b);
   judge_depth(S.cands, fi, fj, tol);
-  reduce_and_emit(S.cands, n_point, tol, S.reduction, out);
+  reduce(S.cands, n_point, tol, S.reduction);
+  emit(S.cands, S.emit_order, out);
 }
 
 std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl) {

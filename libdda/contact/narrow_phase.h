@@ -53,10 +53,14 @@ struct NarrowScratch {
   std::vector<Candidate> cands;
   ReductionScratch reduction;
   std::vector<int> iv, ifc, ie, jv, jfc, je;  // features near the overlap region (prune)
+  std::vector<int> emit_order;
 };
 
-/// Full narrow phase. Contacts get block_i = id_i and block_j = id_j; j may be restricted to a
-/// subset of faces. Appends to `out` (sorted within the pair by type and features).
+/// Full narrow phase of blocks i (frame fi, id id_i) and j; j may be restricted to a subset of
+/// faces. The passes run in these roles (i's vertices first, V-V and E-E from i's side); the
+/// contacts are emitted in the contact convention (block_i < block_j, or block_j = kTerrain):
+/// with id_i > id_j they are turned round. Appends to `out`, sorted within the pair by type,
+/// plane owner and features.
 /// With `record`, also stores in it every feature pair that can reach CTL while no vertex of
 /// either block moves more than `skin` / 2 from the current pose (the output is unchanged).
 void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubset& sub_j,

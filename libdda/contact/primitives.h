@@ -2,6 +2,7 @@
 // Small geometric primitives of the narrow phase: boxes, point-segment distance, edge ends and
 // feature ids. Inline: they sit in the innermost loops.
 #include <algorithm>
+#include <cstdint>
 
 #include "contact/contact.h"
 #include "contact/topology.h"
@@ -36,5 +37,17 @@ inline int other_end(const Topology& t, int e, int v) { return t.edge_v[e][0] ==
 inline Feature vertex_feature(int v) { return Feature{v, -1, false}; }
 inline Feature face_feature(int f) { return Feature{f, -1, true}; }
 inline Feature edge_feature(const Topology& t, int e) { return Feature{t.edge_v[e][0], t.edge_v[e][1], false}; }
+
+// Names that do not depend on the order of the faces (edge ids follow it): for canonical orders.
+/// Edge e by its vertex pair.
+inline std::int64_t edge_key(const Topology& t, int e) {
+  return (static_cast<std::int64_t>(t.edge_v[e][0]) << 32) | static_cast<std::int64_t>(t.edge_v[e][1]);
+}
+/// Feature f with a face named by Topology::face_key (vertices and edges are named by vertex ids).
+inline Feature canonical_feature(const Topology& t, const Feature& f) {
+  if (!f.is_face) return f;
+  const std::int64_t k = t.face_key[f.a];
+  return Feature{static_cast<int>(k >> 32), static_cast<int>(k & 0xffffffff), true};
+}
 
 }  // namespace dda

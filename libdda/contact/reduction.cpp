@@ -9,9 +9,10 @@ namespace dda {
 namespace {
 
 inline auto feature_key(const Feature& f) { return std::make_tuple(f.a, f.b, f.is_face); }
-inline auto contact_key(const ContactGeometry& g) {
-  return std::make_tuple(g.block_i, g.block_j, static_cast<int>(g.type), g.plane_owner_i, feature_key(g.feature_i),
-                         feature_key(g.feature_j));
+/// The order of the candidates of one pair, independent of the order of blocks and faces in the
+/// input (the narrow phase runs with the blocks in a canonical role, detector.cpp).
+inline auto order_key(const Candidate& c) {
+  return std::make_tuple(static_cast<int>(c.g.type), c.g.plane_owner_i, feature_key(c.order_i), feature_key(c.order_j));
 }
 
 /// Lower-hull reduction of one normal group: marks the dropped members and sets the tributary
@@ -41,8 +42,7 @@ void reduce_group(std::vector<Candidate>& cands, const std::vector<int>& m, cons
 
 }  // namespace
 
-void reduce_and_emit(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerances& tol, ReductionScratch& S,
-                     std::vector<ContactGeometry>& out) {
+void reduce(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerances& tol, ReductionScratch& S) {
   if (cands.empty()) return;
   // 5.1: an E-E at the point of a lower-dimensional record is the same contact.
   for (size_t k = n_point; k < cands.size(); ++k) {
@@ -55,9 +55,10 @@ void reduce_and_emit(std::vector<Candidate>& cands, size_t n_point, const Narrow
       }
     }
   }
-  // Deterministic order before the reduction (so that a restricted and a full search agree).
-  std::sort(cands.begin(), cands.end(),
-            [](const Candidate& a, const Candidate& b) { return contact_key(a.g) < contact_key(b.g); });
+  // One order before the reduction, whatever order the features were visited in (a restricted and
+  // a full search, any numbering of the faces): its ties (the first of equal points, the first
+  // normal of a group) are then decided alike.
+  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return order_key(a) < order_key(b); });
   // 5.2: group by entrance normal, lower-hull reduction per group.
   S.group.assign(cands.size(), -1);
   S.group_n.clear();
@@ -83,8 +84,6 @@ void reduce_and_emit(std::vector<Candidate>& cands, size_t n_point, const Narrow
       if (S.group[k] == static_cast<int>(q)) S.members.push_back(static_cast<int>(k));
     if (S.members.size() >= 2) reduce_group(cands, S.members, S.group_n[q], tol, S);
   }
-  for (const Candidate& c : cands)
-    if (!c.dropped) out.push_back(c.g);
 }
 
 }  // namespace dda

@@ -1,7 +1,6 @@
 #pragma once
 // From the candidates of one block pair to its contacts (contact-detection.md 5): de-duplication
-// (5.1) and the lower-hull reduction of each group of equal normals (5.2), emitted in a canonical
-// order.
+// (5.1) and the lower-hull reduction of each group of equal normals (5.2).
 #include <vector>
 
 #include "contact/candidate.h"
@@ -19,11 +18,10 @@ struct ReductionScratch {
 };
 
 /// 5.1: an E-E (cands[n_point..]) at the point of a V-F / V-E / V-V (cands[0, n_point)) is the
-/// same contact and goes. 5.2: the rest, in the order of their keys (block pair, type, plane
-/// owner, features), are grouped by normal (within eps_ang of a group's first normal) and each
-/// group reduced to its lower hull; the kept ones share the group's hull area as their tributary
-/// area. Appends the kept ones to `out` in key order.
-void reduce_and_emit(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerances& tol, ReductionScratch& S,
-                     std::vector<ContactGeometry>& out);
+/// same contact and is dropped. 5.2: the rest, in the order of their keys (type, plane owner,
+/// features named independently of the face order: Candidate::order_i / order_j), are grouped by
+/// normal (within eps_ang of a group's first normal) and each group is reduced to its lower hull;
+/// the kept ones share the group's hull area as their tributary area. Marks the dropped ones.
+void reduce(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerances& tol, ReductionScratch& S);
 
 }  // namespace dda

@@ -122,6 +122,13 @@ Topology build_topology(const Polyhedron& p, double eps_ang) {
     }
   }
 
+  t.face_key.resize(t.num_faces);
+  for (int f = 0; f < t.num_faces; ++f) {
+    const auto& loop = p.faces[f];
+    const size_t k = static_cast<size_t>(std::min_element(loop.begin(), loop.end()) - loop.begin());
+    t.face_key[f] = (static_cast<std::int64_t>(loop[k]) << 32) | static_cast<std::int64_t>(loop[(k + 1) % loop.size()]);
+  }
+
   // Vertex stars.
   std::vector<std::vector<int>> ve(t.num_vertices), vf(t.num_vertices);
   for (int e = 0; e < ne; ++e) {

@@ -22,6 +22,9 @@ struct Topology {
   // face_edges[face_offset[f] + k] = edge of side k of face f (loop[k] -> loop[k+1]).
   std::vector<int> face_offset, face_edges;
   std::vector<std::uint8_t> face_convex;  // 1 if the face polygon is convex
+  // A name of face f that does not depend on the order of the faces: its lowest vertex id and
+  // the vertex after it in the loop, as (v << 32) | next (a directed edge is in one face only).
+  std::vector<std::int64_t> face_key;
   // Vertex stars (CSR): incident edges and faces of vertex v.
   std::vector<int> vedge_offset, vedges, vface_offset, vfaces;
   std::vector<VertexKind> vertex_kind;

@@ -5,9 +5,18 @@
 // blocks between the slip surface and the original terrain, and the OBT's vertices under the
 // source are lowered to the slip surface (the scar). The bottom of every block coincides with the
 // terrain triangles under it (same diagonal), so the blocks start in exact face-face contact.
+//
+// Geologists' blocks (docs/cutblocks.md): the slip surface may instead come from a raster (any GDAL
+// raster, warped to the DEM's CRS), and the mass between the terrain and the slip surface may be
+// cut by joint sets (families of parallel planes) instead of, or as well as, the column grid
+// (libdda/cut/mass_cutter.h). Blocks below a volume threshold are merged into a neighbour.
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "cut/block_stats.h"
+#include "cut/joint_sets.h"
+#include "cut/mass_cutter.h"
 #include "model/scene.h"
 
 namespace dda {
@@ -27,15 +36,46 @@ struct CutBlocksOptions {
   bool on_top = false;
   int material = 0;           // index into scene.materials for the new blocks
   std::string name_prefix = "lb";
+
+  // Slip surface from a raster (map elevations) instead of the bowl; `depth` and `rim_fraction`
+  // are then not used. Where it lies at or above the ground (or less than kThinMass below it) the
+  // mass has no thickness.
+  std::string slip_raster;
+  std::string slip_resampling = "bilinear";  // near | bilinear | cubic
+  // Joint sets cutting the mass; their offsets are measured from `joint_origin` (MODEL
+  // coordinates), by default the ground point at the centre of the source's cells.
+  std::vector<JointSet> joint_sets;
+  std::optional<Vec3> joint_origin;
+  unsigned long long joint_seed = 1;  // for "random" offsets
+  // Column grid every `column_cells` OBT cells; 0: none; -1: the default (1 without joint sets,
+  // none with them).
+  int column_cells = -1;
+  double min_volume = 0;  // blocks below this volume (m^3) are merged into a neighbour
+  bool validate = true;   // check every new block with find_defect
 };
+
+/// Slip surfaces closer to the ground than this (m) are taken as the ground (no thickness).
+constexpr double kThinMass = 1e-4;
 
 struct CutBlocksReport {
   int cells = 0, blocks = 0;
-  double volume = 0;  // total volume of the new blocks (m^3)
+  double volume = 0;       // total volume of the new blocks (m^3)
+  double mass_volume = 0;  // volume between the top and bottom surfaces over the cells (m^3)
+  bool planes = false;     // cut by the plane cutter (joint sets, column grid, slip raster)
+  int joint_planes = 0;    // planes of the joint sets that cross the mass's bounding box
+  int slivers_merged = 0, isolated_slivers = 0, invalid_merged = 0;
+  int planes_moved = 0;       // joint planes moved to pass no OBT vertex closer than 1e-4 cell
+  double largest_move = 0;    // (m)
+  int zero_thickness_vertices = 0;  // vertices where the slip surface reaches the ground
+  std::vector<std::string> notes;   // what was done implicitly (raster warping, ...)
+  std::vector<PlaneFamily> families;  // the joint planes used (model coordinates)
+  BlockStats stats;
+  double seconds_cut = 0;
 };
 
 /// Adds the blocks to `scene` and lowers its terrain. Throws InputError if the scene has no
-/// terrain, the source selects no cell, or the slip surface would reach the OBT base.
+/// terrain, the source selects no cell, the slip surface would reach the OBT base, or the slip
+/// raster does not cover the source.
 CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& options);
 
 }  // namespace dda

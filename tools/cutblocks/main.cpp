@@ -1,19 +1,37 @@
-// cutblocks: cuts landslide blocks out of the OBT of a BLK (source area, slip-surface depth).
+// cutblocks: cuts landslide blocks out of the OBT of a BLK (source area, slip surface, joint sets).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <sstream>
 
+#include "cut/joint_sets.h"
 #include "io/blk.h"
 #include "io/option_values.h"
 #include "io/vector_polygon.h"
 #include "terrain/cut_blocks.h"
+#include "util/atomic_file.h"
 #include "util/tool_main.h"
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cutblocks: cut landslide blocks out of the terrain (OBT) of a BLK file.\n"
-               "The source area's cells become columns of blocks down to a bowl-shaped slip surface;\n"
-               "the terrain under them is lowered to that surface. Coordinates are map coordinates.",
+               "The mass is what lies between the ground and a slip surface (a bowl of --depth, or a\n"
+               "raster: --slip-raster) under the source area's cells; the terrain under it is lowered to\n"
+               "that surface. By default every cell becomes a column of blocks; joint sets (--joint-set,\n"
+               "--joint-file) cut the mass by planes instead (docs/cutblocks.md). Coordinates are map\n"
+               "coordinates.",
                "cutblocks"};
   std::string in, out = "-", source_vector, material = "", material_values, velocity, angular_velocity;
+  std::string joint_file, joint_origin, stats_path;
+  std::vector<std::string> joint_sets;
   std::vector<double> rect;
   dda::CutBlocksOptions opt;
   bool quiet = false;
@@ -21,8 +39,21 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", out, "output BLK ('-' = stdout)");
   app.add_option("--source", rect, "source rectangle XMIN YMIN XMAX YMAX (map coordinates)")->expected(4);
   app.add_option("--source-vector", source_vector, "source polygon: an OGR vector file (first polygon)");
-  app.add_option("--depth", opt.depth, "slip-surface depth at the centre of the source (m)")->required();
+  auto* depth = app.add_option("--depth", opt.depth, "slip-surface depth at the centre of the source (m; the bowl)");
   app.add_option("--rim-fraction", opt.rim_fraction, "depth at the rim as a fraction of the centre depth")->capture_default_str();
+  app.add_option("--slip-raster", opt.slip_raster,
+                 "slip surface elevations: any GDAL raster, warped to the DEM's CRS (instead of --depth)");
+  app.add_option("--slip-resampling", opt.slip_resampling, "near | bilinear | cubic")->capture_default_str();
+  app.add_option("--joint-set", joint_sets,
+                 "DIP,DIPDIR,SPACING[,OFFSET]: a joint set (degrees, degrees from grid north, m, m or 'random'); repeatable")
+      ->take_all();
+  app.add_option("--joint-file", joint_file, "joint sets, one per line (format: docs/cutblocks.md)");
+  app.add_option("--joint-origin", joint_origin,
+                 "X,Y,Z: map point the joint offsets are measured from (default: the ground at the source's centre)");
+  app.add_option("--joint-seed", opt.joint_seed, "seed of the 'random' joint offsets")->capture_default_str();
+  app.add_option("--columns", opt.column_cells,
+                 "column grid every N cells (0 = none; default 1 without joint sets, none with them)");
+  app.add_option("--min-volume", opt.min_volume, "merge blocks smaller than this (m3) into a neighbour")->capture_default_str();
   app.add_option("--layers", opt.layers, "blocks per column")->capture_default_str();
   app.add_option("--material", material, "material of the blocks (a name in the BLK; default: the first)");
   app.add_option("--material-values", material_values, "define --material as DENSITY,E,NU (kg/m3, Pa, -)");
@@ -31,11 +62,33 @@ int main(int argc, char** argv) {
                "place the blocks on the terrain (base = terrain surface, --depth = thickness) instead of digging them out");
   app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of the cut blocks (m/s; default at rest)");
   app.add_option("--angular-velocity", angular_velocity, "wx,wy,wz: initial angular velocity of the cut blocks (rad/s)");
+  app.add_option("--stats", stats_path, "also write the block statistics as JSON to this file");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   return dda::run_tool(app, argc, argv, [&] {
+    const auto t0 = std::chrono::steady_clock::now();
     if (rect.empty() == source_vector.empty())
       throw dda::InputError("give exactly one of --source or --source-vector");
+    if (opt.slip_raster.empty() && depth->count() == 0)
+      throw dda::InputError("give the slip surface: --depth (a bowl) or --slip-raster");
+    if (!opt.slip_raster.empty() && depth->count() > 0)
+      throw dda::InputError("give one slip surface: --depth or --slip-raster, not both");
+    // Joint sets from the command line and the file (parsed before the BLK is read).
+    std::optional<dda::Vec3> origin_map;
+    for (size_t k = 0; k < joint_sets.size(); ++k)
+      opt.joint_sets.push_back(dda::parse_joint_set(joint_sets[k], "--joint-set"));
+    if (!joint_file.empty()) {
+      dda::JointSetList l = dda::read_joint_set_file(joint_file);
+      opt.joint_sets.insert(opt.joint_sets.end(), l.sets.begin(), l.sets.end());
+      origin_map = l.origin;
+    }
+    if (!joint_origin.empty()) origin_map = dda::parse_vec3_option(joint_origin, "--joint-origin");
+    if (origin_map && opt.joint_sets.empty()) throw dda::InputError("--joint-origin: no joint set given");
+    const dda::Vec3 v0 = velocity.empty() ? dda::Vec3::Zero() : dda::parse_vec3_option(velocity, "--velocity");
+    const dda::Vec3 w0 =
+        angular_velocity.empty() ? dda::Vec3::Zero() : dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+
     dda::Scene scene = dda::read_blk(in);
+    const auto t_read = std::chrono::steady_clock::now();
     const dda::Vec3 o = scene.geo.origin;
     if (!rect.empty()) {
       opt.xmin = rect[0] - o.x(); opt.ymin = rect[1] - o.y();
@@ -43,6 +96,7 @@ int main(int argc, char** argv) {
     } else {
       for (dda::Vec3 p : dda::read_first_polygon(source_vector)) opt.polygon.push_back(p - dda::Vec3(o.x(), o.y(), 0));
     }
+    if (origin_map) opt.joint_origin = *origin_map - o;
     opt.material = 0;
     if (!material.empty()) {
       int found = -1;
@@ -65,12 +119,52 @@ int main(int argc, char** argv) {
     const size_t before = scene.blocks.size();
     const dda::CutBlocksReport rep = dda::cut_landslide_blocks(scene, opt);
     for (size_t k = before; k < scene.blocks.size(); ++k) {
-      if (!velocity.empty()) scene.blocks[k].velocity = dda::parse_vec3_option(velocity, "--velocity");
-      if (!angular_velocity.empty())
-        scene.blocks[k].angular_velocity = dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+      scene.blocks[k].velocity = v0;
+      scene.blocks[k].angular_velocity = w0;
+    }
+    const auto t_cut = std::chrono::steady_clock::now();
+    // Statistics file first: if it cannot be written, no BLK appears either.
+    std::unique_ptr<dda::AtomicOutput> stats;
+    if (!stats_path.empty()) {
+      stats = std::make_unique<dda::AtomicOutput>(stats_path);
+      stats->stream() << "{\"blocks\": " << dda::block_stats_json(rep.stats) << ",\n \"cells\": " << rep.cells
+                      << ", \"mass_volume\": " << fmt("%.17g", rep.mass_volume) << ", \"blocks_volume\": "
+                      << fmt("%.17g", rep.volume) << ", \"slivers_merged\": " << rep.slivers_merged
+                      << ", \"isolated_slivers\": " << rep.isolated_slivers << ", \"invalid_merged\": " << rep.invalid_merged
+                      << ", \"planes_moved\": " << rep.planes_moved << ", \"joint_sets\": " << opt.joint_sets.size()
+                      << ", \"joint_planes\": " << rep.joint_planes
+                      << ", \"zero_thickness_vertices\": " << rep.zero_thickness_vertices << "}\n";
     }
     dda::write_blk_file(scene, out);
-    if (!quiet)
-      std::cerr << "cutblocks: " << rep.blocks << " blocks from " << rep.cells << " cells, volume " << rep.volume << " m3\n";
+    if (stats) stats->commit();
+    const auto t_write = std::chrono::steady_clock::now();
+    if (!quiet) {
+      auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+      for (const std::string& n : rep.notes) std::cerr << "cutblocks: note: " << n << "\n";
+      std::cerr << "cutblocks: " << rep.blocks << " blocks from " << rep.cells << " cells, volume " << rep.volume << " m3";
+      if (rep.mass_volume > 0)
+        std::cerr << " (between the surfaces " << fmt("%.10g", rep.mass_volume) << " m3, relative difference "
+                  << fmt("%.1e", std::abs(rep.volume - rep.mass_volume) / rep.mass_volume) << ")";
+      std::cerr << "\n";
+      if (rep.planes) {
+        std::cerr << "  cut by " << opt.joint_sets.size() << " joint set" << (opt.joint_sets.size() == 1 ? "" : "s") << " ("
+                  << rep.joint_planes << " planes across the source)";
+        const int cc = opt.column_cells >= 0 ? opt.column_cells : (opt.joint_sets.empty() ? 1 : 0);
+        if (cc > 0) std::cerr << " and a column grid of " << cc << " cell" << (cc == 1 ? "" : "s");
+        std::cerr << "; " << rep.slivers_merged << " blocks below " << opt.min_volume << " m3 merged into a neighbour";
+        if (rep.isolated_slivers) std::cerr << ", " << rep.isolated_slivers << " with no neighbour kept";
+        if (rep.invalid_merged)
+          std::cerr << "; " << rep.invalid_merged << " blocks with sub-millimetre faces merged into a neighbour";
+        if (rep.planes_moved)
+          std::cerr << "; " << rep.planes_moved << " planes moved by up to " << fmt("%.2g", rep.largest_move)
+                    << " m to clear the OBT's vertices";
+        if (rep.zero_thickness_vertices)
+          std::cerr << "; the slip surface reaches the ground at " << rep.zero_thickness_vertices << " vertices";
+        std::cerr << "\n";
+      }
+      std::cerr << dda::format_block_stats(rep.stats) << "\n";
+      std::cerr << "  time: read " << fmt("%.2f", secs(t0, t_read)) << " s, cut " << fmt("%.2f", secs(t_read, t_cut))
+                << " s, write " << fmt("%.2f", secs(t_cut, t_write)) << " s\n";
+    }
   });
 }

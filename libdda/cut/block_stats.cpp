@@ -1,0 +1,113 @@
+#include "cut/block_stats.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <utility>
+
+namespace dda {
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.12g", v);
+  return b;
+}
+
+}  // namespace
+
+double block_elongation(const Polyhedron& p) {
+  const MassProperties mp = mass_properties(p);
+  if (!(mp.volume > 0)) return 0;
+  Eigen::SelfAdjointEigenSolver<Mat3> es(mp.second_moments);
+  const Vec3 l = es.eigenvalues();  // ascending
+  if (!(l(0) > 0)) return 0;
+  return std::sqrt(l(2) / l(0));
+}
+
+bool is_convex(const Polyhedron& p) {
+  Vec3 lo = p.vertices[0], hi = p.vertices[0];
+  for (const Vec3& v : p.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  const double tol = 1e-9 * (hi - lo).norm();
+  // For every edge u -> v of face f, the face g that has v -> u: reflex if a vertex of g lies in
+  // front of f's plane.
+  std::vector<std::pair<std::uint64_t, int>> dir;
+  for (int f = 0; f < static_cast<int>(p.faces.size()); ++f) {
+    const auto& l = p.faces[static_cast<size_t>(f)];
+    for (size_t k = 0; k < l.size(); ++k)
+      dir.emplace_back((static_cast<std::uint64_t>(l[k]) << 32) | static_cast<std::uint32_t>(l[(k + 1) % l.size()]), f);
+  }
+  std::sort(dir.begin(), dir.end());
+  std::vector<Vec3> n(p.faces.size());
+  for (int f = 0; f < static_cast<int>(p.faces.size()); ++f) n[static_cast<size_t>(f)] = face_normal(p, f);
+  for (const auto& e : dir) {
+    const std::uint64_t rev = (e.first << 32) | (e.first >> 32);
+    auto it = std::lower_bound(dir.begin(), dir.end(), std::make_pair(rev, -1));
+    if (it == dir.end() || it->first != rev) continue;
+    const int f = e.second, h = it->second;
+    const Vec3& o = p.vertices[static_cast<size_t>(e.first >> 32)];
+    for (int v : p.faces[static_cast<size_t>(h)])
+      if (n[static_cast<size_t>(f)].dot(p.vertices[static_cast<size_t>(v)] - o) > tol) return false;
+  }
+  return true;
+}
+
+BlockStats block_statistics(const std::vector<Polyhedron>& blocks) {
+  BlockStats s;
+  s.count = static_cast<int>(blocks.size());
+  if (blocks.empty()) return s;
+  std::vector<double> vol, el;
+  vol.reserve(blocks.size());
+  el.reserve(blocks.size());
+  for (const Polyhedron& p : blocks) {
+    vol.push_back(mass_properties(p).volume);
+    el.push_back(block_elongation(p));
+    s.convex += is_convex(p) ? 1 : 0;
+    s.max_faces = std::max(s.max_faces, static_cast<int>(p.faces.size()));
+  }
+  for (double v : vol) s.volume_total += v;
+  s.volume_min = *std::min_element(vol.begin(), vol.end());
+  s.volume_max = *std::max_element(vol.begin(), vol.end());
+  s.volume_mean = s.volume_total / static_cast<double>(vol.size());
+  s.volume_median = median(vol);
+  s.elongation_min = *std::min_element(el.begin(), el.end());
+  s.elongation_max = *std::max_element(el.begin(), el.end());
+  s.elongation_median = median(el);
+  return s;
+}
+
+static std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+std::string format_block_stats(const BlockStats& s) {
+  return "  block volume (m3): min " + g3(s.volume_min) + ", median " + g3(s.volume_median) + ", mean " + g3(s.volume_mean) +
+         ", max " + g3(s.volume_max) + "\n  elongation (longest / shortest axis): min " + g3(s.elongation_min) + ", median " +
+         g3(s.elongation_median) + ", max " + g3(s.elongation_max) + "; " + std::to_string(s.convex) + " of " +
+         std::to_string(s.count) + " blocks convex, up to " + std::to_string(s.max_faces) + " faces";
+}
+
+std::string block_stats_json(const BlockStats& s) {
+  return "{\"count\": " + std::to_string(s.count) + ", \"volume_total\": " + g(s.volume_total) +
+         ", \"volume_min\": " + g(s.volume_min) + ", \"volume_median\": " + g(s.volume_median) +
+         ", \"volume_mean\": " + g(s.volume_mean) + ", \"volume_max\": " + g(s.volume_max) +
+         ", \"elongation_min\": " + g(s.elongation_min) + ", \"elongation_median\": " + g(s.elongation_median) +
+         ", \"elongation_max\": " + g(s.elongation_max) + ", \"convex\": " + std::to_string(s.convex) +
+         ", \"max_faces\": " + std::to_string(s.max_faces) + "}";
+}
+
+}  // namespace dda

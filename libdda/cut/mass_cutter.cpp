@@ -1,0 +1,1022 @@
+#include "cut/mass_cutter.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "util/error.h"
+
+namespace dda {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Face tags: what surface a face lies on. Faces with the same tag are coplanar by construction.
+enum TagKind : std::int64_t { kTop = 0, kBottom = 1, kXLine = 2, kYLine = 3, kDiag = 4, kPlane = 5 };
+constexpr int kTagShift = 56;
+std::int64_t make_tag(std::int64_t kind, std::int64_t idx) { return (kind << kTagShift) | idx; }
+int tag_kind(std::int64_t t) { return static_cast<int>(t >> kTagShift); }
+std::uint64_t plane_key(int family, long k) {
+  return (static_cast<std::uint64_t>(family) << 40) | static_cast<std::uint64_t>(k + (1LL << 39));
+}
+
+struct UnionFind {
+  std::vector<int> p;
+  explicit UnionFind(size_t n = 0) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  int add() { p.push_back(static_cast<int>(p.size())); return p.back(); }
+  int find(int x) {
+    while (p[static_cast<size_t>(x)] != x) {
+      p[static_cast<size_t>(x)] = p[static_cast<size_t>(p[static_cast<size_t>(x)])];
+      x = p[static_cast<size_t>(x)];
+    }
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a);
+    b = find(b);
+    if (a == b) return;
+    if (a < b) std::swap(a, b);
+    p[static_cast<size_t>(a)] = b;  // the smaller index is the root: deterministic
+  }
+};
+
+struct CutKey {
+  int a, b;
+  std::uint64_t plane;
+  bool operator==(const CutKey& o) const { return a == o.a && b == o.b && plane == o.plane; }
+};
+struct CutKeyHash {
+  size_t operator()(const CutKey& k) const {
+    std::uint64_t h = static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.a)) * 0x9E3779B97F4A7C15ULL;
+    h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(k.b)) + 0x632BE59BD9B4E019ULL + (h << 6) + (h >> 2);
+    h ^= k.plane * 0xC2B2AE3D27D4EB4FULL + (h << 6) + (h >> 2);
+    return static_cast<size_t>(h ^ (h >> 31));
+  }
+};
+
+struct LabelKey {
+  std::uint64_t a, b;
+  bool operator==(const LabelKey& o) const { return a == o.a && b == o.b; }
+};
+struct LabelKeyHash {
+  size_t operator()(const LabelKey& k) const {
+    std::uint64_t h = k.a * 0x9E3779B97F4A7C15ULL ^ (k.b + 0x632BE59BD9B4E019ULL + (k.a << 6) + (k.a >> 2));
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+
+// A convex piece while it is being split: face loops of global vertex ids, with tags.
+struct Piece {
+  std::vector<int> ids, off{0};
+  std::vector<std::int64_t> tag;
+  void clear() {
+    ids.clear();
+    off.assign(1, 0);
+    tag.clear();
+  }
+  int faces() const { return static_cast<int>(tag.size()); }
+  // Adds a loop, dropping repeated (welded) consecutive vertices; ignored if fewer than 3 remain.
+  void add(const int* v, int n, std::int64_t t) {
+    const size_t start = ids.size();
+    for (int i = 0; i < n; ++i)
+      if (ids.size() == start || ids.back() != v[i]) ids.push_back(v[i]);
+    while (ids.size() > start + 1 && ids.back() == ids[start]) ids.pop_back();
+    if (ids.size() - start < 3) {
+      ids.resize(start);
+      return;
+    }
+    off.push_back(static_cast<int>(ids.size()));
+    tag.push_back(t);
+  }
+};
+
+class Cutter {
+ public:
+  Cutter(const ObtGrid& g, const MassSurfaces& s, const MassCutOptions& o) : g_(g), s_(s), o_(o) {}
+  MassCutResult run();
+
+ private:
+  const ObtGrid& g_;
+  const MassSurfaces& s_;
+  const MassCutOptions& o_;
+  double eps_ = 0;  // distance within which a vertex lies on a plane
+  std::vector<Vec3> V_;
+  std::unordered_map<CutKey, int, CutKeyHash> cut_vertices_;
+  // Label dimensions: one per plane family, two for the column grid.
+  std::vector<long> kmin_;
+  // Emitted faces.
+  std::vector<int> fids_, foff_{0}, ffrag_;
+  std::vector<std::int64_t> ftag_;
+  // Fragments (convex pieces).
+  std::vector<int> frag_label_;
+  std::vector<double> frag_vol_;
+  std::unordered_map<LabelKey, int, LabelKeyHash> labels_;
+  // Split scratch.
+  std::vector<int> pn_, pp_, cap_, tmp_;
+  std::vector<std::pair<int, int>> cap_edges_;
+
+  bool in_cell(int c, int r) const {
+    return c >= 0 && r >= 0 && c < g_.ncols && r < g_.nrows && s_.cell_in[static_cast<size_t>(c) * g_.nrows + r];
+  }
+  int top_id(int v) const { return 2 * v; }
+  int bot_id(int v) const { return s_.bottom[static_cast<size_t>(v)] == s_.top[static_cast<size_t>(v)] ? 2 * v : 2 * v + 1; }
+  bool zero_thickness(int v) const { return s_.bottom[static_cast<size_t>(v)] == s_.top[static_cast<size_t>(v)]; }
+  void triangle_vertices(int t, int vv[3]) const;
+  void build_prism(int t, Piece& p) const;
+  // Tag of side i (edge i -> i+1) of triangle t: k = 0: south (y-line r), east (x-line c+1),
+  // diagonal; k = 1: diagonal, north (y-line r+1), west (x-line c).
+  std::int64_t side_tag(int t, int i) const {
+    const int cell = t / 2, k = t % 2;
+    const int c = cell / g_.nrows, r = cell % g_.nrows;
+    if (k == 0) return i == 0 ? make_tag(kYLine, r) : i == 1 ? make_tag(kXLine, c + 1) : make_tag(kDiag, cell);
+    return i == 0 ? make_tag(kDiag, cell) : i == 1 ? make_tag(kYLine, r + 1) : make_tag(kXLine, c);
+  }
+  // Plane k of a family: n . x = d0 + k spacing, moved where it passed too near an OBT vertex.
+  std::vector<std::vector<double>> dvals_;
+  double plane_value(int family, long k) const {
+    const PlaneFamily& f = o_.families[static_cast<size_t>(family)];
+    const auto& dv = dvals_[static_cast<size_t>(family)];
+    const long i = k - kmin_[static_cast<size_t>(family)];
+    if (i >= 0 && i < static_cast<long>(dv.size())) return dv[static_cast<size_t>(i)];
+    return f.d0 + static_cast<double>(k) * f.spacing;
+  }
+  void place_planes(MassCutResult& res);
+  double dist(int id, const Vec3& n, double d) const { return n.dot(V_[static_cast<size_t>(id)]) - d; }
+  int side(int id, const Vec3& n, double d) const {
+    const double s = dist(id, n, d);
+    return s > eps_ ? 1 : (s < -eps_ ? -1 : 0);
+  }
+  // Planes of a family strictly crossing the piece: k in [k0, k1] candidates.
+  void crossing_range(const Piece& p, int family, long& k0, long& k1) const;
+  bool crosses(const Piece& p, const Vec3& n, double d) const;
+  int cut_vertex(int a, int b, std::uint64_t pk, const Vec3& n, double d);
+  bool split(const Piece& in, int family, long k, Piece& neg, Piece& pos);
+  int label_of(const Piece& p);
+  int label_at(const Vec3& c);
+  double volume_of(const Piece& p) const;
+  int emit_fragment(const Piece& p, int label, int skip_mask = 0);
+};
+
+void Cutter::triangle_vertices(int t, int vv[3]) const {
+  const int cell = t / 2, k = t % 2;
+  const int c = cell / g_.nrows, r = cell % g_.nrows;
+  const int v00 = g_.vertex_id(c, r), v10 = g_.vertex_id(c + 1, r), v11 = g_.vertex_id(c + 1, r + 1),
+            v01 = g_.vertex_id(c, r + 1);
+  if (k == 0) { vv[0] = v00; vv[1] = v10; vv[2] = v11; }
+  else { vv[0] = v00; vv[1] = v11; vv[2] = v01; }
+}
+
+// The prism over triangle t: bottom, top, then the three sides (edge i -> i+1 of the triangle).
+void Cutter::build_prism(int t, Piece& p) const {
+  p.clear();
+  int vv[3];
+  triangle_vertices(t, vv);
+  const int b[3] = {bot_id(vv[0]), bot_id(vv[1]), bot_id(vv[2])};
+  const int u[3] = {top_id(vv[0]), top_id(vv[1]), top_id(vv[2])};
+  const int bottom[3] = {b[0], b[2], b[1]};
+  p.add(bottom, 3, make_tag(kBottom, t));
+  p.add(u, 3, make_tag(kTop, t));
+  // Side tags: k = 0: south (y-line r), east (x-line c+1), diagonal; k = 1: diagonal, north, west.
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    const int q[4] = {b[i], b[j], u[j], u[i]};
+    p.add(q, 4, side_tag(t, i));
+  }
+}
+
+void Cutter::crossing_range(const Piece& p, int family, long& k0, long& k1) const {
+  const PlaneFamily& f = o_.families[static_cast<size_t>(family)];
+  double lo = 1e300, hi = -1e300;
+  for (int id : p.ids) {
+    const double v = f.n.dot(V_[static_cast<size_t>(id)]);
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  k0 = static_cast<long>(std::floor((lo - f.d0) / f.spacing)) - 1;  // +-1: planes may have moved a little
+  k1 = static_cast<long>(std::ceil((hi - f.d0) / f.spacing)) + 1;
+}
+
+bool Cutter::crosses(const Piece& p, const Vec3& n, double d) const {
+  bool neg = false, pos = false;
+  for (int id : p.ids) {
+    const int s = side(id, n, d);
+    neg |= s < 0;
+    pos |= s > 0;
+    if (neg && pos) return true;
+  }
+  return false;
+}
+
+int Cutter::cut_vertex(int a, int b, std::uint64_t pk, const Vec3& n, double d) {
+  if (a > b) std::swap(a, b);
+  const CutKey key{a, b, pk};
+  auto it = cut_vertices_.find(key);
+  if (it != cut_vertices_.end()) return it->second;
+  const Vec3 A = V_[static_cast<size_t>(a)], B = V_[static_cast<size_t>(b)];
+  const double sa = n.dot(A) - d, sb = n.dot(B) - d;
+  const double t = sa / (sa - sb);
+  V_.push_back(A + t * (B - A));
+  const int id = static_cast<int>(V_.size()) - 1;
+  cut_vertices_.emplace(key, id);
+  return id;
+}
+
+// Splits a convex piece by plane k of a family into the part below (n . x < d) and above.
+// Returns false (and leaves neg/pos unspecified) when the plane does not cut it.
+bool Cutter::split(const Piece& in, int family, long k, Piece& neg, Piece& pos) {
+  const Vec3 n = o_.families[static_cast<size_t>(family)].n;
+  const double d = plane_value(family, k);
+  if (!crosses(in, n, d)) return false;
+  const std::uint64_t pk = plane_key(family, k);
+  const std::int64_t ptag = make_tag(kPlane, static_cast<std::int64_t>(pk));
+  neg.clear();
+  pos.clear();
+  cap_edges_.clear();
+  for (int f = 0; f < in.faces(); ++f) {
+    const int* loop = in.ids.data() + in.off[static_cast<size_t>(f)];
+    const int m = in.off[static_cast<size_t>(f) + 1] - in.off[static_cast<size_t>(f)];
+    pn_.clear();
+    pp_.clear();
+    bool has_neg = false, has_pos = false;
+    for (int i = 0; i < m; ++i) {
+      const int a = loop[i], b = loop[(i + 1) % m];
+      const int sa = side(a, n, d), sb = side(b, n, d);
+      has_neg |= sa < 0;
+      has_pos |= sa > 0;
+      if (sa <= 0) pn_.push_back(a);
+      if (sa >= 0) pp_.push_back(a);
+      if (sa * sb < 0) {
+        const int c = cut_vertex(a, b, pk, n, d);
+        pn_.push_back(c);
+        pp_.push_back(c);
+      }
+    }
+    const std::int64_t t = in.tag[static_cast<size_t>(f)];
+    if (!has_neg && !has_pos) {  // the face lies in the plane: it bounds the side it faces away from
+      Vec3 nf = Vec3::Zero();
+      for (int i = 0; i < m; ++i)
+        nf += V_[static_cast<size_t>(loop[i])].cross(V_[static_cast<size_t>(loop[(i + 1) % m])]);
+      (nf.dot(n) > 0 ? neg : pos).add(loop, m, t);
+      continue;
+    }
+    if (has_neg) {
+      const int before = neg.faces();
+      neg.add(pn_.data(), static_cast<int>(pn_.size()), t);
+      if (neg.faces() > before) {  // on-plane edges of the new loop are on the cap
+        const int* q = neg.ids.data() + neg.off[static_cast<size_t>(before)];
+        const int qn = neg.off[static_cast<size_t>(before) + 1] - neg.off[static_cast<size_t>(before)];
+        for (int i = 0; i < qn; ++i) {
+          const int a = q[i], b = q[(i + 1) % qn];
+          if (side(a, n, d) == 0 && side(b, n, d) == 0) cap_edges_.emplace_back(a, b);
+        }
+      }
+    }
+    if (has_pos) pos.add(pp_.data(), static_cast<int>(pp_.size()), t);
+  }
+  // The cap of the lower part: its on-plane edges reversed, chained into one loop (outward +n).
+  std::sort(cap_edges_.begin(), cap_edges_.end());
+  tmp_.clear();  // indices of edges to keep (no reverse present)
+  for (size_t i = 0; i < cap_edges_.size(); ++i) {
+    const auto rev = std::make_pair(cap_edges_[i].second, cap_edges_[i].first);
+    if (!std::binary_search(cap_edges_.begin(), cap_edges_.end(), rev)) tmp_.push_back(static_cast<int>(i));
+  }
+  cap_.clear();
+  bool chained = tmp_.size() >= 3;
+  if (chained) {
+    // next[v] = u for the reversed edge (u -> v): the cap goes v -> u.
+    std::vector<std::pair<int, int>> nxt;
+    nxt.reserve(tmp_.size());
+    for (int i : tmp_) nxt.emplace_back(cap_edges_[static_cast<size_t>(i)].second, cap_edges_[static_cast<size_t>(i)].first);
+    std::sort(nxt.begin(), nxt.end());
+    for (size_t i = 1; i < nxt.size() && chained; ++i)
+      if (nxt[i].first == nxt[i - 1].first) chained = false;  // two ways on: not a simple loop
+    if (chained) {
+      const int start = nxt[0].first;
+      int v = start;
+      for (size_t step = 0; step <= nxt.size(); ++step) {
+        cap_.push_back(v);
+        auto it = std::lower_bound(nxt.begin(), nxt.end(), std::make_pair(v, -1));
+        if (it == nxt.end() || it->first != v) { chained = false; break; }
+        v = it->second;
+        if (v == start) break;
+      }
+      if (v != start || cap_.size() != nxt.size()) chained = false;
+    }
+  }
+  if (!chained) {
+    // Fallback: every on-plane vertex, sorted by angle about +n (the cap of a convex piece is convex).
+    cap_.clear();
+    for (int f = 0; f < neg.faces(); ++f)
+      for (int i = neg.off[static_cast<size_t>(f)]; i < neg.off[static_cast<size_t>(f) + 1]; ++i)
+        if (side(neg.ids[static_cast<size_t>(i)], n, d) == 0) cap_.push_back(neg.ids[static_cast<size_t>(i)]);
+    std::sort(cap_.begin(), cap_.end());
+    cap_.erase(std::unique(cap_.begin(), cap_.end()), cap_.end());
+    if (cap_.size() < 3) return false;
+    Vec3 c = Vec3::Zero();
+    for (int id : cap_) c += V_[static_cast<size_t>(id)];
+    c /= static_cast<double>(cap_.size());
+    const Vec3 e1 = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+    const Vec3 e2 = n.cross(e1);
+    std::sort(cap_.begin(), cap_.end(), [&](int a, int b) {
+      const Vec3 pa = V_[static_cast<size_t>(a)] - c, pb = V_[static_cast<size_t>(b)] - c;
+      return std::atan2(pa.dot(e2), pa.dot(e1)) < std::atan2(pb.dot(e2), pb.dot(e1));
+    });
+  }
+  neg.add(cap_.data(), static_cast<int>(cap_.size()), ptag);
+  std::reverse(cap_.begin(), cap_.end());
+  pos.add(cap_.data(), static_cast<int>(cap_.size()), ptag);
+  return neg.faces() >= 4 && pos.faces() >= 4;
+}
+
+// A plane that passes within a small distance of a vertex of the mass (but not through it) would
+// cut off pieces with sub-millimetre faces, which are not valid polyhedra. Such a plane is moved
+// along its normal, by the smallest multiple of that distance that clears every vertex.
+void Cutter::place_planes(MassCutResult& res) {
+  const double clear = 1e-4 * g_.cell_size;
+  dvals_.assign(o_.families.size(), {});
+  std::vector<double> proj;
+  for (size_t fi = 0; fi < o_.families.size(); ++fi) {
+    const PlaneFamily& f = o_.families[fi];
+    proj.clear();
+    double hi = -1e300;
+    for (int c = 0; c < g_.ncols; ++c)
+      for (int r = 0; r < g_.nrows; ++r) {
+        if (!in_cell(c, r)) continue;
+        for (int dc = 0; dc <= 1; ++dc)
+          for (int dr = 0; dr <= 1; ++dr) {
+            const int v = g_.vertex_id(c + dc, r + dr);
+            for (int z = 0; z < 2; ++z) proj.push_back(f.n.dot(V_[static_cast<size_t>(2 * v + z)]));
+          }
+      }
+    std::sort(proj.begin(), proj.end());
+    proj.erase(std::unique(proj.begin(), proj.end()), proj.end());
+    hi = proj.back();
+    const long k1 = static_cast<long>(std::ceil((hi - f.d0) / f.spacing)) + 1;
+    auto& dv = dvals_[fi];
+    auto nearest = [&](double d) {  // distance from d to the nearest projection
+      auto it = std::lower_bound(proj.begin(), proj.end(), d);
+      double best = 1e300;
+      if (it != proj.end()) best = *it - d;
+      if (it != proj.begin()) best = std::min(best, d - *(it - 1));
+      return best;
+    };
+    for (long k = kmin_[fi]; k <= k1; ++k) {
+      const double d = f.d0 + static_cast<double>(k) * f.spacing;
+      double chosen = d;
+      const double gap = nearest(d);
+      if (gap > eps_ && gap < clear) {
+        for (int t = 1; t <= 100; ++t) {
+          if (nearest(d + t * clear) >= clear) { chosen = d + t * clear; break; }
+          if (nearest(d - t * clear) >= clear) { chosen = d - t * clear; break; }
+        }
+      }
+      if (chosen != d) {
+        ++res.planes_moved;
+        res.largest_move = std::max(res.largest_move, std::abs(chosen - d));
+      }
+      dv.push_back(chosen);
+    }
+  }
+}
+
+int Cutter::label_at(const Vec3& c) {
+  // Up to 5 dimensions of 24 bits: plane families, then the column grid.
+  std::uint64_t a = 0, b = 0;
+  int dim = 0;
+  auto put = [&](long idx) {
+    if (idx < 0 || idx >= (1L << 24)) throw InputError("cutblocks: too many planes or columns across the source (more than 16 million)");
+    if (dim < 2) a |= static_cast<std::uint64_t>(idx) << (24 * dim);
+    else b |= static_cast<std::uint64_t>(idx) << (24 * (dim - 2));
+    ++dim;
+  };
+  for (size_t f = 0; f < o_.families.size(); ++f) {
+    const PlaneFamily& pf = o_.families[f];
+    const double p = pf.n.dot(c);
+    long k = static_cast<long>(std::floor((p - pf.d0) / pf.spacing));
+    // the planes may have moved a little: step to the slab between the actual planes k and k + 1
+    while (plane_value(static_cast<int>(f), k) > p) --k;
+    while (plane_value(static_cast<int>(f), k + 1) <= p) ++k;
+    put(k - kmin_[f]);
+  }
+  if (o_.column_cells > 0) {
+    const double w = o_.column_cells * g_.cell_size;
+    put(static_cast<long>(std::floor((c.x() - g_.x0) / w)));
+    put(static_cast<long>(std::floor((c.y() - g_.y0) / w)));
+  }
+  const auto it = labels_.emplace(LabelKey{a, b}, static_cast<int>(labels_.size())).first;
+  return it->second;
+}
+
+int Cutter::label_of(const Piece& p) {
+  Vec3 c = Vec3::Zero();
+  for (int id : p.ids) c += V_[static_cast<size_t>(id)];
+  return label_at(c / static_cast<double>(p.ids.size()));
+}
+
+double Cutter::volume_of(const Piece& p) const {
+  const Vec3 o = V_[static_cast<size_t>(p.ids[0])];
+  double v = 0;
+  for (int f = 0; f < p.faces(); ++f) {
+    const int i0 = p.off[static_cast<size_t>(f)], i1 = p.off[static_cast<size_t>(f) + 1];
+    const Vec3 a = V_[static_cast<size_t>(p.ids[static_cast<size_t>(i0)])] - o;
+    for (int i = i0 + 1; i + 1 < i1; ++i)
+      v += a.dot((V_[static_cast<size_t>(p.ids[static_cast<size_t>(i)])] - o)
+                     .cross(V_[static_cast<size_t>(p.ids[static_cast<size_t>(i) + 1])] - o));
+  }
+  return v / 6;
+}
+
+// Stores the piece as a fragment; faces whose bit is set in skip_mask (by face index) are left out.
+int Cutter::emit_fragment(const Piece& p, int label, int skip_mask) {
+  const int frag = static_cast<int>(frag_label_.size());
+  frag_label_.push_back(label);
+  frag_vol_.push_back(volume_of(p));
+  for (int f = 0; f < p.faces(); ++f) {
+    if (f < 31 && (skip_mask >> f) & 1) continue;
+    fids_.insert(fids_.end(), p.ids.begin() + p.off[static_cast<size_t>(f)], p.ids.begin() + p.off[static_cast<size_t>(f) + 1]);
+    foff_.push_back(static_cast<int>(fids_.size()));
+    ftag_.push_back(p.tag[static_cast<size_t>(f)]);
+    ffrag_.push_back(frag);
+  }
+  return frag;
+}
+
+MassCutResult Cutter::run() {
+  MassCutResult res;
+  const auto t0 = Clock::now();
+  const int ntri = g_.triangle_count();
+  const int nv = g_.vertex_count();
+  if (static_cast<int>(s_.top.size()) != nv || static_cast<int>(s_.bottom.size()) != nv ||
+      static_cast<int>(s_.cell_in.size()) != g_.ncols * g_.nrows)
+    throw std::logic_error("cut_mass: surfaces do not match the grid");
+  if (o_.families.size() + (o_.column_cells > 0 ? 2 : 0) > 5)
+    throw InputError("cutblocks: at most 5 joint sets (3 with a column grid)");
+  for (const PlaneFamily& f : o_.families)
+    if (!(f.spacing > 0) || std::abs(f.n.norm() - 1) > 1e-9) throw std::logic_error("cut_mass: bad plane family");
+
+  // Vertex pool: top and bottom of every OBT vertex of the mass.
+  V_.assign(static_cast<size_t>(2) * nv, Vec3::Zero());
+  double zlo = 1e300, zhi = -1e300;
+  bool any = false;
+  for (int c = 0; c < g_.ncols; ++c)
+    for (int r = 0; r < g_.nrows; ++r) {
+      if (!in_cell(c, r)) continue;
+      for (int dc = 0; dc <= 1; ++dc)
+        for (int dr = 0; dr <= 1; ++dr) {
+          const int v = g_.vertex_id(c + dc, r + dr);
+          const double zt = s_.top[static_cast<size_t>(v)], zb = s_.bottom[static_cast<size_t>(v)];
+          if (!(zb <= zt)) throw std::logic_error("cut_mass: bottom above top");
+          V_[static_cast<size_t>(2 * v)] = Vec3(g_.vertex_x(c + dc), g_.vertex_y(r + dr), zt);
+          V_[static_cast<size_t>(2 * v + 1)] = Vec3(g_.vertex_x(c + dc), g_.vertex_y(r + dr), zb);
+          zlo = std::min(zlo, zb);
+          zhi = std::max(zhi, zt);
+          any = true;
+        }
+    }
+  if (!any) throw InputError("cutblocks: the source area selects no OBT cell");
+  eps_ = 1e-9 * std::max(g_.cell_size, zhi - zlo);
+  // Smallest plane index of each family over the mass (label offsets).
+  kmin_.clear();
+  for (const PlaneFamily& f : o_.families) {
+    double lo = 1e300;
+    for (int c = 0; c < g_.ncols; ++c)
+      for (int r = 0; r < g_.nrows; ++r) {
+        if (!in_cell(c, r)) continue;
+        for (int dc = 0; dc <= 1; ++dc)
+          for (int dr = 0; dr <= 1; ++dr)
+            for (int z = 0; z < 2; ++z) lo = std::min(lo, f.n.dot(V_[static_cast<size_t>(2 * g_.vertex_id(c + dc, r + dr) + z)]));
+      }
+    kmin_.push_back(static_cast<long>(std::floor((lo - f.d0) / f.spacing)) - 1);
+  }
+  place_planes(res);
+
+  // Pass 1: which prisms no plane crosses, and their labels.
+  std::vector<int> tri_label(static_cast<size_t>(ntri), -2);  // -2 not in the mass, -1 cut
+  std::vector<int> tri_frag(static_cast<size_t>(ntri), -1);
+  Piece prism;
+  for (int t = 0; t < ntri; ++t) {
+    const int cell = t / 2;
+    if (!s_.cell_in[static_cast<size_t>(cell)]) continue;
+    int vv[3];
+    triangle_vertices(t, vv);
+    if (zero_thickness(vv[0]) && zero_thickness(vv[1]) && zero_thickness(vv[2])) continue;
+    ++res.prisms;
+    build_prism(t, prism);
+    bool cut = false;
+    for (size_t f = 0; f < o_.families.size() && !cut; ++f) {
+      long k0, k1;
+      crossing_range(prism, static_cast<int>(f), k0, k1);
+      for (long k = k0; k <= k1 && !cut; ++k) cut = crosses(prism, o_.families[f].n, plane_value(static_cast<int>(f), k));
+    }
+    if (cut) {
+      tri_label[static_cast<size_t>(t)] = -1;
+      ++res.prisms_cut;
+    } else {
+      tri_label[static_cast<size_t>(t)] = label_of(prism);
+    }
+  }
+  // Fragment ids of the uncut prisms come first, so that neighbours can be joined as they are met.
+  {
+    int next = 0;
+    for (int t = 0; t < ntri; ++t)
+      if (tri_label[static_cast<size_t>(t)] >= 0) tri_frag[static_cast<size_t>(t)] = next++;
+    frag_label_.reserve(static_cast<size_t>(next));
+  }
+  UnionFind frag_uf(0);
+
+  // Pass 2: emit the pieces. An uncut prism leaves out its sides towards uncut prisms of the same
+  // label (those faces would cancel) and is joined to them directly.
+  auto neighbour = [&](int t, int i) -> int {  // the triangle across side i of triangle t, or -1
+    const int cell = t / 2, k = t % 2;
+    const int c = cell / g_.nrows, r = cell % g_.nrows;
+    int nc = c, nr = r, nk;
+    if (k == 0) {
+      if (i == 0) { nr = r - 1; nk = 1; }
+      else if (i == 1) { nc = c + 1; nk = 1; }
+      else return 2 * cell + 1;
+    } else {
+      if (i == 0) return 2 * cell;
+      if (i == 1) { nr = r + 1; nk = 0; }
+      else { nc = c - 1; nk = 0; }
+    }
+    if (!in_cell(nc, nr)) return -1;
+    return 2 * (nc * g_.nrows + nr) + nk;
+  };
+  std::vector<std::pair<int, int>> joins;
+  // Uncut prisms first (their fragment ids are 0..n-1 in triangle order).
+  for (int t = 0; t < ntri; ++t) {
+    const int L = tri_label[static_cast<size_t>(t)];
+    if (L < 0) continue;
+    build_prism(t, prism);
+    int mask = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int u = neighbour(t, i);
+      if (u < 0 || tri_label[static_cast<size_t>(u)] != L) continue;
+      int vv[3];
+      triangle_vertices(t, vv);
+      const int a = vv[i], b = vv[(i + 1) % 3];
+      if (zero_thickness(a) && zero_thickness(b)) continue;  // they only touch along an edge
+      // The side's face index (a side with both ends at zero thickness is dropped, shifting the rest).
+      const std::int64_t want = side_tag(t, i);
+      for (int f = 0; f < prism.faces(); ++f)
+        if (prism.tag[static_cast<size_t>(f)] == want) mask |= 1 << f;
+      if (u > t) joins.emplace_back(tri_frag[static_cast<size_t>(t)], tri_frag[static_cast<size_t>(u)]);
+    }
+    emit_fragment(prism, L, mask);
+  }
+  // Cut prisms.
+  std::vector<Piece> pieces, next_pieces;
+  Piece neg, pos;
+  for (int t = 0; t < ntri; ++t) {
+    if (tri_label[static_cast<size_t>(t)] != -1) continue;
+    pieces.resize(1);
+    build_prism(t, pieces[0]);
+    for (size_t f = 0; f < o_.families.size(); ++f) {
+      long k0, k1;
+      crossing_range(pieces[0], static_cast<int>(f), k0, k1);  // earlier splits only shrink the range
+      for (const Piece& p : pieces) {
+        long a, b;
+        crossing_range(p, static_cast<int>(f), a, b);
+        k0 = std::min(k0, a);
+        k1 = std::max(k1, b);
+      }
+      for (long k = k0; k <= k1; ++k) {
+        next_pieces.clear();
+        for (const Piece& p : pieces) {
+          if (split(p, static_cast<int>(f), k, neg, pos)) {
+            next_pieces.push_back(neg);
+            next_pieces.push_back(pos);
+          } else {
+            next_pieces.push_back(p);
+          }
+        }
+        pieces.swap(next_pieces);
+      }
+    }
+    for (const Piece& p : pieces) emit_fragment(p, label_of(p));
+  }
+  res.fragments = static_cast<long>(frag_label_.size());
+  res.seconds_split = since(t0);
+  const auto t1 = Clock::now();
+
+  // Twin faces: the same vertex set in two fragments. Within a label they cancel and join the
+  // fragments; between labels they are faces shared by two blocks.
+  const int nfaces = static_cast<int>(ftag_.size());
+  std::vector<int> twin(static_cast<size_t>(nfaces), -1);
+  {
+    std::vector<std::pair<std::uint64_t, int>> keys;
+    keys.reserve(static_cast<size_t>(nfaces) / 2);
+    std::vector<int> sorted;
+    auto sorted_ids = [&](int f, std::vector<int>& out) {
+      out.assign(fids_.begin() + foff_[static_cast<size_t>(f)], fids_.begin() + foff_[static_cast<size_t>(f) + 1]);
+      std::sort(out.begin(), out.end());
+    };
+    for (int f = 0; f < nfaces; ++f) {
+      const int kind = tag_kind(ftag_[static_cast<size_t>(f)]);
+      if (kind == kTop || kind == kBottom) continue;
+      sorted_ids(f, sorted);
+      std::uint64_t h = 1469598103934665603ULL ^ sorted.size();
+      for (int v : sorted) h = (h ^ static_cast<std::uint32_t>(v)) * 1099511628211ULL;
+      keys.emplace_back(h, f);
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<int> s1, s2;
+    for (size_t i = 0; i < keys.size();) {
+      size_t j = i + 1;
+      while (j < keys.size() && keys[j].first == keys[i].first) ++j;
+      for (size_t a = i; a < j; ++a) {
+        if (twin[static_cast<size_t>(keys[a].second)] >= 0) continue;
+        sorted_ids(keys[a].second, s1);
+        for (size_t b = a + 1; b < j; ++b) {
+          if (twin[static_cast<size_t>(keys[b].second)] >= 0) continue;
+          sorted_ids(keys[b].second, s2);
+          if (s1 != s2) continue;
+          twin[static_cast<size_t>(keys[a].second)] = keys[b].second;
+          twin[static_cast<size_t>(keys[b].second)] = keys[a].second;
+          break;
+        }
+      }
+      i = j;
+    }
+  }
+  const int nfrag = static_cast<int>(frag_label_.size());
+  frag_uf = UnionFind(static_cast<size_t>(nfrag));
+  for (const auto& j : joins) frag_uf.unite(j.first, j.second);
+  for (int f = 0; f < nfaces; ++f) {
+    const int tw = twin[static_cast<size_t>(f)];
+    if (tw > f && frag_label_[static_cast<size_t>(ffrag_[static_cast<size_t>(f)])] ==
+                      frag_label_[static_cast<size_t>(ffrag_[static_cast<size_t>(tw)])])
+      frag_uf.unite(ffrag_[static_cast<size_t>(f)], ffrag_[static_cast<size_t>(tw)]);
+  }
+  // Pieces: connected fragments of one label.
+  std::vector<int> piece_of(static_cast<size_t>(nfrag), -1);
+  std::vector<int> root_piece(static_cast<size_t>(nfrag), -1);
+  std::vector<double> piece_vol;
+  int npieces = 0;
+  for (int fr = 0; fr < nfrag; ++fr) {
+    const int root = frag_uf.find(fr);
+    int& p = root_piece[static_cast<size_t>(root)];
+    if (p < 0) {
+      p = npieces++;
+      piece_vol.push_back(0);
+    }
+    piece_of[static_cast<size_t>(fr)] = p;
+    piece_vol[static_cast<size_t>(p)] += frag_vol_[static_cast<size_t>(fr)];
+  }
+  res.pieces_before_merge = npieces;
+
+  // Face areas for the shared faces (neighbour choice of sliver merging).
+  auto face_area = [&](int f) {
+    const int i0 = foff_[static_cast<size_t>(f)], i1 = foff_[static_cast<size_t>(f) + 1];
+    const Vec3 o = V_[static_cast<size_t>(fids_[static_cast<size_t>(i0)])];
+    Vec3 n = Vec3::Zero();
+    for (int i = i0 + 1; i + 1 < i1; ++i)
+      n += (V_[static_cast<size_t>(fids_[static_cast<size_t>(i)])] - o).cross(V_[static_cast<size_t>(fids_[static_cast<size_t>(i) + 1])] - o);
+    return 0.5 * n.norm();
+  };
+  UnionFind block_uf(static_cast<size_t>(npieces));
+  // Pieces that share faces, with the shared area.
+  std::vector<std::vector<std::pair<int, double>>> adj(static_cast<size_t>(npieces));
+  for (int f = 0; f < nfaces; ++f) {
+    const int tw = twin[static_cast<size_t>(f)];
+    if (tw < 0) continue;
+    const int a = piece_of[static_cast<size_t>(ffrag_[static_cast<size_t>(f)])];
+    const int b = piece_of[static_cast<size_t>(ffrag_[static_cast<size_t>(tw)])];
+    if (a != b) adj[static_cast<size_t>(a)].emplace_back(b, face_area(f));
+  }
+  std::vector<std::vector<int>> members(static_cast<size_t>(npieces));
+  for (int p = 0; p < npieces; ++p) members[static_cast<size_t>(p)] = {p};
+  std::vector<double> vol = piece_vol;
+  // Merges the block whose root is rs into the neighbour it shares the largest face area with;
+  // false if it has no neighbour.
+  std::unordered_map<int, double> share;
+  auto merge_into_neighbour = [&](int rs) {
+    share.clear();
+    for (int m : members[static_cast<size_t>(rs)])
+      for (const auto& e : adj[static_cast<size_t>(m)]) {
+        const int rn = block_uf.find(e.first);
+        if (rn != rs) share[rn] += e.second;
+      }
+    int best = -1;
+    double best_area = -1;
+    for (const auto& kv : share)
+      if (kv.second > best_area || (kv.second == best_area && kv.first < best)) {
+        best = kv.first;
+        best_area = kv.second;
+      }
+    if (best < 0) return false;
+    block_uf.unite(rs, best);
+    const int root = block_uf.find(rs);
+    const int other = root == rs ? best : rs;
+    vol[static_cast<size_t>(root)] += vol[static_cast<size_t>(other)];
+    auto& mr = members[static_cast<size_t>(root)];
+    auto& mo = members[static_cast<size_t>(other)];
+    mr.insert(mr.end(), mo.begin(), mo.end());
+    mo.clear();
+    return true;
+  };
+  {
+    const double floor_volume = 1e-9 * g_.cell_size * g_.cell_size * g_.cell_size;  // degenerate pieces, always merged
+    const double threshold = std::max(o_.min_volume, floor_volume);
+    std::vector<int> slivers;
+    for (int p = 0; p < npieces; ++p)
+      if (piece_vol[static_cast<size_t>(p)] < threshold) slivers.push_back(p);
+    std::stable_sort(slivers.begin(), slivers.end(), [&](int a, int b) { return piece_vol[static_cast<size_t>(a)] < piece_vol[static_cast<size_t>(b)]; });
+    for (int sl : slivers) {
+      const int rs = block_uf.find(sl);
+      if (vol[static_cast<size_t>(rs)] >= threshold) continue;
+      if (merge_into_neighbour(rs)) ++res.slivers_merged;
+      else ++res.isolated_slivers;
+    }
+  }
+
+  // Assembly, then validation; a block that is not a valid polyhedron (a face of sub-millimetre
+  // size where a plane passes next to a vertex made by another plane) is merged into its
+  // neighbour and the blocks are assembled again.
+  for (int round = 0;; ++round) {
+  res.blocks.clear();
+  // Final blocks, in the order of their first piece.
+  // Final blocks, in the order of their first piece.
+  std::vector<int> block_of_piece(static_cast<size_t>(npieces), -1);
+  int nblocks = 0;
+  {
+    std::vector<int> root_block(static_cast<size_t>(npieces), -1);
+    for (int p = 0; p < npieces; ++p) {
+      int& b = root_block[static_cast<size_t>(block_uf.find(p))];
+      if (b < 0) b = nblocks++;
+      block_of_piece[static_cast<size_t>(p)] = b;
+    }
+  }
+  auto block_of_face = [&](int f) {
+    return block_of_piece[static_cast<size_t>(piece_of[static_cast<size_t>(ffrag_[static_cast<size_t>(f)])])];
+  };
+  // Faces of each block: those whose twin is not in the same block.
+  std::vector<int> bstart(static_cast<size_t>(nblocks) + 1, 0), bfaces;
+  {
+    std::vector<int> keep;
+    keep.reserve(static_cast<size_t>(nfaces));
+    for (int f = 0; f < nfaces; ++f) {
+      const int tw = twin[static_cast<size_t>(f)];
+      if (tw >= 0 && block_of_face(tw) == block_of_face(f)) continue;
+      keep.push_back(f);
+      ++bstart[static_cast<size_t>(block_of_face(f)) + 1];
+    }
+    for (int b = 0; b < nblocks; ++b) bstart[static_cast<size_t>(b) + 1] += bstart[static_cast<size_t>(b)];
+    bfaces.resize(keep.size());
+    std::vector<int> fill(bstart.begin(), bstart.end() - 1);
+    for (int f : keep) bfaces[static_cast<size_t>(fill[static_cast<size_t>(block_of_face(f))]++)] = f;
+  }
+
+  // Merge coplanar faces of each block into single polygons.
+  const double tol = 1e-9 * std::max(g_.cell_size, zhi - zlo);
+  std::vector<std::vector<std::vector<int>>> loops(static_cast<size_t>(nblocks));
+  {
+    std::vector<std::pair<std::uint64_t, int>> edges;
+    std::vector<std::pair<int, int>> dir, bnd;
+    std::vector<Vec3> fn;
+    for (int b = 0; b < nblocks; ++b) {
+      const int* F = bfaces.data() + bstart[static_cast<size_t>(b)];
+      const int nf = bstart[static_cast<size_t>(b) + 1] - bstart[static_cast<size_t>(b)];
+      auto loop_of = [&](int i, int& n) {
+        const int f = F[i];
+        n = foff_[static_cast<size_t>(f) + 1] - foff_[static_cast<size_t>(f)];
+        return fids_.data() + foff_[static_cast<size_t>(f)];
+      };
+      fn.assign(static_cast<size_t>(nf), Vec3::Zero());
+      for (int i = 0; i < nf; ++i) {
+        int n;
+        const int* l = loop_of(i, n);
+        const Vec3 o = V_[static_cast<size_t>(l[0])];
+        Vec3 s = Vec3::Zero();
+        for (int k = 1; k + 1 < n; ++k)
+          s += (V_[static_cast<size_t>(l[k])] - o).cross(V_[static_cast<size_t>(l[k + 1])] - o);
+        const double len = s.norm();
+        fn[static_cast<size_t>(i)] = len > 0 ? Vec3(s / len) : Vec3(Vec3::Zero());
+      }
+      edges.clear();
+      for (int i = 0; i < nf; ++i) {
+        int n;
+        const int* l = loop_of(i, n);
+        for (int k = 0; k < n; ++k) {
+          const int u = l[k], w = l[(k + 1) % n];
+          const std::uint64_t key = (static_cast<std::uint64_t>(std::min(u, w)) << 32) | static_cast<std::uint32_t>(std::max(u, w));
+          edges.emplace_back(key, i);
+        }
+      }
+      std::sort(edges.begin(), edges.end());
+      UnionFind uf(static_cast<size_t>(nf));
+      auto coplanar = [&](int i, int j) {
+        if (ftag_[static_cast<size_t>(F[i])] == ftag_[static_cast<size_t>(F[j])]) return true;
+        if (fn[static_cast<size_t>(i)].dot(fn[static_cast<size_t>(j)]) < 1 - 1e-12) return false;
+        for (int pass = 0; pass < 2; ++pass) {
+          const int a = pass ? j : i, c = pass ? i : j;
+          int na, nc;
+          const int* la = loop_of(a, na);
+          const int* lc = loop_of(c, nc);
+          const Vec3 o = V_[static_cast<size_t>(la[0])];
+          for (int k = 0; k < nc; ++k)
+            if (std::abs(fn[static_cast<size_t>(a)].dot(V_[static_cast<size_t>(lc[k])] - o)) > tol) return false;
+        }
+        return true;
+      };
+      for (size_t e = 0; e + 1 < edges.size();) {
+        size_t e2 = e + 1;
+        while (e2 < edges.size() && edges[e2].first == edges[e].first) ++e2;
+        if (e2 - e == 2 && edges[e].second != edges[e + 1].second && coplanar(edges[e].second, edges[e + 1].second))
+          uf.unite(edges[e].second, edges[e + 1].second);
+        e = e2;
+      }
+      std::vector<std::vector<int>> groups(static_cast<size_t>(nf));
+      for (int i = 0; i < nf; ++i) groups[static_cast<size_t>(uf.find(i))].push_back(i);
+      auto& out = loops[static_cast<size_t>(b)];
+      for (int i = 0; i < nf; ++i) {
+        const auto& grp = groups[static_cast<size_t>(i)];
+        if (grp.empty()) continue;
+        if (grp.size() == 1) {
+          int n;
+          const int* l = loop_of(grp[0], n);
+          out.emplace_back(l, l + n);
+          continue;
+        }
+        dir.clear();
+        for (int gi : grp) {
+          int n;
+          const int* l = loop_of(gi, n);
+          for (int k = 0; k < n; ++k) dir.emplace_back(l[k], l[(k + 1) % n]);
+        }
+        std::sort(dir.begin(), dir.end());
+        bnd.clear();
+        for (const auto& e : dir)
+          if (!std::binary_search(dir.begin(), dir.end(), std::make_pair(e.second, e.first))) bnd.push_back(e);
+        bool ok = bnd.size() >= 3;
+        for (size_t k = 1; k < bnd.size() && ok; ++k)
+          if (bnd[k].first == bnd[k - 1].first) ok = false;
+        std::vector<int> merged;
+        if (ok) {
+          const int start = bnd[0].first;
+          int v = start;
+          do {
+            merged.push_back(v);
+            auto it = std::lower_bound(bnd.begin(), bnd.end(), std::make_pair(v, -1));
+            if (it == bnd.end() || it->first != v) { ok = false; break; }
+            v = it->second;
+          } while (v != start && merged.size() <= bnd.size());
+          if (v != start || merged.size() != bnd.size()) ok = false;
+        }
+        if (ok) {
+          out.push_back(std::move(merged));
+        } else {
+          for (int gi : grp) {
+            int n;
+            const int* l = loop_of(gi, n);
+            out.emplace_back(l, l + n);
+          }
+        }
+      }
+    }
+  }
+
+  // Vertices on a straight edge in every block that has them are dropped (none is a corner).
+  {
+    std::vector<std::uint8_t> state(V_.size(), 0);  // 0 unseen, 1 straight so far, 2 a corner somewhere
+    std::vector<std::pair<int, int>> nb;
+    for (int b = 0; b < nblocks; ++b) {
+      nb.clear();
+      for (const auto& l : loops[static_cast<size_t>(b)])
+        for (size_t k = 0; k < l.size(); ++k) {
+          nb.emplace_back(l[k], l[(k + 1) % l.size()]);
+          nb.emplace_back(l[(k + 1) % l.size()], l[k]);
+        }
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      for (size_t i = 0; i < nb.size();) {
+        size_t j = i;
+        while (j < nb.size() && nb[j].first == nb[i].first) ++j;
+        const int v = nb[i].first;
+        bool straight = false;
+        if (j - i == 2) {
+          const Vec3 &p = V_[static_cast<size_t>(v)], &a = V_[static_cast<size_t>(nb[i].second)], &c = V_[static_cast<size_t>(nb[i + 1].second)];
+          const Vec3 u = a - p, w = c - p;
+          const double ac = (c - a).norm();
+          straight = ac > 0 && u.dot(w) < 0 && u.cross(w).norm() / ac < tol;
+        }
+        std::uint8_t& st = state[static_cast<size_t>(v)];
+        st = straight && st != 2 ? 1 : 2;
+        i = j;
+      }
+    }
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int b = 0; b < nblocks; ++b)
+        for (const auto& l : loops[static_cast<size_t>(b)]) {
+          size_t keep = 0;
+          for (int v : l) keep += state[static_cast<size_t>(v)] != 1;
+          if (keep >= 3) continue;
+          for (int v : l)
+            if (state[static_cast<size_t>(v)] == 1) {
+              state[static_cast<size_t>(v)] = 2;
+              changed = true;
+            }
+        }
+    }
+    for (auto& bl : loops)
+      for (auto& l : bl) l.erase(std::remove_if(l.begin(), l.end(), [&](int v) { return state[static_cast<size_t>(v)] == 1; }), l.end());
+  }
+
+  // Polyhedra with their own vertex numbering.
+  res.blocks.resize(static_cast<size_t>(nblocks));
+  {
+    std::vector<int> local(V_.size(), -1), touched;
+    for (int b = 0; b < nblocks; ++b) {
+      Polyhedron& P = res.blocks[static_cast<size_t>(b)];
+      touched.clear();
+      for (auto& l : loops[static_cast<size_t>(b)]) {
+        std::vector<int> face;
+        face.reserve(l.size());
+        for (int v : l) {
+          int& li = local[static_cast<size_t>(v)];
+          if (li < 0) {
+            li = static_cast<int>(P.vertices.size());
+            P.vertices.push_back(V_[static_cast<size_t>(v)]);
+            touched.push_back(v);
+          }
+          face.push_back(li);
+        }
+        P.faces.push_back(std::move(face));
+      }
+      for (int v : touched) local[static_cast<size_t>(v)] = -1;
+    }
+  }
+  loops.clear();
+  res.seconds_assemble += since(t1);
+  const auto t2 = Clock::now();
+  res.volumes.resize(res.blocks.size());
+  std::vector<int> invalid;
+  std::string first_defect;
+  for (size_t b = 0; b < res.blocks.size(); ++b) {
+    res.volumes[b] = mass_properties(res.blocks[b]).volume;
+    if (o_.validate) {
+      if (auto d = find_defect(res.blocks[b])) {
+        if (invalid.empty()) first_defect = "block " + std::to_string(b + 1) + ": " + *d;
+        invalid.push_back(static_cast<int>(b));
+        if (round < 3) continue;
+        if (const char* dbg = std::getenv("DDA_CUT_DEBUG")) {
+          std::FILE* fo = std::fopen(dbg, "w");
+          for (const Vec3& v : res.blocks[b].vertices) std::fprintf(fo, "v %.17g %.17g %.17g\n", v.x(), v.y(), v.z());
+          for (const auto& f : res.blocks[b].faces) {
+            std::fprintf(fo, "f");
+            for (int i : f) std::fprintf(fo, " %d", i + 1);
+            std::fprintf(fo, "\n");
+          }
+          std::fclose(fo);
+        }
+        throw std::runtime_error("cutblocks: internal error: block " + std::to_string(b + 1) + " is not a valid polyhedron (" + *d + ")");
+      }
+    }
+  }
+  res.seconds_validate += since(t2);
+  if (invalid.empty()) break;
+  // Block b's root piece: the block of each piece is known from this round's numbering.
+  std::vector<int> root_of_block(static_cast<size_t>(nblocks), -1);
+  for (int p = 0; p < npieces; ++p) root_of_block[static_cast<size_t>(block_of_piece[static_cast<size_t>(p)])] = block_uf.find(p);
+  for (int b : invalid) {
+    const int rs = block_uf.find(root_of_block[static_cast<size_t>(b)]);
+    if (!merge_into_neighbour(rs))
+      throw std::runtime_error("cutblocks: internal error: " + first_defect + ", and it has no neighbour to merge into");
+    ++res.invalid_merged;
+  }
+  }  // assembly rounds
+  res.mass_volume = mass_volume(g_, s_);
+  return res;
+}
+
+}  // namespace
+
+double mass_volume(const ObtGrid& g, const MassSurfaces& s) {
+  double v = 0;
+  const double a = 0.5 * g.cell_size * g.cell_size;
+  for (int c = 0; c < g.ncols; ++c)
+    for (int r = 0; r < g.nrows; ++r) {
+      if (!s.cell_in[static_cast<size_t>(c) * g.nrows + r]) continue;
+      auto d = [&](int dc, int dr) {
+        const size_t id = static_cast<size_t>(g.vertex_id(c + dc, r + dr));
+        return s.top[id] - s.bottom[id];
+      };
+      v += a * (d(0, 0) + d(1, 0) + d(1, 1)) / 3 + a * (d(0, 0) + d(1, 1) + d(0, 1)) / 3;
+    }
+  return v;
+}
+
+MassCutResult cut_mass(const ObtGrid& grid, const MassSurfaces& surfaces, const MassCutOptions& options) {
+  Cutter c(grid, surfaces, options);
+  return c.run();
+}
+
+}  // namespace dda

@@ -65,15 +65,29 @@ bool is_convex(const Polyhedron& p) {
 }
 
 BlockStats block_statistics(const std::vector<Polyhedron>& blocks) {
+  std::vector<const Polyhedron*> p;
+  for (const Polyhedron& b : blocks) p.push_back(&b);
+  return block_statistics(p);
+}
+
+BlockStats block_statistics(const std::vector<const Polyhedron*>& blocks) {
   BlockStats s;
   s.count = static_cast<int>(blocks.size());
   if (blocks.empty()) return s;
   std::vector<double> vol, el;
   vol.reserve(blocks.size());
   el.reserve(blocks.size());
-  for (const Polyhedron& p : blocks) {
-    vol.push_back(mass_properties(p).volume);
-    el.push_back(block_elongation(p));
+  for (const Polyhedron* pp : blocks) {
+    const Polyhedron& p = *pp;
+    const MassProperties mp = mass_properties(p);
+    vol.push_back(mp.volume);
+    double e = 0;
+    if (mp.volume > 0) {
+      Eigen::SelfAdjointEigenSolver<Mat3> es(mp.second_moments);
+      const Vec3 l = es.eigenvalues();
+      if (l(0) > 0) e = std::sqrt(l(2) / l(0));
+    }
+    el.push_back(e);
     s.convex += is_convex(p) ? 1 : 0;
     s.max_faces = std::max(s.max_faces, static_cast<int>(p.faces.size()));
   }

@@ -24,6 +24,7 @@ double block_elongation(const Polyhedron& p);
 bool is_convex(const Polyhedron& p);
 
 BlockStats block_statistics(const std::vector<Polyhedron>& blocks);
+BlockStats block_statistics(const std::vector<const Polyhedron*>& blocks);
 /// Two lines for the tool's summary (no trailing newline).
 std::string format_block_stats(const BlockStats& s);
 /// One JSON object (keys as in BlockStats).

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "cut/block_check.h"
 #include "util/error.h"
 
 namespace dda {
@@ -29,7 +30,8 @@ std::uint64_t plane_key(int family, long k) {
 
 struct UnionFind {
   std::vector<int> p;
-  explicit UnionFind(size_t n = 0) : p(n) { std::iota(p.begin(), p.end(), 0); }
+  UnionFind() = default;
+  explicit UnionFind(size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
   int add() { p.push_back(static_cast<int>(p.size())); return p.back(); }
   int find(int x) {
     while (p[static_cast<size_t>(x)] != x) {
@@ -340,39 +342,80 @@ bool Cutter::split(const Piece& in, int family, long k, Piece& neg, Piece& pos) 
 // along its normal, by the smallest multiple of that distance that clears every vertex.
 void Cutter::place_planes(MassCutResult& res) {
   const double clear = 1e-4 * g_.cell_size;
+  constexpr int kSteps = 100;                // moves of up to kSteps * clear
+  const double window = (kSteps + 1) * clear;  // points farther from a plane never matter to it
   dvals_.assign(o_.families.size(), {});
-  std::vector<double> proj;
   for (size_t fi = 0; fi < o_.families.size(); ++fi) {
     const PlaneFamily& f = o_.families[fi];
-    proj.clear();
     double hi = -1e300;
+    for (int c = 0; c < g_.ncols; ++c)
+      for (int r = 0; r < g_.nrows; ++r) {
+        if (!in_cell(c, r)) continue;
+        for (int dc = 0; dc <= 1; ++dc)
+          for (int dr = 0; dr <= 1; ++dr)
+            for (int z = 0; z < 2; ++z) hi = std::max(hi, f.n.dot(V_[static_cast<size_t>(2 * g_.vertex_id(c + dc, r + dr) + z)]));
+      }
+    const long k1 = static_cast<long>(std::ceil((hi - f.d0) / f.spacing)) + 1;
+    const long nk = k1 - kmin_[fi] + 1;
+    // Projections near each nominal plane: the mass's vertices ...
+    std::vector<std::vector<double>> near(static_cast<size_t>(nk));
+    auto note = [&](double p) {
+      const long ka = std::max(kmin_[fi], static_cast<long>(std::ceil((p - window - f.d0) / f.spacing)));
+      const long kb = std::min(k1, static_cast<long>(std::floor((p + window - f.d0) / f.spacing)));
+      for (long k = ka; k <= kb; ++k) near[static_cast<size_t>(k - kmin_[fi])].push_back(p);
+    };
     for (int c = 0; c < g_.ncols; ++c)
       for (int r = 0; r < g_.nrows; ++r) {
         if (!in_cell(c, r)) continue;
         for (int dc = 0; dc <= 1; ++dc)
           for (int dr = 0; dr <= 1; ++dr) {
             const int v = g_.vertex_id(c + dc, r + dr);
-            for (int z = 0; z < 2; ++z) proj.push_back(f.n.dot(V_[static_cast<size_t>(2 * v + z)]));
+            for (int z = 0; z < 2; ++z) note(f.n.dot(V_[static_cast<size_t>(2 * v + z)]));
           }
       }
-    std::sort(proj.begin(), proj.end());
-    proj.erase(std::unique(proj.begin(), proj.end()), proj.end());
-    hi = proj.back();
-    const long k1 = static_cast<long>(std::ceil((hi - f.d0) / f.spacing)) + 1;
+    // ... and the points where the planes of the sets placed before cross the prisms' edges (two
+    // planes crossing an edge a hair apart would leave a sub-millimetre face there).
+    for (size_t e = 0; e < fi; ++e) {
+      const PlaneFamily& fe = o_.families[e];
+      auto edge = [&](int a, int b) {
+        const Vec3 &A = V_[static_cast<size_t>(a)], &B = V_[static_cast<size_t>(b)];
+        const double pa = fe.n.dot(A), pb = fe.n.dot(B);
+        const long k0 = static_cast<long>(std::floor((std::min(pa, pb) - fe.d0) / fe.spacing)) - 1;
+        const long k1e = static_cast<long>(std::ceil((std::max(pa, pb) - fe.d0) / fe.spacing)) + 1;
+        for (long k = k0; k <= k1e; ++k) {
+          const double d = plane_value(static_cast<int>(e), k);
+          const double sa = pa - d, sb = pb - d;
+          if (!((sa > eps_ && sb < -eps_) || (sa < -eps_ && sb > eps_))) continue;
+          note(f.n.dot(A + (sa / (sa - sb)) * (B - A)));
+        }
+      };
+      for (int c = 0; c < g_.ncols; ++c)
+        for (int r = 0; r < g_.nrows; ++r) {
+          if (!in_cell(c, r)) continue;
+          const int q[4] = {g_.vertex_id(c, r), g_.vertex_id(c + 1, r), g_.vertex_id(c + 1, r + 1), g_.vertex_id(c, r + 1)};
+          for (int z = 0; z < 2; ++z) {
+            for (int i = 0; i < 4; ++i) edge(2 * q[i] + z, 2 * q[(i + 1) % 4] + z);  // cell edges
+            edge(2 * q[0] + z, 2 * q[2] + z);                                          // diagonal
+          }
+          for (int i = 0; i < 4; ++i) edge(2 * q[i], 2 * q[i] + 1);  // vertical edges
+        }
+    }
     auto& dv = dvals_[fi];
-    auto nearest = [&](double d) {  // distance from d to the nearest projection
-      auto it = std::lower_bound(proj.begin(), proj.end(), d);
-      double best = 1e300;
-      if (it != proj.end()) best = *it - d;
-      if (it != proj.begin()) best = std::min(best, d - *(it - 1));
-      return best;
-    };
     for (long k = kmin_[fi]; k <= k1; ++k) {
+      std::vector<double>& pts = near[static_cast<size_t>(k - kmin_[fi])];
+      std::sort(pts.begin(), pts.end());
+      auto nearest = [&](double d) {  // distance from d to the nearest point
+        auto it = std::lower_bound(pts.begin(), pts.end(), d);
+        double best = 1e300;
+        if (it != pts.end()) best = *it - d;
+        if (it != pts.begin()) best = std::min(best, d - *(it - 1));
+        return best;
+      };
       const double d = f.d0 + static_cast<double>(k) * f.spacing;
       double chosen = d;
       const double gap = nearest(d);
       if (gap > eps_ && gap < clear) {
-        for (int t = 1; t <= 100; ++t) {
+        for (int t = 1; t <= kSteps; ++t) {
           if (nearest(d + t * clear) >= clear) { chosen = d + t * clear; break; }
           if (nearest(d - t * clear) >= clear) { chosen = d - t * clear; break; }
         }
@@ -440,7 +483,7 @@ int Cutter::emit_fragment(const Piece& p, int label, int skip_mask) {
   frag_vol_.push_back(volume_of(p));
   for (int f = 0; f < p.faces(); ++f) {
     if (f < 31 && (skip_mask >> f) & 1) continue;
-    fids_.insert(fids_.end(), p.ids.begin() + p.off[static_cast<size_t>(f)], p.ids.begin() + p.off[static_cast<size_t>(f) + 1]);
+    for (int i = p.off[static_cast<size_t>(f)]; i < p.off[static_cast<size_t>(f) + 1]; ++i) fids_.push_back(p.ids[static_cast<size_t>(i)]);
     foff_.push_back(static_cast<int>(fids_.size()));
     ftag_.push_back(p.tag[static_cast<size_t>(f)]);
     ffrag_.push_back(frag);
@@ -522,6 +565,15 @@ MassCutResult Cutter::run() {
       tri_label[static_cast<size_t>(t)] = label_of(prism);
     }
   }
+  {
+    const size_t est_faces = static_cast<size_t>(2 * res.prisms + 14 * res.prisms_cut);
+    fids_.reserve(est_faces * 4);
+    foff_.reserve(est_faces + 1);
+    ftag_.reserve(est_faces);
+    ffrag_.reserve(est_faces);
+    V_.reserve(V_.size() + static_cast<size_t>(6 * res.prisms_cut));
+    cut_vertices_.reserve(static_cast<size_t>(5 * res.prisms_cut));
+  }
   // Fragment ids of the uncut prisms come first, so that neighbours can be joined as they are met.
   {
     int next = 0;
@@ -529,7 +581,7 @@ MassCutResult Cutter::run() {
       if (tri_label[static_cast<size_t>(t)] >= 0) tri_frag[static_cast<size_t>(t)] = next++;
     frag_label_.reserve(static_cast<size_t>(next));
   }
-  UnionFind frag_uf(0);
+  UnionFind frag_uf;
 
   // Pass 2: emit the pieces. An uncut prism leaves out its sides towards uncut prisms of the same
   // label (those faces would cancel) and is joined to them directly.
@@ -572,35 +624,51 @@ MassCutResult Cutter::run() {
     emit_fragment(prism, L, mask);
   }
   // Cut prisms.
-  std::vector<Piece> pieces, next_pieces;
-  Piece neg, pos;
+  // Pieces live in a pool whose vectors keep their capacity: no allocation per split.
+  std::vector<Piece> pool;
+  std::vector<int> free_slots, pieces, next_pieces;
+  auto take = [&]() {
+    if (free_slots.empty()) {
+      pool.emplace_back();
+      return static_cast<int>(pool.size()) - 1;
+    }
+    const int i = free_slots.back();
+    free_slots.pop_back();
+    return i;
+  };
   for (int t = 0; t < ntri; ++t) {
     if (tri_label[static_cast<size_t>(t)] != -1) continue;
-    pieces.resize(1);
-    build_prism(t, pieces[0]);
+    pieces.assign(1, take());
+    build_prism(t, pool[static_cast<size_t>(pieces[0])]);
     for (size_t f = 0; f < o_.families.size(); ++f) {
-      long k0, k1;
-      crossing_range(pieces[0], static_cast<int>(f), k0, k1);  // earlier splits only shrink the range
-      for (const Piece& p : pieces) {
+      long k0 = 1L << 40, k1 = -(1L << 40);
+      for (int pi : pieces) {
         long a, b;
-        crossing_range(p, static_cast<int>(f), a, b);
+        crossing_range(pool[static_cast<size_t>(pi)], static_cast<int>(f), a, b);
         k0 = std::min(k0, a);
         k1 = std::max(k1, b);
       }
       for (long k = k0; k <= k1; ++k) {
         next_pieces.clear();
-        for (const Piece& p : pieces) {
-          if (split(p, static_cast<int>(f), k, neg, pos)) {
-            next_pieces.push_back(neg);
-            next_pieces.push_back(pos);
+        for (int pi : pieces) {
+          const int a = take(), b = take();
+          if (split(pool[static_cast<size_t>(pi)], static_cast<int>(f), k, pool[static_cast<size_t>(a)], pool[static_cast<size_t>(b)])) {
+            next_pieces.push_back(a);
+            next_pieces.push_back(b);
+            free_slots.push_back(pi);
           } else {
-            next_pieces.push_back(p);
+            next_pieces.push_back(pi);
+            free_slots.push_back(a);
+            free_slots.push_back(b);
           }
         }
         pieces.swap(next_pieces);
       }
     }
-    for (const Piece& p : pieces) emit_fragment(p, label_of(p));
+    for (int pi : pieces) {
+      emit_fragment(pool[static_cast<size_t>(pi)], label_of(pool[static_cast<size_t>(pi)]));
+      free_slots.push_back(pi);
+    }
   }
   res.fragments = static_cast<long>(frag_label_.size());
   res.seconds_split = since(t0);
@@ -774,13 +842,21 @@ MassCutResult Cutter::run() {
     for (int f : keep) bfaces[static_cast<size_t>(fill[static_cast<size_t>(block_of_face(f))]++)] = f;
   }
 
-  // Merge coplanar faces of each block into single polygons.
+  // Merge coplanar faces of each block into single polygons. Loops of all blocks are stored flat:
+  // block b has loops bloop[b] .. bloop[b + 1] - 1, loop l the ids lids[loff[l] .. loff[l + 1]).
   const double tol = 1e-9 * std::max(g_.cell_size, zhi - zlo);
-  std::vector<std::vector<std::vector<int>>> loops(static_cast<size_t>(nblocks));
+  std::vector<int> lids, loff{0}, bloop{0};
+  lids.reserve(fids_.size());
+  auto push_loop = [&](const int* l, int n) {
+    for (int i = 0; i < n; ++i) lids.push_back(l[i]);
+    loff.push_back(static_cast<int>(lids.size()));
+  };
   {
     std::vector<std::pair<std::uint64_t, int>> edges;
-    std::vector<std::pair<int, int>> dir, bnd;
+    std::vector<std::pair<int, int>> dir, bnd, order;
+    std::vector<int> merged;
     std::vector<Vec3> fn;
+    UnionFind uf;
     for (int b = 0; b < nblocks; ++b) {
       const int* F = bfaces.data() + bstart[static_cast<size_t>(b)];
       const int nf = bstart[static_cast<size_t>(b) + 1] - bstart[static_cast<size_t>(b)];
@@ -794,11 +870,11 @@ MassCutResult Cutter::run() {
         int n;
         const int* l = loop_of(i, n);
         const Vec3 o = V_[static_cast<size_t>(l[0])];
-        Vec3 s = Vec3::Zero();
+        Vec3 sn = Vec3::Zero();
         for (int k = 1; k + 1 < n; ++k)
-          s += (V_[static_cast<size_t>(l[k])] - o).cross(V_[static_cast<size_t>(l[k + 1])] - o);
-        const double len = s.norm();
-        fn[static_cast<size_t>(i)] = len > 0 ? Vec3(s / len) : Vec3(Vec3::Zero());
+          sn += (V_[static_cast<size_t>(l[k])] - o).cross(V_[static_cast<size_t>(l[k + 1])] - o);
+        const double len = sn.norm();
+        fn[static_cast<size_t>(i)] = len > 0 ? Vec3(sn / len) : Vec3(Vec3::Zero());
       }
       edges.clear();
       for (int i = 0; i < nf; ++i) {
@@ -811,18 +887,19 @@ MassCutResult Cutter::run() {
         }
       }
       std::sort(edges.begin(), edges.end());
-      UnionFind uf(static_cast<size_t>(nf));
+      uf.p.resize(static_cast<size_t>(nf));
+      std::iota(uf.p.begin(), uf.p.end(), 0);
       auto coplanar = [&](int i, int j) {
         if (ftag_[static_cast<size_t>(F[i])] == ftag_[static_cast<size_t>(F[j])]) return true;
         if (fn[static_cast<size_t>(i)].dot(fn[static_cast<size_t>(j)]) < 1 - 1e-12) return false;
         for (int pass = 0; pass < 2; ++pass) {
-          const int a = pass ? j : i, c = pass ? i : j;
+          const int a2 = pass ? j : i, c = pass ? i : j;
           int na, nc;
-          const int* la = loop_of(a, na);
+          const int* la = loop_of(a2, na);
           const int* lc = loop_of(c, nc);
           const Vec3 o = V_[static_cast<size_t>(la[0])];
           for (int k = 0; k < nc; ++k)
-            if (std::abs(fn[static_cast<size_t>(a)].dot(V_[static_cast<size_t>(lc[k])] - o)) > tol) return false;
+            if (std::abs(fn[static_cast<size_t>(a2)].dot(V_[static_cast<size_t>(lc[k])] - o)) > tol) return false;
         }
         return true;
       };
@@ -833,22 +910,23 @@ MassCutResult Cutter::run() {
           uf.unite(edges[e].second, edges[e + 1].second);
         e = e2;
       }
-      std::vector<std::vector<int>> groups(static_cast<size_t>(nf));
-      for (int i = 0; i < nf; ++i) groups[static_cast<size_t>(uf.find(i))].push_back(i);
-      auto& out = loops[static_cast<size_t>(b)];
-      for (int i = 0; i < nf; ++i) {
-        const auto& grp = groups[static_cast<size_t>(i)];
-        if (grp.empty()) continue;
-        if (grp.size() == 1) {
+      order.clear();
+      for (int i = 0; i < nf; ++i) order.emplace_back(uf.find(i), i);
+      std::sort(order.begin(), order.end());
+      for (size_t g0 = 0; g0 < order.size();) {
+        size_t g1 = g0 + 1;
+        while (g1 < order.size() && order[g1].first == order[g0].first) ++g1;
+        if (g1 - g0 == 1) {
           int n;
-          const int* l = loop_of(grp[0], n);
-          out.emplace_back(l, l + n);
+          const int* l = loop_of(order[g0].second, n);
+          push_loop(l, n);
+          g0 = g1;
           continue;
         }
         dir.clear();
-        for (int gi : grp) {
+        for (size_t gi = g0; gi < g1; ++gi) {
           int n;
-          const int* l = loop_of(gi, n);
+          const int* l = loop_of(order[gi].second, n);
           for (int k = 0; k < n; ++k) dir.emplace_back(l[k], l[(k + 1) % n]);
         }
         std::sort(dir.begin(), dir.end());
@@ -858,7 +936,7 @@ MassCutResult Cutter::run() {
         bool ok = bnd.size() >= 3;
         for (size_t k = 1; k < bnd.size() && ok; ++k)
           if (bnd[k].first == bnd[k - 1].first) ok = false;
-        std::vector<int> merged;
+        merged.clear();
         if (ok) {
           const int start = bnd[0].first;
           int v = start;
@@ -871,63 +949,80 @@ MassCutResult Cutter::run() {
           if (v != start || merged.size() != bnd.size()) ok = false;
         }
         if (ok) {
-          out.push_back(std::move(merged));
+          push_loop(merged.data(), static_cast<int>(merged.size()));
         } else {
-          for (int gi : grp) {
+          for (size_t gi = g0; gi < g1; ++gi) {
             int n;
-            const int* l = loop_of(gi, n);
-            out.emplace_back(l, l + n);
+            const int* l = loop_of(order[gi].second, n);
+            push_loop(l, n);
           }
         }
+        g0 = g1;
       }
+      bloop.push_back(static_cast<int>(loff.size()) - 1);
     }
   }
+  const int nloops = static_cast<int>(loff.size()) - 1;
 
   // Vertices on a straight edge in every block that has them are dropped (none is a corner).
   {
     std::vector<std::uint8_t> state(V_.size(), 0);  // 0 unseen, 1 straight so far, 2 a corner somewhere
-    std::vector<std::pair<int, int>> nb;
+    // In a closed block, a vertex in exactly two faces has two neighbours: its predecessor and
+    // successor in either face. It is straight if it lies between them on a line.
+    std::vector<int> count(V_.size(), 0), touched;
     for (int b = 0; b < nblocks; ++b) {
-      nb.clear();
-      for (const auto& l : loops[static_cast<size_t>(b)])
-        for (size_t k = 0; k < l.size(); ++k) {
-          nb.emplace_back(l[k], l[(k + 1) % l.size()]);
-          nb.emplace_back(l[(k + 1) % l.size()], l[k]);
+      touched.clear();
+      for (int l = bloop[static_cast<size_t>(b)]; l < bloop[static_cast<size_t>(b) + 1]; ++l)
+        for (int i = loff[static_cast<size_t>(l)]; i < loff[static_cast<size_t>(l) + 1]; ++i) {
+          const int v = lids[static_cast<size_t>(i)];
+          if (count[static_cast<size_t>(v)]++ == 0) touched.push_back(v);
         }
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-      for (size_t i = 0; i < nb.size();) {
-        size_t j = i;
-        while (j < nb.size() && nb[j].first == nb[i].first) ++j;
-        const int v = nb[i].first;
-        bool straight = false;
-        if (j - i == 2) {
-          const Vec3 &p = V_[static_cast<size_t>(v)], &a = V_[static_cast<size_t>(nb[i].second)], &c = V_[static_cast<size_t>(nb[i + 1].second)];
-          const Vec3 u = a - p, w = c - p;
-          const double ac = (c - a).norm();
-          straight = ac > 0 && u.dot(w) < 0 && u.cross(w).norm() / ac < tol;
+      for (int l = bloop[static_cast<size_t>(b)]; l < bloop[static_cast<size_t>(b) + 1]; ++l) {
+        const int i0 = loff[static_cast<size_t>(l)], n = loff[static_cast<size_t>(l) + 1] - i0;
+        for (int k = 0; k < n; ++k) {
+          const int v = lids[static_cast<size_t>(i0 + k)];
+          int& cnt = count[static_cast<size_t>(v)];
+          if (cnt == 0) continue;  // decided already (from its other face)
+          std::uint8_t& st = state[static_cast<size_t>(v)];
+          bool straight = false;
+          if (cnt == 2) {
+            const Vec3& p = V_[static_cast<size_t>(v)];
+            const Vec3& a2 = V_[static_cast<size_t>(lids[static_cast<size_t>(i0 + (k + n - 1) % n)])];
+            const Vec3& c = V_[static_cast<size_t>(lids[static_cast<size_t>(i0 + (k + 1) % n)])];
+            const Vec3 u = a2 - p, w = c - p;
+            const double ac = (c - a2).norm();
+            straight = ac > 0 && u.dot(w) < 0 && u.cross(w).norm() / ac < tol;
+          }
+          st = straight && st != 2 ? 1 : 2;
+          cnt = 0;
         }
-        std::uint8_t& st = state[static_cast<size_t>(v)];
-        st = straight && st != 2 ? 1 : 2;
-        i = j;
       }
+      for (int v : touched) count[static_cast<size_t>(v)] = 0;
     }
     for (bool changed = true; changed;) {
       changed = false;
-      for (int b = 0; b < nblocks; ++b)
-        for (const auto& l : loops[static_cast<size_t>(b)]) {
-          size_t keep = 0;
-          for (int v : l) keep += state[static_cast<size_t>(v)] != 1;
-          if (keep >= 3) continue;
-          for (int v : l)
-            if (state[static_cast<size_t>(v)] == 1) {
-              state[static_cast<size_t>(v)] = 2;
-              changed = true;
-            }
-        }
+      for (int l = 0; l < nloops; ++l) {
+        int keep = 0;
+        for (int i = loff[static_cast<size_t>(l)]; i < loff[static_cast<size_t>(l) + 1]; ++i) keep += state[static_cast<size_t>(lids[static_cast<size_t>(i)])] != 1;
+        if (keep >= 3) continue;
+        for (int i = loff[static_cast<size_t>(l)]; i < loff[static_cast<size_t>(l) + 1]; ++i)
+          if (state[static_cast<size_t>(lids[static_cast<size_t>(i)])] == 1) {
+            state[static_cast<size_t>(lids[static_cast<size_t>(i)])] = 2;
+            changed = true;
+          }
+      }
     }
-    for (auto& bl : loops)
-      for (auto& l : bl) l.erase(std::remove_if(l.begin(), l.end(), [&](int v) { return state[static_cast<size_t>(v)] == 1; }), l.end());
+    // Compact the loops in place.
+    int w = 0;
+    int start = 0;
+    for (int l = 0; l < nloops; ++l) {
+      const int i1 = loff[static_cast<size_t>(l) + 1];
+      for (int i = start; i < i1; ++i)
+        if (state[static_cast<size_t>(lids[static_cast<size_t>(i)])] != 1) lids[static_cast<size_t>(w++)] = lids[static_cast<size_t>(i)];
+      start = i1;
+      loff[static_cast<size_t>(l) + 1] = w;
+    }
+    lids.resize(static_cast<size_t>(w));
   }
 
   // Polyhedra with their own vertex numbering.
@@ -937,10 +1032,14 @@ MassCutResult Cutter::run() {
     for (int b = 0; b < nblocks; ++b) {
       Polyhedron& P = res.blocks[static_cast<size_t>(b)];
       touched.clear();
-      for (auto& l : loops[static_cast<size_t>(b)]) {
+      P.faces.reserve(static_cast<size_t>(bloop[static_cast<size_t>(b) + 1] - bloop[static_cast<size_t>(b)]));
+      P.vertices.reserve(static_cast<size_t>(loff[static_cast<size_t>(bloop[static_cast<size_t>(b) + 1])] -
+                                             loff[static_cast<size_t>(bloop[static_cast<size_t>(b)])]) / 2 + 8);
+      for (int l = bloop[static_cast<size_t>(b)]; l < bloop[static_cast<size_t>(b) + 1]; ++l) {
         std::vector<int> face;
-        face.reserve(l.size());
-        for (int v : l) {
+        face.reserve(static_cast<size_t>(loff[static_cast<size_t>(l) + 1] - loff[static_cast<size_t>(l)]));
+        for (int i = loff[static_cast<size_t>(l)]; i < loff[static_cast<size_t>(l) + 1]; ++i) {
+          const int v = lids[static_cast<size_t>(i)];
           int& li = local[static_cast<size_t>(v)];
           if (li < 0) {
             li = static_cast<int>(P.vertices.size());
@@ -954,16 +1053,19 @@ MassCutResult Cutter::run() {
       for (int v : touched) local[static_cast<size_t>(v)] = -1;
     }
   }
-  loops.clear();
   res.seconds_assemble += since(t1);
   const auto t2 = Clock::now();
   res.volumes.resize(res.blocks.size());
+  size_t total_faces = 0;
+  for (const Polyhedron& P : res.blocks) total_faces += P.faces.size();
+  res.full_check = o_.check == MassCutOptions::Check::Full ||
+                   (o_.check == MassCutOptions::Check::Auto && total_faces <= 200000);
   std::vector<int> invalid;
   std::string first_defect;
   for (size_t b = 0; b < res.blocks.size(); ++b) {
     res.volumes[b] = mass_properties(res.blocks[b]).volume;
-    if (o_.validate) {
-      if (auto d = find_defect(res.blocks[b])) {
+    {
+      if (auto d = res.full_check ? find_defect(res.blocks[b]) : find_defect_basic(res.blocks[b])) {
         if (invalid.empty()) first_defect = "block " + std::to_string(b + 1) + ": " + *d;
         invalid.push_back(static_cast<int>(b));
         if (round < 3) continue;

@@ -39,7 +39,10 @@ struct MassCutOptions {
   std::vector<PlaneFamily> families;
   int column_cells = 0;    ///< > 0: also a vertical column grid every column_cells OBT cells
   double min_volume = 0;   ///< blocks below this volume (m3) are merged into a neighbour
-  bool validate = true;    ///< find_defect on every block (throws if one is invalid)
+  /// Validity check of every block (an invalid one is merged into a neighbour, see above):
+  /// Full = find_defect, Basic = find_defect_basic (cut/block_check.h: all but the face-crossing
+  /// test), Auto = Full when the blocks have at most 200,000 faces in all, else Basic.
+  enum class Check { Auto, Basic, Full } check = Check::Auto;
 };
 
 struct MassCutResult {
@@ -53,7 +56,7 @@ struct MassCutResult {
   int invalid_merged = 0;          ///< blocks merged into a neighbour because they were not valid polyhedra
   int planes_moved = 0;            ///< planes moved (by less than 1e-2 cell) to pass no OBT vertex closer than 1e-4 cell
   double largest_move = 0;         ///< the largest such move (m)
-  int convex_blocks = 0;           ///< blocks without a reflex edge
+  bool full_check = false;         ///< the blocks were checked with find_defect (else find_defect_basic)
   double seconds_split = 0, seconds_assemble = 0, seconds_validate = 0;
 };
 

@@ -249,12 +249,16 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
     }
     mo.column_cells = column_cells;
     mo.min_volume = o.min_volume;
-    mo.validate = o.validate;
+    mo.check = o.check;
     MassCutResult mr = cut_mass(g, ms, mo);
     rep.mass_volume = mr.mass_volume;
     rep.slivers_merged = mr.slivers_merged;
     rep.isolated_slivers = mr.isolated_slivers;
     rep.invalid_merged = mr.invalid_merged;
+    rep.full_check = mr.full_check;
+    rep.seconds_split = mr.seconds_split;
+    rep.seconds_assemble = mr.seconds_assemble;
+    rep.seconds_validate = mr.seconds_validate;
     rep.planes_moved = mr.planes_moved;
     rep.largest_move = mr.largest_move;
     const int width = static_cast<int>(std::to_string(mr.blocks.size()).size());
@@ -271,9 +275,11 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   }
   rep.seconds_cut = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   {
-    std::vector<Polyhedron> shapes;
-    for (size_t k = first_block; k < scene.blocks.size(); ++k) shapes.push_back(scene.blocks[k].shape);
+    const auto t_stats = std::chrono::steady_clock::now();
+    std::vector<const Polyhedron*> shapes;
+    for (size_t k = first_block; k < scene.blocks.size(); ++k) shapes.push_back(&scene.blocks[k].shape);
     rep.stats = block_statistics(shapes);
+    rep.seconds_stats = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_stats).count();
   }
 
   // 4. The scar: lower the terrain under the source and rebuild its polyhedron.

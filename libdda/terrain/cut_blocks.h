@@ -51,7 +51,7 @@ struct CutBlocksOptions {
   // none with them).
   int column_cells = -1;
   double min_volume = 0;  // blocks below this volume (m^3) are merged into a neighbour
-  bool validate = true;   // check every new block with find_defect
+  MassCutOptions::Check check = MassCutOptions::Check::Auto;  // validity check of the plane cutter's blocks
 };
 
 /// Slip surfaces closer to the ground than this (m) are taken as the ground (no thickness).
@@ -69,8 +69,10 @@ struct CutBlocksReport {
   int zero_thickness_vertices = 0;  // vertices where the slip surface reaches the ground
   std::vector<std::string> notes;   // what was done implicitly (raster warping, ...)
   std::vector<PlaneFamily> families;  // the joint planes used (model coordinates)
+  bool full_check = false;  // the blocks were checked with find_defect (else find_defect_basic)
   BlockStats stats;
   double seconds_cut = 0;
+  double seconds_split = 0, seconds_assemble = 0, seconds_validate = 0, seconds_stats = 0;
 };
 
 /// Adds the blocks to `scene` and lowers its terrain. Throws InputError if the scene has no

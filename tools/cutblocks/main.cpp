@@ -62,10 +62,18 @@ int main(int argc, char** argv) {
                "place the blocks on the terrain (base = terrain surface, --depth = thickness) instead of digging them out");
   app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of the cut blocks (m/s; default at rest)");
   app.add_option("--angular-velocity", angular_velocity, "wx,wy,wz: initial angular velocity of the cut blocks (rad/s)");
+  std::string check = "auto";
+  app.add_option("--check", check,
+                 "validity check of the cut blocks: full (find_defect), basic (all but the face-crossing test) or auto "
+                 "(full up to 200,000 faces)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "basic", "full"}));
   app.add_option("--stats", stats_path, "also write the block statistics as JSON to this file");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     const auto t0 = std::chrono::steady_clock::now();
+    opt.check = check == "full" ? dda::MassCutOptions::Check::Full
+                : check == "basic" ? dda::MassCutOptions::Check::Basic : dda::MassCutOptions::Check::Auto;
     if (rect.empty() == source_vector.empty())
       throw dda::InputError("give exactly one of --source or --source-vector");
     if (opt.slip_raster.empty() && depth->count() == 0)
@@ -153,6 +161,7 @@ int main(int argc, char** argv) {
         if (cc > 0) std::cerr << " and a column grid of " << cc << " cell" << (cc == 1 ? "" : "s");
         std::cerr << "; " << rep.slivers_merged << " blocks below " << opt.min_volume << " m3 merged into a neighbour";
         if (rep.isolated_slivers) std::cerr << ", " << rep.isolated_slivers << " with no neighbour kept";
+        std::cerr << "; checked with " << (rep.full_check ? "find_defect" : "find_defect_basic (no face-crossing test)");
         if (rep.invalid_merged)
           std::cerr << "; " << rep.invalid_merged << " blocks with sub-millimetre faces merged into a neighbour";
         if (rep.planes_moved)
@@ -164,7 +173,12 @@ int main(int argc, char** argv) {
       }
       std::cerr << dda::format_block_stats(rep.stats) << "\n";
       std::cerr << "  time: read " << fmt("%.2f", secs(t0, t_read)) << " s, cut " << fmt("%.2f", secs(t_read, t_cut))
-                << " s, write " << fmt("%.2f", secs(t_cut, t_write)) << " s\n";
+                << " s";
+      if (rep.planes)
+        std::cerr << " (split " << fmt("%.2f", rep.seconds_split) << " s, assemble " << fmt("%.2f", rep.seconds_assemble)
+                  << " s, validate " << fmt("%.2f", rep.seconds_validate) << " s, statistics " << fmt("%.2f", rep.seconds_stats)
+                  << " s)";
+      std::cerr << ", write " << fmt("%.2f", secs(t_cut, t_write)) << " s\n";
     }
   });
 }

@@ -453,3 +453,36 @@ TEST_CASE("cutblocks tool: joint sets and a slip raster to a BLK with statistics
   refused("", "--depth (a bowl) or --slip-raster");
   refused("--depth 5 --joint-set 70,0,5 --layers 2", "--layers cannot be combined with joint sets");
 }
+
+TEST_CASE("joint sets cut a mass placed on top of the terrain: the terrain is unchanged and the bowl's volume exact",
+          "[cutblocks]") {
+  Scene s = relief_scene();
+  const std::vector<double> z0 = s.terrain->z;
+  CutBlocksOptions o;
+  o.xmin = 5; o.xmax = 45; o.ymin = 5; o.ymax = 35;
+  o.depth = 6;
+  o.rim_fraction = 0.6;
+  o.on_top = true;
+  o.joint_sets = {parse_joint_set("80,100,7", "--joint-set"), parse_joint_set("0,0,2.5", "--joint-set")};  // + bedding
+  const CutBlocksReport rep = cut_landslide_blocks(s, o);
+  CHECK(s.terrain->z == z0);
+  // The bowl's thickness over the cells, triangle by triangle (as cutblocks defines it at vertices).
+  const ObtGrid& g = s.terrain->grid;
+  const double mx = 25, my = 20, ax = 20, ay = 15;
+  auto d = [&](int c, int r) {
+    const double ux = (g.vertex_x(c) - mx) / ax, uy = (g.vertex_y(r) - my) / ay;
+    return 6 * (0.6 + 0.4 * (1 - std::min(1.0, ux * ux + uy * uy)));
+  };
+  double exact = 0;
+  for (int c = 1; c <= 8; ++c)
+    for (int r = 1; r <= 6; ++r)
+      exact += 12.5 * (d(c, r) + d(c + 1, r) + d(c + 1, r + 1)) / 3 + 12.5 * (d(c, r) + d(c + 1, r + 1) + d(c, r + 1)) / 3;
+  double v = 0;
+  for (const Block& b : s.blocks) {
+    INFO(b.name);
+    REQUIRE_FALSE(find_defect(b.shape).has_value());
+    v += mass_properties(b.shape).volume;
+  }
+  CHECK(std::abs(v - exact) < 1e-9 * exact);
+  CHECK(rep.blocks > 20);  // 7 m traces across 40 m x 30 m, 3.6-6 m thick in 2.5 m beds
+}

@@ -102,21 +102,26 @@ std::optional<std::string> find_defect_basic(const Polyhedron& p) {
     for (int v : loop) used[static_cast<size_t>(v)] = 1;
   for (long long i = 0; i < nv; ++i)
     if (!used[static_cast<size_t>(i)]) return "vertex " + str(i) + " belongs to no face";
-  // Every directed edge once, and its reverse once.
-  std::vector<std::uint64_t> dir;
+  // Every directed edge once, and its reverse once: directed edges bucketed by their start.
+  std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
   for (const auto& loop : p.faces)
-    for (size_t k = 0; k < loop.size(); ++k)
-      dir.push_back((static_cast<std::uint64_t>(loop[k]) << 32) | static_cast<std::uint32_t>(loop[(k + 1) % loop.size()]));
-  std::sort(dir.begin(), dir.end());
-  for (size_t i = 0; i < dir.size(); ++i) {
-    if (i + 1 < dir.size() && dir[i + 1] == dir[i])
-      return "inconsistent orientation or non-manifold edge " + str(static_cast<long long>(dir[i] >> 32)) + "-" +
-             str(static_cast<long long>(dir[i] & 0xffffffffu));
-    const std::uint64_t rev = (dir[i] << 32) | (dir[i] >> 32);
-    if (!std::binary_search(dir.begin(), dir.end(), rev))
-      return "open: edge " + str(static_cast<long long>(dir[i] >> 32)) + "-" + str(static_cast<long long>(dir[i] & 0xffffffffu)) +
-             " belongs to 1 face";
-  }
+    for (int v : loop) ++start[static_cast<size_t>(v) + 1];
+  for (long long v = 0; v < nv; ++v) start[static_cast<size_t>(v) + 1] += start[static_cast<size_t>(v)];
+  std::vector<int> to(static_cast<size_t>(start[static_cast<size_t>(nv)])), fill(start.begin(), start.end() - 1);
+  for (const auto& loop : p.faces)
+    for (size_t k = 0; k < loop.size(); ++k) to[static_cast<size_t>(fill[static_cast<size_t>(loop[k])]++)] = loop[(k + 1) % loop.size()];
+  auto has = [&](int u, int w) {
+    int n = 0;
+    for (int i = start[static_cast<size_t>(u)]; i < start[static_cast<size_t>(u) + 1]; ++i) n += to[static_cast<size_t>(i)] == w;
+    return n;
+  };
+  for (long long u = 0; u < nv; ++u)
+    for (int i = start[static_cast<size_t>(u)]; i < start[static_cast<size_t>(u) + 1]; ++i) {
+      const int w = to[static_cast<size_t>(i)];
+      if (has(static_cast<int>(u), w) > 1)
+        return "inconsistent orientation or non-manifold edge " + str(u) + "-" + str(w);
+      if (has(w, static_cast<int>(u)) != 1) return "open: edge " + str(u) + "-" + str(w) + " belongs to 1 face";
+    }
   const double V = mass_properties(p).volume;
   if (!(std::abs(V) >= 1e-12 * L * L * L)) return "zero volume";
   if (V < 0) return "inverted: faces point inward";

@@ -41,26 +41,32 @@ bool is_convex(const Polyhedron& p) {
     hi = hi.cwiseMax(v);
   }
   const double tol = 1e-9 * (hi - lo).norm();
-  // For every edge u -> v of face f, the face g that has v -> u: reflex if a vertex of g lies in
-  // front of f's plane.
-  std::vector<std::pair<std::uint64_t, int>> dir;
+  // For every edge u -> v of face f, the face h that has v -> u: reflex if a vertex of h lies in
+  // front of f's plane. Directed edges bucketed by their start vertex.
+  const size_t nv = p.vertices.size();
+  std::vector<int> start(nv + 1, 0);
+  for (const auto& l : p.faces)
+    for (int v : l) ++start[static_cast<size_t>(v) + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::pair<int, int>> out(static_cast<size_t>(start[nv]));  // (to, face)
+  std::vector<int> fill(start.begin(), start.end() - 1);
   for (int f = 0; f < static_cast<int>(p.faces.size()); ++f) {
     const auto& l = p.faces[static_cast<size_t>(f)];
-    for (size_t k = 0; k < l.size(); ++k)
-      dir.emplace_back((static_cast<std::uint64_t>(l[k]) << 32) | static_cast<std::uint32_t>(l[(k + 1) % l.size()]), f);
+    for (size_t k = 0; k < l.size(); ++k) out[static_cast<size_t>(fill[static_cast<size_t>(l[k])]++)] = {l[(k + 1) % l.size()], f};
   }
-  std::sort(dir.begin(), dir.end());
   std::vector<Vec3> n(p.faces.size());
   for (int f = 0; f < static_cast<int>(p.faces.size()); ++f) n[static_cast<size_t>(f)] = face_normal(p, f);
-  for (const auto& e : dir) {
-    const std::uint64_t rev = (e.first << 32) | (e.first >> 32);
-    auto it = std::lower_bound(dir.begin(), dir.end(), std::make_pair(rev, -1));
-    if (it == dir.end() || it->first != rev) continue;
-    const int f = e.second, h = it->second;
-    const Vec3& o = p.vertices[static_cast<size_t>(e.first >> 32)];
-    for (int v : p.faces[static_cast<size_t>(h)])
-      if (n[static_cast<size_t>(f)].dot(p.vertices[static_cast<size_t>(v)] - o) > tol) return false;
-  }
+  for (size_t u = 0; u < nv; ++u)
+    for (int i = start[u]; i < start[u + 1]; ++i) {
+      const int w = out[static_cast<size_t>(i)].first, f = out[static_cast<size_t>(i)].second;
+      int h = -1;
+      for (int j = start[static_cast<size_t>(w)]; j < start[static_cast<size_t>(w) + 1]; ++j)
+        if (out[static_cast<size_t>(j)].first == static_cast<int>(u)) h = out[static_cast<size_t>(j)].second;
+      if (h < 0) continue;
+      const Vec3& o = p.vertices[u];
+      for (int v : p.faces[static_cast<size_t>(h)])
+        if (n[static_cast<size_t>(f)].dot(p.vertices[static_cast<size_t>(v)] - o) > tol) return false;
+    }
   return true;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
@@ -63,6 +64,44 @@ struct CutKeyHash {
   }
 };
 
+// Open-addressing hash map CutKey -> vertex id (no allocation per entry).
+class CutVertexMap {
+ public:
+  void reserve(size_t n) {
+    size_t cap = 16;
+    while (cap < 2 * n) cap <<= 1;
+    if (cap > slots_.size()) rehash(cap);
+  }
+  // The id stored for k, or -1 after reserving a slot that `set` must fill.
+  int* find_or_slot(const CutKey& k) {
+    if (2 * (size_ + 1) > slots_.size()) rehash(std::max<size_t>(16, 2 * slots_.size()));
+    size_t i = CutKeyHash{}(k) & (slots_.size() - 1);
+    while (slots_[i].value >= 0) {
+      if (slots_[i].key == k) return &slots_[i].value;
+      i = (i + 1) & (slots_.size() - 1);
+    }
+    slots_[i].key = k;
+    ++size_;
+    return &slots_[i].value;  // value -1: new
+  }
+
+ private:
+  struct Slot {
+    CutKey key{0, 0, 0};
+    int value = -1;
+  };
+  void rehash(size_t cap) {
+    std::vector<Slot> old;
+    old.swap(slots_);
+    slots_.assign(cap, Slot{});
+    size_ = 0;
+    for (const Slot& s : old)
+      if (s.value >= 0) *find_or_slot(s.key) = s.value;
+  }
+  std::vector<Slot> slots_;
+  size_t size_ = 0;
+};
+
 struct LabelKey {
   std::uint64_t a, b;
   bool operator==(const LabelKey& o) const { return a == o.a && b == o.b; }
@@ -110,7 +149,7 @@ class Cutter {
   const MassCutOptions& o_;
   double eps_ = 0;  // distance within which a vertex lies on a plane
   std::vector<Vec3> V_;
-  std::unordered_map<CutKey, int, CutKeyHash> cut_vertices_;
+  CutVertexMap cut_vertices_;
   // Label dimensions: one per plane family, two for the column grid.
   std::vector<long> kmin_;
   // Emitted faces.
@@ -122,7 +161,7 @@ class Cutter {
   std::unordered_map<LabelKey, int, LabelKeyHash> labels_;
   // Split scratch.
   std::vector<int> pn_, pp_, cap_, tmp_;
-  std::vector<std::pair<int, int>> cap_edges_;
+  std::vector<std::pair<int, int>> cap_edges_, nxt_;
 
   bool in_cell(int c, int r) const {
     return c >= 0 && r >= 0 && c < g_.ncols && r < g_.nrows && s_.cell_in[static_cast<size_t>(c) * g_.nrows + r];
@@ -218,16 +257,14 @@ bool Cutter::crosses(const Piece& p, const Vec3& n, double d) const {
 
 int Cutter::cut_vertex(int a, int b, std::uint64_t pk, const Vec3& n, double d) {
   if (a > b) std::swap(a, b);
-  const CutKey key{a, b, pk};
-  auto it = cut_vertices_.find(key);
-  if (it != cut_vertices_.end()) return it->second;
+  int* slot = cut_vertices_.find_or_slot(CutKey{a, b, pk});
+  if (*slot >= 0) return *slot;
   const Vec3 A = V_[static_cast<size_t>(a)], B = V_[static_cast<size_t>(b)];
   const double sa = n.dot(A) - d, sb = n.dot(B) - d;
   const double t = sa / (sa - sb);
   V_.push_back(A + t * (B - A));
-  const int id = static_cast<int>(V_.size()) - 1;
-  cut_vertices_.emplace(key, id);
-  return id;
+  *slot = static_cast<int>(V_.size()) - 1;
+  return *slot;
 }
 
 // Splits a convex piece by plane k of a family into the part below (n . x < d) and above.
@@ -293,8 +330,8 @@ bool Cutter::split(const Piece& in, int family, long k, Piece& neg, Piece& pos) 
   bool chained = tmp_.size() >= 3;
   if (chained) {
     // next[v] = u for the reversed edge (u -> v): the cap goes v -> u.
-    std::vector<std::pair<int, int>> nxt;
-    nxt.reserve(tmp_.size());
+    std::vector<std::pair<int, int>>& nxt = nxt_;
+    nxt.clear();
     for (int i : tmp_) nxt.emplace_back(cap_edges_[static_cast<size_t>(i)].second, cap_edges_[static_cast<size_t>(i)].first);
     std::sort(nxt.begin(), nxt.end());
     for (size_t i = 1; i < nxt.size() && chained; ++i)
@@ -494,6 +531,17 @@ int Cutter::emit_fragment(const Piece& p, int label, int skip_mask) {
 MassCutResult Cutter::run() {
   MassCutResult res;
   const auto t0 = Clock::now();
+  // Stage times on stderr with DDA_CUT_TIMES set (for the benchmark).
+  const bool show_times = std::getenv("DDA_CUT_TIMES") != nullptr;
+  auto t_stage = Clock::now();
+  std::clock_t c_stage = std::clock();
+  auto stage = [&](const char* finished) {
+    if (show_times)
+      std::fprintf(stderr, "cut_mass: %-16s %6.2f s wall %6.2f s cpu\n", finished, since(t_stage),
+                   static_cast<double>(std::clock() - c_stage) / CLOCKS_PER_SEC);
+    t_stage = Clock::now();
+    c_stage = std::clock();
+  };
   const int ntri = g_.triangle_count();
   const int nv = g_.vertex_count();
   if (static_cast<int>(s_.top.size()) != nv || static_cast<int>(s_.bottom.size()) != nv ||
@@ -540,6 +588,7 @@ MassCutResult Cutter::run() {
   }
   place_planes(res);
 
+  stage("setup");
   // Pass 1: which prisms no plane crosses, and their labels.
   std::vector<int> tri_label(static_cast<size_t>(ntri), -2);  // -2 not in the mass, -1 cut
   std::vector<int> tri_frag(static_cast<size_t>(ntri), -1);
@@ -551,18 +600,34 @@ MassCutResult Cutter::run() {
     triangle_vertices(t, vv);
     if (zero_thickness(vv[0]) && zero_thickness(vv[1]) && zero_thickness(vv[2])) continue;
     ++res.prisms;
-    build_prism(t, prism);
+    const Vec3* P[6];
+    for (int i = 0; i < 3; ++i) {
+      P[i] = &V_[static_cast<size_t>(top_id(vv[i]))];
+      P[3 + i] = &V_[static_cast<size_t>(bot_id(vv[i]))];
+    }
     bool cut = false;
     for (size_t f = 0; f < o_.families.size() && !cut; ++f) {
-      long k0, k1;
-      crossing_range(prism, static_cast<int>(f), k0, k1);
-      for (long k = k0; k <= k1 && !cut; ++k) cut = crosses(prism, o_.families[f].n, plane_value(static_cast<int>(f), k));
+      const PlaneFamily& pf = o_.families[f];
+      double pr[6], lo = 1e300, hi = -1e300;
+      for (int i = 0; i < 6; ++i) {
+        pr[i] = pf.n.dot(*P[i]);
+        lo = std::min(lo, pr[i]);
+        hi = std::max(hi, pr[i]);
+      }
+      const long k0 = static_cast<long>(std::floor((lo - pf.d0) / pf.spacing)) - 1;
+      const long k1 = static_cast<long>(std::ceil((hi - pf.d0) / pf.spacing)) + 1;
+      for (long k = k0; k <= k1 && !cut; ++k) {
+        const double d = plane_value(static_cast<int>(f), k);
+        cut = lo - d < -eps_ && hi - d > eps_;  // the same test as side() on each vertex
+      }
     }
     if (cut) {
       tri_label[static_cast<size_t>(t)] = -1;
       ++res.prisms_cut;
     } else {
-      tri_label[static_cast<size_t>(t)] = label_of(prism);
+      Vec3 c = Vec3::Zero();
+      for (int i = 0; i < 6; ++i) c += *P[i];
+      tri_label[static_cast<size_t>(t)] = label_at(c / 6.0);
     }
   }
   {
@@ -572,7 +637,7 @@ MassCutResult Cutter::run() {
     ftag_.reserve(est_faces);
     ffrag_.reserve(est_faces);
     V_.reserve(V_.size() + static_cast<size_t>(6 * res.prisms_cut));
-    cut_vertices_.reserve(static_cast<size_t>(5 * res.prisms_cut));
+    cut_vertices_.reserve(static_cast<size_t>(2 * res.prisms_cut));
   }
   // Fragment ids of the uncut prisms come first, so that neighbours can be joined as they are met.
   {
@@ -583,6 +648,7 @@ MassCutResult Cutter::run() {
   }
   UnionFind frag_uf;
 
+  stage("pass1");
   // Pass 2: emit the pieces. An uncut prism leaves out its sides towards uncut prisms of the same
   // label (those faces would cancel) and is joined to them directly.
   auto neighbour = [&](int t, int i) -> int {  // the triangle across side i of triangle t, or -1
@@ -623,6 +689,7 @@ MassCutResult Cutter::run() {
     }
     emit_fragment(prism, L, mask);
   }
+  stage("pass2-uncut");
   // Cut prisms.
   // Pieces live in a pool whose vectors keep their capacity: no allocation per split.
   std::vector<Piece> pool;
@@ -674,40 +741,57 @@ MassCutResult Cutter::run() {
   res.seconds_split = since(t0);
   const auto t1 = Clock::now();
 
+  stage("cut");
   // Twin faces: the same vertex set in two fragments. Within a label they cancel and join the
   // fragments; between labels they are faces shared by two blocks.
   const int nfaces = static_cast<int>(ftag_.size());
   std::vector<int> twin(static_cast<size_t>(nfaces), -1);
   {
-    std::vector<std::pair<std::uint64_t, int>> keys;
-    keys.reserve(static_cast<size_t>(nfaces) / 2);
-    std::vector<int> sorted;
-    auto sorted_ids = [&](int f, std::vector<int>& out) {
-      out.assign(fids_.begin() + foff_[static_cast<size_t>(f)], fids_.begin() + foff_[static_cast<size_t>(f) + 1]);
-      std::sort(out.begin(), out.end());
+    // An order-free hash of each face's vertex set (a sum of mixed ids), sorted; faces of equal
+    // hash are compared as sets.
+    auto mix = [](std::uint64_t x) {
+      x += 0x9E3779B97F4A7C15ULL;
+      x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+      x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+      return x ^ (x >> 31);
     };
+    size_t nkeys = 0;
+    for (int f = 0; f < nfaces; ++f) {
+      const int kind = tag_kind(ftag_[static_cast<size_t>(f)]);
+      nkeys += kind != kTop && kind != kBottom;
+    }
+    std::vector<std::pair<std::uint64_t, int>> keys;
+    keys.reserve(nkeys);
     for (int f = 0; f < nfaces; ++f) {
       const int kind = tag_kind(ftag_[static_cast<size_t>(f)]);
       if (kind == kTop || kind == kBottom) continue;
-      sorted_ids(f, sorted);
-      std::uint64_t h = 1469598103934665603ULL ^ sorted.size();
-      for (int v : sorted) h = (h ^ static_cast<std::uint32_t>(v)) * 1099511628211ULL;
+      const int i0 = foff_[static_cast<size_t>(f)], i1 = foff_[static_cast<size_t>(f) + 1];
+      std::uint64_t h = mix(static_cast<std::uint64_t>(i1 - i0) << 40);
+      for (int i = i0; i < i1; ++i) h += mix(static_cast<std::uint32_t>(fids_[static_cast<size_t>(i)]));
       keys.emplace_back(h, f);
     }
     std::sort(keys.begin(), keys.end());
-    std::vector<int> s1, s2;
+    auto same_set = [&](int f, int g) {
+      const int a0 = foff_[static_cast<size_t>(f)], a1 = foff_[static_cast<size_t>(f) + 1];
+      const int b0 = foff_[static_cast<size_t>(g)], b1 = foff_[static_cast<size_t>(g) + 1];
+      if (a1 - a0 != b1 - b0) return false;
+      for (int i = a0; i < a1; ++i) {  // loops have distinct vertices
+        bool found = false;
+        for (int j = b0; j < b1 && !found; ++j) found = fids_[static_cast<size_t>(j)] == fids_[static_cast<size_t>(i)];
+        if (!found) return false;
+      }
+      return true;
+    };
     for (size_t i = 0; i < keys.size();) {
       size_t j = i + 1;
       while (j < keys.size() && keys[j].first == keys[i].first) ++j;
-      for (size_t a = i; a < j; ++a) {
-        if (twin[static_cast<size_t>(keys[a].second)] >= 0) continue;
-        sorted_ids(keys[a].second, s1);
-        for (size_t b = a + 1; b < j; ++b) {
-          if (twin[static_cast<size_t>(keys[b].second)] >= 0) continue;
-          sorted_ids(keys[b].second, s2);
-          if (s1 != s2) continue;
-          twin[static_cast<size_t>(keys[a].second)] = keys[b].second;
-          twin[static_cast<size_t>(keys[b].second)] = keys[a].second;
+      for (size_t a2 = i; a2 < j; ++a2) {
+        if (twin[static_cast<size_t>(keys[a2].second)] >= 0) continue;
+        for (size_t b2 = a2 + 1; b2 < j; ++b2) {
+          if (twin[static_cast<size_t>(keys[b2].second)] >= 0) continue;
+          if (!same_set(keys[a2].second, keys[b2].second)) continue;
+          twin[static_cast<size_t>(keys[a2].second)] = keys[b2].second;
+          twin[static_cast<size_t>(keys[b2].second)] = keys[a2].second;
           break;
         }
       }
@@ -723,6 +807,7 @@ MassCutResult Cutter::run() {
                       frag_label_[static_cast<size_t>(ffrag_[static_cast<size_t>(tw)])])
       frag_uf.unite(ffrag_[static_cast<size_t>(f)], ffrag_[static_cast<size_t>(tw)]);
   }
+  stage("twins");
   // Pieces: connected fragments of one label.
   std::vector<int> piece_of(static_cast<size_t>(nfrag), -1);
   std::vector<int> root_piece(static_cast<size_t>(nfrag), -1);
@@ -805,6 +890,7 @@ MassCutResult Cutter::run() {
     }
   }
 
+  stage("pieces+slivers");
   // Assembly, then validation; a block that is not a valid polyhedron (a face of sub-millimetre
   // size where a plane passes next to a vertex made by another plane) is merged into its
   // neighbour and the blocks are assembled again.
@@ -852,8 +938,8 @@ MassCutResult Cutter::run() {
     loff.push_back(static_cast<int>(lids.size()));
   };
   {
-    std::vector<std::pair<std::uint64_t, int>> edges;
-    std::vector<std::pair<int, int>> dir, bnd, order;
+    std::vector<std::pair<int, int>> dir, bnd, order, bucket;
+    std::vector<int> local(V_.size(), -1), touched, bstart_e, fill_e;
     std::vector<int> merged;
     std::vector<Vec3> fn;
     UnionFind uf;
@@ -876,17 +962,40 @@ MassCutResult Cutter::run() {
         const double len = sn.norm();
         fn[static_cast<size_t>(i)] = len > 0 ? Vec3(sn / len) : Vec3(Vec3::Zero());
       }
-      edges.clear();
+      // Edges bucketed by their smaller end (block-local vertex numbers): the two faces of an edge
+      // meet in one small bucket, no sort.
+      touched.clear();
       for (int i = 0; i < nf; ++i) {
         int n;
         const int* l = loop_of(i, n);
         for (int k = 0; k < n; ++k) {
-          const int u = l[k], w = l[(k + 1) % n];
-          const std::uint64_t key = (static_cast<std::uint64_t>(std::min(u, w)) << 32) | static_cast<std::uint32_t>(std::max(u, w));
-          edges.emplace_back(key, i);
+          int& li = local[static_cast<size_t>(l[k])];
+          if (li < 0) {
+            li = static_cast<int>(touched.size());
+            touched.push_back(l[k]);
+          }
         }
       }
-      std::sort(edges.begin(), edges.end());
+      const int nloc = static_cast<int>(touched.size());
+      bstart_e.assign(static_cast<size_t>(nloc) + 1, 0);
+      for (int i = 0; i < nf; ++i) {
+        int n;
+        const int* l = loop_of(i, n);
+        for (int k = 0; k < n; ++k)
+          ++bstart_e[static_cast<size_t>(std::min(local[static_cast<size_t>(l[k])], local[static_cast<size_t>(l[(k + 1) % n])])) + 1];
+      }
+      for (int v = 0; v < nloc; ++v) bstart_e[static_cast<size_t>(v) + 1] += bstart_e[static_cast<size_t>(v)];
+      bucket.resize(static_cast<size_t>(bstart_e[static_cast<size_t>(nloc)]));
+      fill_e.assign(bstart_e.begin(), bstart_e.end() - 1);
+      for (int i = 0; i < nf; ++i) {
+        int n;
+        const int* l = loop_of(i, n);
+        for (int k = 0; k < n; ++k) {
+          const int a2 = local[static_cast<size_t>(l[k])], b2 = local[static_cast<size_t>(l[(k + 1) % n])];
+          bucket[static_cast<size_t>(fill_e[static_cast<size_t>(std::min(a2, b2))]++)] = {std::max(a2, b2), i};
+        }
+      }
+      for (int v : touched) local[static_cast<size_t>(v)] = -1;
       uf.p.resize(static_cast<size_t>(nf));
       std::iota(uf.p.begin(), uf.p.end(), 0);
       auto coplanar = [&](int i, int j) {
@@ -903,12 +1012,20 @@ MassCutResult Cutter::run() {
         }
         return true;
       };
-      for (size_t e = 0; e + 1 < edges.size();) {
-        size_t e2 = e + 1;
-        while (e2 < edges.size() && edges[e2].first == edges[e].first) ++e2;
-        if (e2 - e == 2 && edges[e].second != edges[e + 1].second && coplanar(edges[e].second, edges[e + 1].second))
-          uf.unite(edges[e].second, edges[e + 1].second);
-        e = e2;
+      for (int v = 0; v < nloc; ++v) {
+        const int e0 = bstart_e[static_cast<size_t>(v)], e1 = bstart_e[static_cast<size_t>(v) + 1];
+        for (int e = e0; e < e1; ++e) {
+          // the edge's other use: exactly one more entry with the same far end
+          int other = -1, uses = 0;
+          for (int e2 = e0; e2 < e1; ++e2)
+            if (bucket[static_cast<size_t>(e2)].first == bucket[static_cast<size_t>(e)].first) {
+              ++uses;
+              if (e2 > e) other = e2;
+            }
+          if (uses != 2 || other < 0) continue;
+          const int fa = bucket[static_cast<size_t>(e)].second, fb = bucket[static_cast<size_t>(other)].second;
+          if (fa != fb && coplanar(fa, fb)) uf.unite(fa, fb);
+        }
       }
       order.clear();
       for (int i = 0; i < nf; ++i) order.emplace_back(uf.find(i), i);
@@ -964,6 +1081,7 @@ MassCutResult Cutter::run() {
   }
   const int nloops = static_cast<int>(loff.size()) - 1;
 
+  stage("merge-faces");
   // Vertices on a straight edge in every block that has them are dropped (none is a corner).
   {
     std::vector<std::uint8_t> state(V_.size(), 0);  // 0 unseen, 1 straight so far, 2 a corner somewhere
@@ -1025,6 +1143,7 @@ MassCutResult Cutter::run() {
     lids.resize(static_cast<size_t>(w));
   }
 
+  stage("collinear");
   // Polyhedra with their own vertex numbering.
   res.blocks.resize(static_cast<size_t>(nblocks));
   {
@@ -1053,6 +1172,7 @@ MassCutResult Cutter::run() {
       for (int v : touched) local[static_cast<size_t>(v)] = -1;
     }
   }
+  stage("compact");
   res.seconds_assemble += since(t1);
   const auto t2 = Clock::now();
   res.volumes.resize(res.blocks.size());

@@ -285,7 +285,14 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   // 4. The scar: lower the terrain under the source and rebuild its polyhedron.
   if (!o.on_top) {
     t.z = std::move(slip);
-    t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+    // The OBT's shape depends on z only through its top vertices (terrain/obt_block.h: top
+    // vertices first, in grid order): move them instead of rebuilding 2 faces per cell.
+    if (t.shape.vertices.size() == static_cast<size_t>(g.vertex_count()) + 4 &&
+        t.shape.faces.size() == static_cast<size_t>(g.triangle_count()) + 5 && g.first_top_vertex == 0) {
+      for (size_t v = 0; v < t.z.size(); ++v) t.shape.vertices[v].z() = t.z[v];
+    } else {
+      t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+    }
   }
   return rep;
 }

@@ -3,7 +3,8 @@
 # of 10 m) whose whole area is the source, a slip-surface raster on another grid (25 m cells, so
 # it is resampled), and two steep joint sets 100 m apart: about 10^4 blocks. Prints the wall
 # time and peak memory of cutblocks (GNU time) and its own summary (stage times, block count,
-# volume check). Target (issue 17): cutting 10^4 blocks from 10^6 cells in under 30 s.
+# volume check; DDA_CUT_TIMES: wall and CPU time of each stage of the plane cutter). Target (issue 17):
+# cutting 10^4 blocks from 10^6 cells in under 30 s.
 #   bench/cutblocks_bench.sh                    # build/bin, N = 1000, spacing 100 m
 #   BIN=build-x/bin N=500 SPACING=50 bench/cutblocks_bench.sh
 #   SETS="--joint-set 80,30,100 --joint-set 75,120,100 --joint-set 10,200,15" bench/cutblocks_bench.sh
@@ -72,6 +73,7 @@ run obj2blk "$BIN/obj2blk" "$WORK/terrain.obj" -o "$WORK/terrain.blk" --default-
 # Source: the whole window but the outer ring of cells (map extent from the DEM's pixel centres).
 E=$(( N * 10 ))
 # shellcheck disable=SC2086
+export DDA_CUT_TIMES=1
 run cutblocks "$BIN/cutblocks" "$WORK/terrain.blk" -o "$WORK/site.blk" \
   --source $((1750000 + 10)) $((5910000 + 10)) $((1750000 + E - 10)) $((5910000 + E - 10)) \
   --slip-raster "$WORK/slip.tif" $SETS --min-volume "$MINVOL" --stats "$WORK/stats.json"

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 
+#include "cut/block_check.h"
 #include "cut/block_stats.h"
 #include "cut/joint_sets.h"
 #include "cut/mass_cutter.h"
@@ -485,4 +486,66 @@ TEST_CASE("joint sets cut a mass placed on top of the terrain: the terrain is un
   }
   CHECK(std::abs(v - exact) < 1e-9 * exact);
   CHECK(rep.blocks > 20);  // 7 m traces across 40 m x 30 m, 3.6-6 m thick in 2.5 m beds
+}
+
+TEST_CASE("random joint sets on rough ground: every block a valid polyhedron, the volume exact, the mass covered once",
+          "[cutblocks]") {
+  // 40 random cases (400 each with seeds 20240517 and 777 pass as well): a rough 16 x 14-cell terrain (2 m noise on a slope), a rough slip surface 1-9 m
+  // under it that reaches the ground in places, and 1-3 sets of random orientation and 1.5-6 m
+  // spacing: many planes pass near vertices, edges and each other.
+  std::mt19937 rng(20240517);
+  std::uniform_real_distribution<double> u(0, 1);
+  int pinched_blocks = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    ObtGrid g;
+    g.ncols = 16;
+    g.nrows = 14;
+    g.cell_size = 2.5;
+    MassSurfaces m;
+    m.top.resize(static_cast<size_t>(g.vertex_count()));
+    m.bottom.resize(m.top.size());
+    for (int c = 0; c <= g.ncols; ++c)
+      for (int r = 0; r <= g.nrows; ++r) {
+        const size_t v = static_cast<size_t>(g.vertex_id(c, r));
+        m.top[v] = 50 - 0.4 * g.vertex_x(c) + 2 * u(rng);
+        const double d = -1 + 10 * u(rng);
+        m.bottom[v] = d <= 0 ? m.top[v] : m.top[v] - d;
+      }
+    m.cell_in.assign(static_cast<size_t>(g.ncols) * g.nrows, 0);
+    for (int c = 2; c < 14; ++c)
+      for (int r = 2; r < 12; ++r) m.cell_in[static_cast<size_t>(c) * g.nrows + r] = u(rng) < 0.9;
+    MassCutOptions o;
+    const int nsets = 1 + static_cast<int>(3 * u(rng));
+    for (int k = 0; k < nsets; ++k)
+      o.families.push_back(family(90 * u(rng), 360 * u(rng), 1.5 + 4.5 * u(rng), Vec3(20, 17, 40), 3 * u(rng)));
+    o.min_volume = u(rng) < 0.5 ? 0.0 : 0.5;
+    o.check = MassCutOptions::Check::Full;
+    INFO("trial " << trial << ", " << nsets << " sets");
+    const MassCutResult r = cut_mass(g, m, o);
+    for (size_t b = 0; b < r.blocks.size(); ++b) {
+      INFO("block " << b << (r.pinched[b] ? " (pinched)" : ""));
+      // A block pinched to an edge of zero thickness has one vertex per sheet there; its sheets
+      // touch, which find_defect's crossing test reports, so those get the basic check.
+      if (r.pinched[b]) REQUIRE_FALSE(find_defect_basic(r.blocks[b]).has_value());
+      else REQUIRE_FALSE(find_defect(r.blocks[b]).has_value());
+    }
+    pinched_blocks += static_cast<int>(std::count(r.pinched.begin(), r.pinched.end(), 1));
+    CHECK(std::abs(sum(r.volumes) - r.mass_volume) < 1e-9 * r.mass_volume);
+    CHECK(cut_check::t_junctions(r.blocks, 1e-7) == 0);
+    auto inside = [&](const Vec3& p) {
+      const int c = static_cast<int>(std::floor(p.x() / g.cell_size)), rr = static_cast<int>(std::floor(p.y() / g.cell_size));
+      if (c < 0 || rr < 0 || c >= g.ncols || rr >= g.nrows || !m.cell_in[static_cast<size_t>(c) * g.nrows + rr]) return false;
+      const double fx = p.x() / g.cell_size - c, fy = p.y() / g.cell_size - rr;
+      auto at = [&](const std::vector<double>& z) {  // the OBT triangle's plane
+        auto Z = [&](int dc, int dr) { return z[static_cast<size_t>(g.vertex_id(c + dc, rr + dr))]; };
+        if (fx >= fy) return Z(0, 0) + fx * (Z(1, 0) - Z(0, 0)) + fy * (Z(1, 1) - Z(1, 0));
+        return Z(0, 0) + fx * (Z(1, 1) - Z(0, 1)) + fy * (Z(0, 1) - Z(0, 0));
+      };
+      return p.z() > at(m.bottom) + 1e-6 && p.z() < at(m.top) - 1e-6;
+    };
+    const cut_check::Coverage cov = cut_check::coverage(r.blocks, {Vec3(5, 5, 20), Vec3(35, 30, 60)}, inside, 300, 11 + trial);
+    CHECK(cov.in_none == 0);
+    CHECK(cov.in_several == 0);
+  }
+  CHECK(pinched_blocks > 0);  // the cases do reach the pinched configurations
 }

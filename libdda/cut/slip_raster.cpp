@@ -51,6 +51,14 @@ std::string num(double v, int decimals = 12) {
   return b;
 }
 
+// A GDAL message for our one-line errors: without the WKT it may quote, at most ~120 characters.
+std::string brief(std::string m) {
+  const size_t q = m.find(" from `");
+  if (q != std::string::npos) m.resize(q);
+  if (m.size() > 120) m = m.substr(0, 117) + "...";
+  return m.empty() ? std::string() : ": " + m;
+}
+
 std::string crs_name(const OGRSpatialReference& s) {
   const char* n = s.GetName();
   return n ? n : "unnamed CRS";
@@ -98,7 +106,7 @@ RasterSample sample_raster_at_vertices(const std::string& path, const std::strin
       std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&src_srs, &dem_srs));
       if (!ct)
         throw InputError(path + ": its CRS (" + crs_name(src_srs) + ") cannot be transformed to the DEM's (" +
-                         crs_name(dem_srs) + "): " + errs.last("no transformation"));
+                         crs_name(dem_srs) + ")" + brief(errs.last("")));
       // Where the raster lands in the DEM's CRS (for the coverage message), from its corners.
       double xs[4] = {gt[0], gt[0] + gt[1] * sx, gt[0] + gt[2] * sy, gt[0] + gt[1] * sx + gt[2] * sy};
       double ys[4] = {gt[3], gt[3] + gt[4] * sx, gt[3] + gt[5] * sy, gt[3] + gt[4] * sx + gt[5] * sy};

@@ -256,6 +256,7 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
     rep.isolated_slivers = mr.isolated_slivers;
     rep.invalid_merged = mr.invalid_merged;
     rep.full_check = mr.full_check;
+    rep.pinched_blocks = static_cast<int>(std::count(mr.pinched.begin(), mr.pinched.end(), 1));
     rep.seconds_split = mr.seconds_split;
     rep.seconds_assemble = mr.seconds_assemble;
     rep.seconds_validate = mr.seconds_validate;

@@ -64,6 +64,7 @@ struct CutBlocksReport {
   bool planes = false;     // cut by the plane cutter (joint sets, column grid, slip raster)
   int joint_planes = 0;    // planes of the joint sets that cross the mass's bounding box
   int slivers_merged = 0, isolated_slivers = 0, invalid_merged = 0;
+  int pinched_blocks = 0;     // blocks pinched to an edge (one vertex per sheet there, basic check)
   int planes_moved = 0;       // joint planes moved to pass no OBT vertex closer than 1e-4 cell
   double largest_move = 0;    // (m)
   int zero_thickness_vertices = 0;  // vertices where the slip surface reaches the ground

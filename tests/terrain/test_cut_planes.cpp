@@ -448,7 +448,14 @@ TEST_CASE("cutblocks tool: joint sets and a slip raster to a BLK with statistics
     far.y_top = 5000000;
     write_raster(far, tmp / "europe.tif");
   }
-  refused("--slip-raster '" + tmp / "europe.tif" + "'", tmp / "europe.tif" + ": ");
+  refused("--slip-raster '" + tmp / "europe.tif" + "'", tmp / "europe.tif" + ": the slip surface does not cover the source area");
+  // A local engineering CRS: no transformation to NZTM2000 exists.
+  {
+    Raster loc = half;
+    loc.crs_wkt = "LOCAL_CS[\"arbitrary local grid\",UNIT[\"metre\",1],AXIS[\"Easting\",EAST],AXIS[\"Northing\",NORTH]]";
+    write_raster(loc, tmp / "local.tif");
+  }
+  refused("--slip-raster '" + tmp / "local.tif" + "'", tmp / "local.tif" + ": its CRS (arbitrary local grid) cannot be transformed to the DEM's");
   refused("--slip-raster '" + tmp / "nothing.tif" + "'", tmp / "nothing.tif" + ": no such file");
   refused("--slip-raster '" + tmp / "slip.tif" + "' --depth 4", "--depth or --slip-raster, not both");
   refused("", "--depth (a bowl) or --slip-raster");

@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
                       << ", \"mass_volume\": " << fmt("%.17g", rep.mass_volume) << ", \"blocks_volume\": "
                       << fmt("%.17g", rep.volume) << ", \"slivers_merged\": " << rep.slivers_merged
                       << ", \"isolated_slivers\": " << rep.isolated_slivers << ", \"invalid_merged\": " << rep.invalid_merged
-                      << ", \"planes_moved\": " << rep.planes_moved << ", \"joint_sets\": " << opt.joint_sets.size()
+                      << ", \"planes_moved\": " << rep.planes_moved << ", \"pinched_blocks\": " << rep.pinched_blocks << ", \"joint_sets\": " << opt.joint_sets.size()
                       << ", \"joint_planes\": " << rep.joint_planes
                       << ", \"zero_thickness_vertices\": " << rep.zero_thickness_vertices << "}\n";
     }
@@ -162,6 +162,8 @@ int main(int argc, char** argv) {
         std::cerr << "; " << rep.slivers_merged << " blocks below " << opt.min_volume << " m3 merged into a neighbour";
         if (rep.isolated_slivers) std::cerr << ", " << rep.isolated_slivers << " with no neighbour kept";
         std::cerr << "; checked with " << (rep.full_check ? "find_defect" : "find_defect_basic (no face-crossing test)");
+        if (rep.pinched_blocks)
+          std::cerr << " (" << rep.pinched_blocks << " blocks pinched to an edge of zero thickness: without the face-crossing test)";
         if (rep.invalid_merged)
           std::cerr << "; " << rep.invalid_merged << " blocks with sub-millimetre faces merged into a neighbour";
         if (rep.planes_moved)

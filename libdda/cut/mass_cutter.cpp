@@ -281,10 +281,10 @@ int split_pinched_edges(Polyhedron& P) {
 // that keeps vertices on a straight edge (corners of a neighbour) would get a fan triangle of zero
 // area, whose normal is noise, if it started next to them: start it at a corner whose neighbours
 // are corners too, if there is one (the sharpest such).
-void start_at_corner(const std::vector<Vec3>& V, std::vector<int>& loop) {
+void start_at_corner(const std::vector<Vec3>& V, std::vector<int>& loop, std::vector<double>& sine) {
   const size_t m = loop.size();
   if (m <= 3) return;
-  std::vector<double> sine(m);
+  sine.resize(m);
   for (size_t i = 0; i < m; ++i) {
     const Vec3 a = V[static_cast<size_t>(loop[i])] - V[static_cast<size_t>(loop[(i + m - 1) % m])];
     const Vec3 b = V[static_cast<size_t>(loop[(i + 1) % m])] - V[static_cast<size_t>(loop[i])];
@@ -1102,6 +1102,7 @@ MassCutResult Cutter::run() {
   // block b has loops bloop[b] .. bloop[b + 1] - 1, loop l the ids lids[loff[l] .. loff[l + 1]).
   const double tol = 1e-9 * std::max(g_.cell_size, zhi - zlo);
   std::vector<int> lids, loff{0}, bloop{0};
+  std::vector<char> maybe_pinched(static_cast<size_t>(nblocks), 0);  // an edge of more than two faces
   lids.reserve(fids_.size());
   auto push_loop = [&](const int* l, int n) {
     for (int i = 0; i < n; ++i) lids.push_back(l[i]);
@@ -1192,6 +1193,7 @@ MassCutResult Cutter::run() {
               ++uses;
               if (e2 > e) other = e2;
             }
+          if (uses > 2) maybe_pinched[static_cast<size_t>(b)] = 1;
           if (uses != 2 || other < 0) continue;
           const int fa = bucket[static_cast<size_t>(e)].second, fb = bucket[static_cast<size_t>(other)].second;
           if (fa != fb && coplanar(fa, fb)) uf.unite(fa, fb);
@@ -1319,6 +1321,7 @@ MassCutResult Cutter::run() {
   res.pinched.assign(static_cast<size_t>(nblocks), 0);
   {
     std::vector<int> local(V_.size(), -1), touched;
+    std::vector<double> sine_scratch;
     for (int b = 0; b < nblocks; ++b) {
       Polyhedron& P = res.blocks[static_cast<size_t>(b)];
       touched.clear();
@@ -1338,11 +1341,11 @@ MassCutResult Cutter::run() {
           }
           face.push_back(li);
         }
-        start_at_corner(P.vertices, face);
+        start_at_corner(P.vertices, face, sine_scratch);
         P.faces.push_back(std::move(face));
       }
       for (int v : touched) local[static_cast<size_t>(v)] = -1;
-      const int added = split_pinched_edges(P);
+      const int added = maybe_pinched[static_cast<size_t>(b)] ? split_pinched_edges(P) : 0;
       res.pinch_copies += added;
       res.pinched[static_cast<size_t>(b)] = added > 0;
     }

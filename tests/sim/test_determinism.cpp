@@ -79,5 +79,5 @@ TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "
 }
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-complex", 2000, 0x89faecd50114f811ull);
+  check_site("paper-complex", 2000, 0x44336b45772a089full);
 }

@@ -41,6 +41,27 @@ double depth_in_terrain(const Terrain& t, const Vec3& p, double reach) {
   return best;
 }
 
+/// The points of a block that are tested against other bodies: its vertices, and the midpoints of
+/// its edges, the centres of its faces and its vertex mean. Vertices alone miss two face-aligned
+/// boxes overlapping by a slab (every vertex of each lies on the other's boundary) and exact copies.
+std::vector<Vec3> probe_points(const Polyhedron& p) {
+  std::vector<Vec3> out = p.vertices;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3& v : p.vertices) mean += v;
+  out.push_back(mean / static_cast<double>(p.vertices.size()));
+  for (const auto& loop : p.faces) {
+    Vec3 c = Vec3::Zero();
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const Vec3& a = p.vertices[static_cast<size_t>(loop[k])];
+      c += a;
+      const int b = loop[(k + 1) % loop.size()];
+      if (loop[k] < b) out.push_back(0.5 * (a + p.vertices[static_cast<size_t>(b)]));  // each edge once
+    }
+    out.push_back(c / static_cast<double>(loop.size()));
+  }
+  return out;
+}
+
 }  // namespace
 
 bool terrain_height(const Terrain& t, double x, double y, double& z) {
@@ -70,9 +91,13 @@ Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& b
                                          : "blocks " + names[i] + " and " + names[j];
   };
   std::vector<Vec3> lo(n), hi(n);
-  for (size_t i = 0; i < n; ++i) bbox(blocks[i], lo[i], hi[i]);
-  auto inside = [&](const Polyhedron& moving, size_t other, int i, int j) {
-    for (const Vec3& v : moving.vertices) {
+  std::vector<std::vector<Vec3>> probes(n);
+  for (size_t i = 0; i < n; ++i) {
+    bbox(blocks[i], lo[i], hi[i]);
+    probes[i] = probe_points(blocks[i]);
+  }
+  auto inside = [&](size_t moving, size_t other, int i, int j) {
+    for (const Vec3& v : probes[moving]) {
       if ((v.array() < lo[other].array()).any() || (v.array() > hi[other].array()).any()) continue;
       if (winding_number(blocks[other], v) < 0.5) continue;
       note(distance_to_boundary(blocks[other], v), i, j);
@@ -81,14 +106,14 @@ Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& b
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
       if ((lo[i].array() > hi[j].array()).any() || (lo[j].array() > hi[i].array()).any()) continue;
-      inside(blocks[i], j, static_cast<int>(i), static_cast<int>(j));
-      inside(blocks[j], i, static_cast<int>(i), static_cast<int>(j));
+      inside(i, j, static_cast<int>(i), static_cast<int>(j));
+      inside(j, i, static_cast<int>(i), static_cast<int>(j));
     }
   if (!terrain) return o;
   const Terrain& t = *terrain;
   const ObtGrid& g = t.grid;
   for (size_t i = 0; i < n; ++i) {
-    for (const Vec3& v : blocks[i].vertices) {
+    for (const Vec3& v : probes[i]) {
       double zs = 0;
       if (!terrain_height(t, v.x(), v.y(), zs) || v.z() >= zs || v.z() <= t.base_z) continue;
       note(depth_in_terrain(t, v, zs - v.z()), static_cast<int>(i), Overlap::kTerrainIndex);

@@ -24,14 +24,15 @@ struct Overlap {
 bool terrain_height(const Terrain& t, double x, double y, double& z);
 
 /// Deepest overlap among the blocks and with the terrain:
-///  - a block vertex inside another block: its distance to that block's boundary (block pairs
-///    whose boxes meet);
-///  - a block vertex below the terrain surface: its distance to the surface, over the top
+///  - a block point inside another block: its distance to that block's boundary (block pairs
+///    whose boxes meet); the points are its vertices, edge midpoints, face centres and vertex
+///    mean, so that face-aligned slabs and exact copies are caught;
+///  - a block point below the terrain surface: its distance to the surface, over the top
 ///    triangles within its vertical depth (the distance cannot be larger), and to the OBT's sides
 ///    and base;
 ///  - a terrain top vertex inside a block (a peak poking into a face): its distance to the block's
 ///    boundary.
-/// Vertices only: two blocks crossing edge through edge with no vertex inside are not measured.
+/// Points only: two blocks crossing edge through edge with none of these points inside are not measured.
 /// Cost per block is independent of the size of the OBT.
 Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& blocks,
                         const std::vector<std::string>& names);

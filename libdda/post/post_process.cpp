@@ -283,6 +283,13 @@ PostReport post_process(const PostOptions& opt) {
   else if (r.status != "complete")
     rep.warnings.push_back(opt.results + ": the run ended with status '" + r.status + "'");
   if (r.frames.empty()) rep.warnings.push_back(opt.results + ": no frames: only the summary and the tables are written");
+  // The run's own warnings come first in what the engineer reads: they say whether to trust it.
+  for (const ResultsWarning& w : r.warnings) {
+    std::ostringstream os;
+    os << opt.results << ": dda-run warned at t = " << w.time << " s (step " << w.step << "): " << w.code << ": "
+       << w.message;
+    rep.warnings.push_back(os.str());
+  }
 
   std::optional<Scene> scene;
   if (!opt.scene.empty()) {

@@ -15,6 +15,7 @@
 //   --min-seconds: time budget of each fast measurement (default 1 s, at least 50 calls)
 //   --plain-budget: time budget of each plain measurement (default 3 s); a plain call longer than
 //                   2 s is repeated 3 times only (1 time above 10 s)
+#include <algorithm>
 #include <Eigen/Geometry>
 #include <cstdio>
 #include <cstdlib>
@@ -50,15 +51,18 @@ bool same_contacts(const std::vector<ContactGeometry>& a, const std::vector<Cont
 int bench_blk(const std::string& blk, const std::string& ctl_from, double min_seconds) {
   const Scene scene = read_blk(blk);
   double ctl = 0;
+  std::vector<double> block_ctl;
   if (!ctl_from.empty()) {
     const RunControl rc = read_run_control(ctl_from);
-    ctl = rc.contact_tolerance > 0 ? rc.contact_tolerance : default_contact_tolerance(scene, rc.max_displacement_ratio);
+    block_ctl = block_tolerances(scene, rc);
+    ctl = *std::max_element(block_ctl.begin(), block_ctl.end());
   }
   const auto tb = bench::Clock::now();
   ContactDetector det(scene);
   const double build_s = bench::seconds_since(tb);
   DetectionSettings set;
   set.ctl = ctl;
+  set.block_ctl = block_ctl;
   std::vector<Polyhedron> cur;
   for (const Block& b : scene.blocks) cur.push_back(b.shape);
   std::vector<ContactGeometry> fast = det.detect(cur, set), plain;

@@ -126,9 +126,9 @@ Result run_case(int n, long steps, int validate_max) {
     validate_scene_for_run(scene, rc, "many_blocks");
     r.validate_s = bench::seconds_since(tv);
   }
-  ContactHooks hooks = default_contact_hooks(scene);
+  ContactHooks hooks = default_contact_hooks(scene, rc.max_displacement_ratio);
   double det_s = 0, match_s = 0;
-  ContactFinder finder = [&](const std::vector<Polyhedron>& shapes, double ctl) {
+  ContactFinder finder = [&](const std::vector<Polyhedron>& shapes, const std::vector<double>& ctl) {
     const auto t = bench::Clock::now();
     auto out = hooks.finder(shapes, ctl);
     det_s += bench::seconds_since(t);

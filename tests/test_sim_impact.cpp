@@ -38,8 +38,8 @@ Drop drop_cube(double dt, bool impact_stiffness, double g = 100, double height =
   rc.impact_stiffness = impact_stiffness;
   Simulation sim(s, rc);
   Drop d;
-  d.limit = sim.params().max_penetration;
-  d.impact_target = sim.params().impact_penetration;
+  d.limit = sim.params().max_penetration_ratio * sim.contact_tolerance();
+  d.impact_target = impact_stiffness ? 0.5 * d.limit : 0.0;
   d.impact_energy = 2000 * g * height;
   const double e0 = sim.energies().total();
   while (!sim.finished()) {

@@ -55,9 +55,13 @@ TEST_CASE("Rodrigues rotation matrix is orthonormal and matches single-axis rota
   CHECK(rotation_matrix(Vec3::Zero()) == Mat3::Identity());
 }
 
-TEST_CASE("a free block spun 10 full turns about a skewed axis keeps volume and edge lengths", "[sim]") {
+TEST_CASE("a free block spun 10 turns about a skewed axis keeps volume, edge lengths and angular momentum", "[sim]") {
   // Physical fact: a rigid rotation preserves volume and lengths. The printed eq. (4) loses volume
-  // about a skewed axis; the exact (Rodrigues) update must keep both within 1e-9 relative.
+  // about a skewed axis; the exact (Rodrigues) update must keep both within 1e-9 relative. With no
+  // torque the angular momentum I w is constant; about a skew axis of a 1 x 2 x 3 box (three
+  // different moments) the spin axis therefore wanders (it is not a principal axis), while I w
+  // stays where it was and the kinetic energy 1/2 w.I w within 0.1 % (at 0.063 rad per step;
+  // keeping w fixed instead turned I w away, and rotating about w0 alone gained 45 % energy).
   Scene s = table1_scene(10);
   s.blocks.push_back({"b", 0, box(Vec3(0, 0, 0), Vec3(1, 2, 3))});
   RunControl rc;
@@ -74,7 +78,22 @@ TEST_CASE("a free block spun 10 full turns about a skewed axis keeps volume and 
   const double V0 = blocks[0].mass.volume;
   const std::vector<double> L0 = edge_lengths(blocks[0].shape);
   const Vec3 c0 = blocks[0].mass.centroid;
-  while (!sim.finished()) sim.step();
+  auto inertia = [](const BlockState& b) {
+    const Mat3 S = b.density * b.mass.second_moments;
+    return Mat3(S.trace() * Mat3::Identity() - 0.5 * (S + S.transpose()));
+  };
+  const Vec3 Lw0 = inertia(blocks[0]) * blocks[0].velocity.segment<3>(3);
+  const double K0 = 0.5 * blocks[0].velocity.segment<3>(3).dot(Lw0);
+  double worst_L = 0, worst_K = 0, kmin = 1e9, kmax = 0;
+  while (!sim.finished()) {
+    sim.step();
+    const BlockState& b = sim.blocks()[0];
+    const Vec3 w = b.velocity.segment<3>(3);
+    worst_L = std::max(worst_L, (inertia(b) * w - Lw0).norm() / Lw0.norm());
+    worst_K = std::max(worst_K, std::fabs(0.5 * w.dot(inertia(b) * w) / K0 - 1));
+    kmin = std::min(kmin, 0.5 * w.dot(inertia(b) * w) / K0); kmax = std::max(kmax, 0.5 * w.dot(inertia(b) * w) / K0);
+  }
+  CAPTURE(kmin, kmax);
   const BlockState& b = sim.blocks()[0];
   CHECK(std::fabs(b.mass.volume / V0 - 1) < 1e-9);
   const std::vector<double> L = edge_lengths(b.shape);
@@ -84,10 +103,31 @@ TEST_CASE("a free block spun 10 full turns about a skewed axis keeps volume and 
   CHECK(worst < 1e-9);
   CHECK((b.mass.centroid - c0).norm() < 1e-9);
   CHECK(sim.time() == Approx(10.0).epsilon(1e-12));
-  // 10 full turns: back to the start orientation
-  const Vec3 total = rotation_vector(b.rotation);
-  CHECK(total.norm() < 1e-6);
-  CHECK(b.velocity.segment<3>(3).isApprox(omega * axis, 1e-9));
+  CAPTURE(worst_L, worst_K);
+  CHECK(worst_L < 1e-9);
+  CHECK(worst_K < 1e-3);
+  // it precesses: the spin is no longer about the start axis
+  CHECK(!b.velocity.segment<3>(3).isApprox(omega * axis, 1e-3));
+}
+
+TEST_CASE("a free block spun 10 full turns about a principal axis comes back to its start", "[sim]") {
+  // Physical fact: about a principal axis the spin is steady, so after 10 turns (1 per second) the
+  // block is where it started and spins as it did.
+  Scene s = table1_scene(10);
+  s.blocks.push_back({"b", 0, box(Vec3(0, 0, 0), Vec3(1, 2, 3))});
+  RunControl rc;
+  rc.gravity = Vec3::Zero();
+  rc.time_step = 1e-2;
+  rc.steps = 1000;
+  rc.max_displacement_ratio = 1;
+  Simulation sim(s, rc);
+  auto& blocks = const_cast<std::vector<BlockState>&>(sim.blocks());
+  const Vec3 omega = 2 * kPi * Vec3::UnitZ();
+  blocks[0].velocity.segment<3>(3) = omega;
+  while (!sim.finished()) sim.step();
+  const BlockState& b = sim.blocks()[0];
+  CHECK(rotation_vector(b.rotation).norm() < 1e-6);
+  CHECK(b.velocity.segment<3>(3).isApprox(omega, 1e-9));
 }
 
 TEST_CASE("automatic time step keeps the displacement per step under the limit and falls exactly", "[sim]") {

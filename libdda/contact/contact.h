@@ -35,6 +35,7 @@ struct ContactGeometry {
   Vec3 normal = Vec3::UnitZ();   // n_ji, unit
   double d0 = 0;                 // signed distance, negative = penetrating
   double area = 0;               // tributary area for cohesion (0 for isolated points)
+  double ctl = 0;                // the contact tolerance it was found with (the pair's, m)
   /// Deeper than 5 % of CTL and not confirmed by the geometry (the point is not inside the other
   /// block, another face is the shallower way in, or an E-E crossing lies nearer an edge end than
   /// its depth). The record matcher keeps such a contact only when it continues a record of the

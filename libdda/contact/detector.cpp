@@ -66,26 +66,30 @@ struct DetectionCache::Impl {
   // block vertices and settings at that time.
   struct PairRecord {
     int i = 0, j = kTerrain;  // in the roles of the narrow phase (ContactDetector::Impl::roles)
+    double ctl = 0;           // the pair's contact tolerance
     RecordedPairs pairs;
   };
   std::vector<PairRecord> recorded;
   size_t n_recorded = 0;
   std::vector<std::vector<Vec3>> recorded_pose;
   bool recorded_valid = false;
-  double recorded_ctl = 0, recorded_skin = 0;
+  double recorded_ctl = 0, recorded_skin = 0, recorded_skin_ratio = 0;
+  std::vector<double> recorded_block_ctl;
   bool recorded_prune = true;
 
   DetectionCounters counters;
 
-  /// True if the recorded pairs may be replayed: same detector and settings, and every block
-  /// vertex within `r` of where it was at the recording.
-  bool replayable(const ContactDetector::Impl* det, const std::vector<Polyhedron>& blocks, double ctl, double skin,
-                  bool prune, double r) const {
-    if (!recorded_valid || detector != det || recorded_ctl != ctl || recorded_skin != skin || recorded_prune != prune)
+  /// True if the recorded pairs may be replayed: same detector and settings, and every vertex of
+  /// block b within half its skin of where it was at the recording.
+  template <class Skin>
+  bool replayable(const ContactDetector::Impl* det, const std::vector<Polyhedron>& blocks, double ctl,
+                  const DetectionSettings& s, const Skin& skin_of) const {
+    if (!recorded_valid || detector != det || recorded_ctl != ctl || recorded_skin != s.skin ||
+        recorded_skin_ratio != s.skin_ratio || recorded_block_ctl != s.block_ctl || recorded_prune != s.prune)
       return false;
     if (recorded_pose.size() != blocks.size()) return false;
-    const double r2 = r * r;
     for (size_t b = 0; b < blocks.size(); ++b) {
+      const double r = 0.5 * skin_of(static_cast<int>(b)), r2 = r * r;
       const auto& now = blocks[b].vertices;
       const auto& then = recorded_pose[b];
       if (now.size() != then.size()) return false;
@@ -121,6 +125,7 @@ struct DetectionCache::Impl {
     if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
     r.i = a;
     r.j = b;
+    r.ctl = tol.ctl;
     ++n_recorded;
   }
 };
@@ -235,6 +240,13 @@ ContactDetector& ContactDetector::operator=(ContactDetector&&) noexcept = defaul
 
 double ContactDetector::default_ctl() const { return impl_->ctl_default; }
 
+double ContactDetector::default_block_ctl(int b) const {
+  const Topology& t = impl_->topo.at(static_cast<size_t>(b));
+  double ctl = std::min(0.05 * t.size, 0.25 * t.shortest_edge);
+  if (impl_->has_terrain) ctl = std::min(ctl, 0.25 * impl_->grid.cell_size);
+  return ctl;
+}
+
 const Topology& ContactDetector::block_topology(int b) const {
   if (b == kTerrain) {
     if (!impl_->has_terrain) throw std::out_of_range("ContactDetector: no terrain");
@@ -275,22 +287,53 @@ std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Pol
   return detect_plain(blocks, settings, cache_);
 }
 
+namespace {
+
+/// Each block's contact tolerance and Verlet skin under `settings`, and those of a pair.
+struct Reach {
+  const DetectionSettings& s;
+  double ctl;
+  double ctl_of(int b) const { return s.block_ctl.empty() || b == kTerrain ? ctl : s.block_ctl[static_cast<size_t>(b)]; }
+  double skin_of(int b) const { return s.skin_ratio > 0 ? s.skin_ratio * ctl_of(b) : std::max(s.skin, 0.0); }
+  bool verlet() const { return s.skin > 0 || s.skin_ratio > 0; }
+  /// A pair of blocks: the smaller CTL; the skin covers both blocks' allowed moves (half of each
+  /// one's skin). A block and the terrain: the block's own.
+  double pair_ctl(int i, int j) const { return j == kTerrain ? ctl_of(i) : std::min(ctl_of(i), ctl_of(j)); }
+  double pair_skin(int i, int j) const { return j == kTerrain ? skin_of(i) : 0.5 * (skin_of(i) + skin_of(j)); }
+  NarrowTolerances tolerances(int i, int j) const {
+    NarrowTolerances t = NarrowTolerances::from_ctl(pair_ctl(i, j));
+    t.prune = s.prune;
+    return t;
+  }
+};
+
+/// The contacts appended since `from` were found with tolerance `ctl`.
+void stamp_ctl(std::vector<ContactGeometry>& out, size_t from, double ctl) {
+  for (size_t k = from; k < out.size(); ++k) out[k].ctl = ctl;
+}
+
+}  // namespace
+
 std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
                                                      const DetectionSettings& settings, DetectionCache& cache) const {
   const Impl& d = *impl_;
   DetectionCache::Impl& m = *cache.impl_;
   m.prepare_frames(d, blocks);
-  const double ctl = d.ctl_of(settings);
-  NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
-  tol.prune = settings.prune;
+  const Reach rch{settings, d.ctl_of(settings)};
+  if (!settings.block_ctl.empty() && settings.block_ctl.size() != blocks.size())
+    throw std::invalid_argument("ContactDetector: block_ctl has " + std::to_string(settings.block_ctl.size()) +
+                                " values for " + std::to_string(blocks.size()) + " blocks");
   std::vector<ContactGeometry> out;
-  const double skin = settings.skin > 0 ? settings.skin : 0;
-  if (skin > 0 && m.replayable(&d, blocks, ctl, skin, settings.prune, 0.5 * skin)) {
-    // Replay: no block moved more than skin / 2, every contact is among the recorded pairs.
+  if (rch.verlet() && m.replayable(&d, blocks, rch.ctl, settings, [&](int b) { return rch.skin_of(b); })) {
+    // Replay: no block moved more than half its skin, every contact is among the recorded pairs.
     ++m.counters.replays;
     for (size_t k = 0; k < m.n_recorded; ++k) {
       const DetectionCache::Impl::PairRecord& r = m.recorded[k];
+      NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
+      tol.prune = settings.prune;
+      const size_t from = out.size();
       narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j, m.narrow, out);
+      stamp_ctl(out, from, r.ctl);
     }
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
     if (!std::is_sorted(out.begin(), out.end(), sort_less)) std::sort(out.begin(), out.end(), sort_less);
@@ -299,12 +342,11 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   ++m.counters.full_searches;
   m.n_recorded = 0;
   m.recorded_valid = false;
-  const double reach = ctl + skin;  // boxes and windows look this far while recording
-  // Block pairs: sweep and prune along x on boxes enlarged by reach/2 each side.
+  // Boxes and windows look as far as CTL + skin while recording: per block, reach / 2 each side.
   const int nb = static_cast<int>(blocks.size());
+  auto half = [&](int b) { return 0.5 * (rch.ctl_of(b) + rch.skin_of(b)); };
   m.sweep.clear();
-  for (int b = 0; b < nb; ++b)
-    m.sweep.push_back({m.frames[b].lo.x() - 0.5 * reach, m.frames[b].hi.x() + 0.5 * reach, b});
+  for (int b = 0; b < nb; ++b) m.sweep.push_back({m.frames[b].lo.x() - half(b), m.frames[b].hi.x() + half(b), b});
   using Box = DetectionCache::Impl::Box;
   std::sort(m.sweep.begin(), m.sweep.end(), [](const Box& a, const Box& b) { return a.lo < b.lo; });
   m.active.clear();
@@ -312,15 +354,18 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
     size_t w = 0;
     for (size_t k = 0; k < m.active.size(); ++k) {
       const int a = m.active[k];
-      if (m.frames[a].hi.x() + 0.5 * reach < s.lo) continue;  // left the sweep
+      if (m.frames[a].hi.x() + half(a) < s.lo) continue;  // left the sweep
       m.active[w++] = a;
       const BlockFrame& fa = m.frames[a];
       const BlockFrame& fb = m.frames[s.b];
+      const double reach = half(a) + half(s.b);
       if (fa.lo.y() > fb.hi.y() + reach || fb.lo.y() > fa.hi.y() + reach || fa.lo.z() > fb.hi.z() + reach ||
           fb.lo.z() > fa.hi.z() + reach)
         continue;
       const int i = std::min(a, s.b), j = std::max(a, s.b);
-      m.pair_phase(d, i, j, FeatureSubset{}, tol, skin, out);
+      const size_t from = out.size();
+      m.pair_phase(d, i, j, FeatureSubset{}, rch.tolerances(i, j), rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
+      stamp_ctl(out, from, rch.pair_ctl(i, j));
     }
     m.active.resize(w);
     m.active.push_back(s.b);
@@ -328,15 +373,18 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   // Block-terrain via the OBT cell window.
   if (d.has_terrain) {
     for (int b = 0; b < nb; ++b) {
-      if (!d.terrain_window(m.frames[b], reach, m.faces, m.verts, m.edges)) continue;
+      if (!d.terrain_window(m.frames[b], rch.ctl_of(b) + rch.skin_of(b), m.faces, m.verts, m.edges)) continue;
       FeatureSubset sub;
       sub.faces = &m.faces;
       sub.vertices = &m.verts;
       sub.edges = &m.edges;
-      m.pair_phase(d, b, kTerrain, sub, tol, skin, out);
+      const size_t from = out.size();
+      m.pair_phase(d, b, kTerrain, sub, rch.tolerances(b, kTerrain), rch.verlet() ? rch.pair_skin(b, kTerrain) : 0.0,
+                   out);
+      stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
     }
   }
-  if (skin > 0) {
+  if (rch.verlet()) {
     // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
     using PairRecord = DetectionCache::Impl::PairRecord;
     auto rank = [](const PairRecord& r) {
@@ -347,8 +395,10 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
               [&](const PairRecord& a, const PairRecord& b) { return rank(a) < rank(b); });
     m.recorded_valid = true;
     m.detector = &d;
-    m.recorded_ctl = ctl;
-    m.recorded_skin = skin;
+    m.recorded_ctl = rch.ctl;
+    m.recorded_skin = settings.skin;
+    m.recorded_skin_ratio = settings.skin_ratio;
+    m.recorded_block_ctl = settings.block_ctl;
     m.recorded_prune = settings.prune;
     m.recorded_pose.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) m.recorded_pose[b] = blocks[b].vertices;
@@ -364,19 +414,23 @@ std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Pol
   DetectionCache::Impl& m = *cache.impl_;
   m.prepare_frames(d, blocks);
   // The frames are rebuilt, but the recorded pairs stay valid: they are bound to the recorded pose.
-  const double ctl = d.ctl_of(settings);
-  NarrowTolerances tol = NarrowTolerances::from_ctl(ctl);
-  tol.prune = settings.prune;
+  const Reach rch{settings, d.ctl_of(settings)};
   std::vector<ContactGeometry> out;
   const int nb = static_cast<int>(blocks.size());
   for (int i = 0; i < nb; ++i)
     for (int j = i + 1; j < nb; ++j) {
       const auto [a, b] = d.roles(i, j);
-      narrow_phase(m.frames[a], m.frames[b], FeatureSubset{}, tol, a, b, m.narrow, out);
+      const size_t from = out.size();
+      narrow_phase(m.frames[a], m.frames[b], FeatureSubset{}, rch.tolerances(i, j), a, b, m.narrow, out);
+      stamp_ctl(out, from, rch.pair_ctl(i, j));
     }
   if (d.has_terrain)
-    for (int b = 0; b < nb; ++b)
-      narrow_phase(m.frames[b], d.terrain_frame, FeatureSubset{}, tol, b, kTerrain, m.narrow, out);
+    for (int b = 0; b < nb; ++b) {
+      const size_t from = out.size();
+      narrow_phase(m.frames[b], d.terrain_frame, FeatureSubset{}, rch.tolerances(b, kTerrain), b, kTerrain, m.narrow,
+                   out);
+      stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
+    }
   std::sort(out.begin(), out.end(), sort_less);
   return out;
 }

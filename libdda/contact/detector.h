@@ -18,6 +18,12 @@ struct DetectionSettings {
   /// and, while no block vertex has moved more than skin / 2 since, looks only at those: the same
   /// contacts for a fraction of the work when blocks move little per step.
   double skin = 0;
+  /// Per landslide block contact tolerance (m); empty = `ctl` for every block. A pair of blocks
+  /// uses the smaller of the two (a block and the terrain: the block's), so a small block beside a
+  /// large one is not looked at from the large one's distance (docs/departures.md, "Block sizes").
+  std::vector<double> block_ctl;
+  /// With it > 0, each block's Verlet skin is this fraction of its own CTL (instead of `skin`).
+  double skin_ratio = 0;
 };
 
 /// How often detect() searched in full and how often it replayed recorded pairs.
@@ -71,6 +77,8 @@ class ContactDetector {
   std::vector<ContactGeometry> detect_plain(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings);
   /// min over blocks of min(0.05 L_b, 0.25 h_b) (and 0.25 h of the terrain top), section 2.
   double default_ctl() const;
+  /// Block b's own: min(0.05 L_b, 0.25 h_b, 0.25 h of the terrain top).
+  double default_block_ctl(int b) const;
 
   const Topology& block_topology(int b) const;   // b = kTerrain for the OBT
   /// Coplanar cluster of face f of block b (b = kTerrain for the OBT).

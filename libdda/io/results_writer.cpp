@@ -1,5 +1,6 @@
 #include "io/results_writer.h"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "util/error.h"
@@ -89,9 +90,11 @@ void ResultsWriter::header(const Simulation& sim, const std::string& scene_file,
                    {"gravity", vec(p.gravity)},
                    {"dynamic_ratio", p.dynamic_ratio},
                    {"contact_tolerance", sim.contact_tolerance()},
-                   {"max_penetration", p.max_penetration},
-                   {"max_displacement", p.max_displacement},
-                   {"block_size", sim.block_size()}};
+                   {"max_penetration", p.max_penetration_ratio * sim.contact_tolerance()},
+                   {"max_displacement", *std::max_element(sim.displacement_limit().begin(), sim.displacement_limit().end())},
+                   {"block_size", sim.block_size()},
+                   {"block_contact_tolerance", sim.block_contact_tolerance()},
+                   {"block_displacement_limit", sim.displacement_limit()}};
   h["run_control"] = format_run_control(sim.run_control());
   json mp = json::array();
   for (const auto& m : sc.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});

@@ -9,28 +9,40 @@
 
 namespace dda {
 
-double default_contact_tolerance(const Scene& scene, double max_displacement_ratio) {
-  const ContactDetector det(scene);  // builds the OBT shape itself when the scene has none
-  return default_contact_tolerance(det.default_ctl(), scene, max_displacement_ratio);
+std::vector<double> default_block_tolerances(const ContactDetector& det, const Scene& scene,
+                                             double max_displacement_ratio) {
+  std::vector<double> ctl(scene.blocks.size());
+  for (size_t b = 0; b < ctl.size(); ++b)
+    ctl[b] = std::max(det.default_block_ctl(static_cast<int>(b)),
+                      2.5 * max_displacement_ratio * block_box_size(scene.blocks[b].shape));
+  return ctl;
 }
 
-double default_contact_tolerance(double detector_ctl, const Scene& scene, double max_displacement_ratio) {
-  return std::max(detector_ctl, 2.5 * max_displacement_ratio * characteristic_block_size(scene));
+std::vector<double> default_block_tolerances(const Scene& scene, double max_displacement_ratio) {
+  const ContactDetector det(scene);  // builds the OBT shape itself when the scene has none
+  return default_block_tolerances(det, scene, max_displacement_ratio);
+}
+
+std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc) {
+  if (rc.contact_tolerance > 0) return std::vector<double>(scene.blocks.size(), rc.contact_tolerance);
+  return default_block_tolerances(scene, rc.max_displacement_ratio);
 }
 
 Polyhedron build_terrain_shape(const Terrain& t) { return build_obt_polyhedron(t.grid, t.z, t.base_z); }
 
-ContactHooks default_contact_hooks(const Scene& scene) {
+ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio) {
   auto det = std::make_shared<const ContactDetector>(scene);
   auto cache = std::make_shared<DetectionCache>();  // the finder's Verlet list and scratch
   ContactHooks h;
-  h.detector_ctl = det->default_ctl();
-  h.finder = [det, cache](const std::vector<Polyhedron>& shapes, double ctl) {
+  h.default_block_ctl = default_block_tolerances(*det, scene, max_displacement_ratio);
+  h.finder = [det, cache](const std::vector<Polyhedron>& shapes, const std::vector<double>& block_ctl) {
     DetectionSettings ds;
-    ds.ctl = ctl;
-    // Verlet skin: a full search only after some vertex moved CTL / 4 (tens of steps when blocks
-    // slide at the displacement limit); between, the recorded feature pairs are replayed.
-    ds.skin = 0.5 * ctl;
+    ds.ctl = *std::max_element(block_ctl.begin(), block_ctl.end());
+    ds.block_ctl = block_ctl;
+    // Verlet skin: a full search only after some vertex of a block moved a quarter of its CTL
+    // (tens of steps when blocks slide at the displacement limit); between, the recorded feature
+    // pairs are replayed.
+    ds.skin_ratio = 0.5;
     return det->detect(shapes, ds, *cache);
   };
   h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,

@@ -9,13 +9,19 @@
 
 namespace dda {
 
-/// Default contact tolerance CTL (m): the detector's default_ctl (0.05 of the smallest block size),
-/// but at least 2.5 x the largest displacement allowed per step, so that a contact that can close
-/// during a step is detected at its start (both sides may move).
-double default_contact_tolerance(const Scene& scene, double max_displacement_ratio);
-/// The same from a detector's default_ctl already at hand (building a detector costs seconds on
-/// a terrain of 10^6 triangles).
-double default_contact_tolerance(double detector_ctl, const Scene& scene, double max_displacement_ratio);
+class ContactDetector;
+
+/// Default contact tolerance CTL of each block (m): the detector's own for it (0.05 of its size,
+/// a quarter of its shortest edge and of the terrain cell), but at least 2.5 x the displacement
+/// it is allowed per step (max_displacement_ratio x its size), so that a contact that can close
+/// during a step is detected at its start (both sides may move). A pair of blocks uses the
+/// smaller of its two (contact/detector.h DetectionSettings::block_ctl).
+std::vector<double> default_block_tolerances(const Scene& scene, double max_displacement_ratio);
+/// The same from a detector already at hand (building one costs seconds on 10^6 triangles).
+std::vector<double> default_block_tolerances(const ContactDetector& det, const Scene& scene,
+                                             double max_displacement_ratio);
+/// Every block's CTL under the run control: its `contact_tolerance` for all, or the defaults.
+std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc);
 
 /// The terrain polyhedron from its grid and elevations (terrain/obt_block.h).
 Polyhedron build_terrain_shape(const Terrain& t);
@@ -25,8 +31,9 @@ Polyhedron build_terrain_shape(const Terrain& t);
 struct ContactHooks {
   ContactFinder finder;
   RecordMatcher matcher;
-  double detector_ctl = 0;  // the shared detector's default_ctl()
+  std::vector<double> default_block_ctl;  // default_block_tolerances from the shared detector
 };
-ContactHooks default_contact_hooks(const Scene& scene);
+/// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances).
+ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio);
 
 }  // namespace dda

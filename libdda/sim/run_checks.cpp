@@ -49,8 +49,9 @@ std::string off_terrain_side(const Terrain& t, const BlockState& b) {
 }
 
 std::vector<RunWarning> start_checks(const Scene& scene, const std::vector<BlockState>& blocks,
-                                     const Energies& e, double dt, double penalty, double ctl,
-                                     bool settle_converged, RunCheckState& s) {
+                                     const Energies& e, double dt, double penalty,
+                                     const std::vector<double>& block_ctl, bool settle_converged,
+                                     RunCheckState& s) {
   std::vector<RunWarning> out;
   s = RunCheckState{};
   s.energy0 = e.total();
@@ -72,7 +73,7 @@ std::vector<RunWarning> start_checks(const Scene& scene, const std::vector<Block
                                            g(0.1 * period) + " s",
                           0, 0, static_cast<int>(light)));
   for (size_t b = 0; b < blocks.size(); ++b) {
-    const double L = size(blocks[b]);
+    const double L = size(blocks[b]), ctl = block_ctl[b];
     if (L < 2 * ctl)
       out.push_back(warning("small_block", "block " + scene.blocks[b].name + " (" + g(L) +
                                                " m) is smaller than twice the contact tolerance " + g(ctl) +

@@ -33,8 +33,9 @@ struct RunCheckState {
 /// on the lightest block, blocks much smaller than the contact tolerance, a settle that did not
 /// converge. Also records the energy scale in `state`.
 std::vector<RunWarning> start_checks(const Scene& scene, const std::vector<BlockState>& blocks,
-                                     const Energies& energies, double dt, double penalty, double ctl,
-                                     bool settle_converged, RunCheckState& state);
+                                     const Energies& energies, double dt, double penalty,
+                                     const std::vector<double>& block_ctl, bool settle_converged,
+                                     RunCheckState& state);
 
 /// What one accepted step needs to be checked.
 struct StepFacts {

@@ -9,17 +9,19 @@
 
 namespace dda {
 
+double block_box_size(const Polyhedron& shape) {
+  if (shape.vertices.empty()) return 0;
+  Vec3 lo = shape.vertices[0], hi = lo;
+  for (const Vec3& v : shape.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return (hi - lo).maxCoeff();
+}
+
 double characteristic_block_size(const Scene& scene) {
   double L = 0;
-  for (const Block& b : scene.blocks) {
-    if (b.shape.vertices.empty()) continue;
-    Vec3 lo = b.shape.vertices[0], hi = lo;
-    for (const Vec3& v : b.shape.vertices) {
-      lo = lo.cwiseMin(v);
-      hi = hi.cwiseMax(v);
-    }
-    L = std::max(L, (hi - lo).maxCoeff());
-  }
+  for (const Block& b : scene.blocks) L = std::max(L, block_box_size(b.shape));
   return L > 0 ? L : 1.0;
 }
 
@@ -44,15 +46,13 @@ StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) 
   p.dynamic_ratio = rc.dynamic_ratio;
   p.open_close_limit = rc.open_close_limit;
   p.strain_damping = rc.strain_damping;
-  // A narrow band around d = 0 (1e-6 CTL) in which a contact keeps its state: blocks that start in
-  // exact face-face contact (d0 = 0) otherwise flip open/closed on round-off (d ~ 1e-18 m) and the
-  // open-close loop never settles. The band allows a tension of at most p * 1e-6 CTL.
-  p.close_tolerance = 1e-6 * ctl;
-  p.open_tolerance = 1e-6 * ctl;
-  p.max_penetration = rc.max_penetration_ratio * ctl;
-  // Impacts are stopped within half the penetration that would redo the step.
-  p.impact_penetration = rc.impact_stiffness ? 0.5 * p.max_penetration : 0.0;
-  p.max_displacement = rc.max_displacement_ratio * characteristic_block_size(scene);
+  // A narrow band around d = 0 (1e-6 of the contact's CTL) in which a contact keeps its state:
+  // blocks that start in exact face-face contact (d0 = 0) otherwise flip open/closed on round-off
+  // (d ~ 1e-18 m) and the open-close loop never settles. It allows a tension of p * 1e-6 CTL.
+  p.contact_tolerance = ctl;
+  p.band_ratio = 1e-6;
+  p.max_penetration_ratio = rc.max_penetration_ratio;
+  p.impact_stiffness = rc.impact_stiffness;  // impacts stopped within half the penetration limit
   return p;
 }
 
@@ -80,7 +80,8 @@ struct Simulation::Attempt {
   std::vector<ContactTrial> trials;  // per record: the open-close state of this try
   int iterations = 0;
   bool converged = false;
-  double max_penetration = 0, max_displacement = 0;
+  double max_penetration = 0, max_displacement = 0;  // m
+  double penetration_excess = 0, displacement_excess = 0;  // of the deepest / farthest against its limit
 };
 
 Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder,
@@ -93,15 +94,20 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   if (scene_.terrain && scene_.terrain->shape.vertices.empty())
     scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
   block_size_ = characteristic_block_size(scene_);
-  ContactHooks h;  // one detector serves the hooks and the default tolerance
-  if (!finder || !matcher) h = default_contact_hooks(scene_);
+  ContactHooks h;  // one detector serves the hooks and the default tolerances
+  if (!finder || !matcher) h = default_contact_hooks(scene_, rc.max_displacement_ratio);
+  // Each block has its own contact tolerance and displacement limit from its own size: a 1 mm
+  // block beside a 10 m one is neither looked at from 25 cm nor allowed to jump 10 cm a step.
   if (rc.contact_tolerance > 0)
-    ctl_ = rc.contact_tolerance;
+    block_ctl_.assign(scene_.blocks.size(), rc.contact_tolerance);
   else if (h.finder)
-    ctl_ = default_contact_tolerance(h.detector_ctl, scene_, rc.max_displacement_ratio);
+    block_ctl_ = h.default_block_ctl;
   else
-    ctl_ = default_contact_tolerance(scene_, rc.max_displacement_ratio);
-  params_ = resolve_params(scene_, rc_, ctl_);
+    block_ctl_ = default_block_tolerances(scene_, rc.max_displacement_ratio);
+  for (const Block& b : scene_.blocks) block_limit_.push_back(rc.max_displacement_ratio * block_box_size(b.shape));
+  ctl_ = block_ctl_.empty() ? 0 : *std::max_element(block_ctl_.begin(), block_ctl_.end());
+  const double ctl_min = block_ctl_.empty() ? 0 : *std::min_element(block_ctl_.begin(), block_ctl_.end());
+  params_ = resolve_params(scene_, rc_, ctl_min);
   finder_ = finder ? std::move(finder) : std::move(h.finder);
   matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
   solver_ = std::make_unique<Solver>(
@@ -111,7 +117,7 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   loads_ = track(scene_.load_points);
   measured_ = track(scene_.measured_points);
   settle();
-  for (RunWarning& w : start_checks(scene_, blocks_, energies(), dt_control_.current(), params_.penalty, ctl_,
+  for (RunWarning& w : start_checks(scene_, blocks_, energies(), dt_control_.current(), params_.penalty, block_ctl_,
                                     settle_.converged, checks_))
     warnings_.push_back(std::move(w));
 }
@@ -127,7 +133,7 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
 void Simulation::settle() {
   if (!rc_.settle || blocks_.empty()) return;
   StageClock clock;
-  records_ = matcher_(records_, detect_now(), params_.open_tolerance);
+  records_ = matcher_(records_, detect_now(), params_.band_ratio * params_.contact_tolerance);
   std::vector<char> supported(blocks_.size(), 0);
   for (const ContactRecord& c : records_) {
     if (c.history.state == ContactState::Open) continue;
@@ -137,14 +143,17 @@ void Simulation::settle() {
   settle_.blocks = static_cast<int>(std::count(supported.begin(), supported.end(), 1));
   if (settle_.blocks == 0) return;
   constexpr int kMaxSteps = 40;  // per phase
-  // The stand-in for inertia, K_ii += reg_i M_i: a quarter of one contact spring on the block's
-  // translation, so that the springs dominate and the steps converge fast; an unsupported block
-  // is held where it is.
+  // The stand-in for inertia, K_ii += reg_i M_i on the rigid rows: on the block's translation a
+  // quarter of the stiffness that resists it, one contact spring or, for a block softer than its
+  // springs, its own E L, so that the static steps converge fast; an unsupported block is held.
   std::vector<double> reg(blocks_.size());
-  for (size_t b = 0; b < blocks_.size(); ++b)
-    reg[b] = 0.25 * params_.penalty / (blocks_[b].density * blocks_[b].mass.volume) * (supported[b] ? 1.0 : 1e12);
-  const double impact_penetration = params_.impact_penetration;
-  params_.impact_penetration = 0;  // nothing arrives at speed in a static step
+  for (size_t b = 0; b < blocks_.size(); ++b) {
+    const BlockState& blk = blocks_[b];
+    const double stiffness = std::min(params_.penalty, blk.elasticity(0, 0) * std::cbrt(blk.mass.volume));
+    reg[b] = 0.25 * stiffness / (blk.density * blk.mass.volume) * (supported[b] ? 1.0 : 1e12);
+  }
+  const bool impact = params_.impact_stiffness;
+  params_.impact_stiffness = false;  // nothing arrives at speed in a static step
   std::vector<double> moved;
   // Static steps until no supported block's step changes any more: in equilibrium the steps
   // shrink to zero; a block its contacts cannot hold ends up moving by the same step each time,
@@ -170,7 +179,7 @@ void Simulation::settle() {
         settle_.max_move = std::max(settle_.max_move, reach_[b]);
         if (moved[b] > tol) done = false;
       }
-      records_ = matcher_(records_, detect_now(), params_.open_tolerance);
+      records_ = matcher_(records_, detect_now(), params_.band_ratio * params_.contact_tolerance);
       project_shear_history(records_);
       if (done) return;
     }
@@ -192,7 +201,7 @@ void Simulation::settle() {
     if (c.geom.block_j >= 0) holds[static_cast<size_t>(c.geom.block_j)] = 1;
   }
   for (size_t b = 0; b < blocks_.size(); ++b) settle_.sliding += supported[b] && !holds[b];
-  params_.impact_penetration = impact_penetration;
+  params_.impact_stiffness = impact;
   times_ = StageTimes{};  // the run's stage times start at t = 0
 }
 
@@ -219,7 +228,7 @@ std::vector<ContactGeometry> Simulation::detect_now() const {
   } else {
     for (size_t b = 0; b < blocks_.size(); ++b) shapes_[b].vertices = blocks_[b].shape.vertices;
   }
-  return finder_(shapes_, ctl_);
+  return finder_(shapes_, block_ctl_);
 }
 
 Energies Simulation::energies() const {
@@ -249,8 +258,12 @@ Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactT
     vertex_reach(blocks_, a.D, reach_);  // stage 3c
     const StateUpdate u = update_contact_states(records_, a.trials, blocks_, a.D, reach_, params_);
     clock.lap(times_.states);
-    a.max_penetration = u.max_penetration;
-    a.max_displacement = u.max_displacement;  // of this D: the last iteration's is the try's
+    a.max_penetration = u.max_penetration;  // of this D: the last iteration's is the try's
+    a.max_displacement = u.max_displacement;
+    a.penetration_excess = u.penetration_excess;
+    a.displacement_excess = 0;
+    for (size_t b = 0; b < reach_.size(); ++b)
+      if (block_limit_[b] > 0) a.displacement_excess = std::max(a.displacement_excess, reach_[b] / block_limit_[b]);
     if (u.changes == 0) {
       a.converged = true;
       break;
@@ -278,7 +291,7 @@ StepReport Simulation::step() {
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if
   // touching. Blocks taken out of the run (off_terrain remove) touch nothing.
   drop_removed(geometry);
-  records_ = matcher_(records_, geometry, params_.open_tolerance);
+  records_ = matcher_(records_, geometry, params_.band_ratio * params_.contact_tolerance);
   project_shear_history(records_);
   // Stage 2b: every contact starts the step in the state it ended the last one; contacts that
   // were open choose their spring from their approach speed.
@@ -294,8 +307,8 @@ StepReport Simulation::step() {
     a = open_close(dt, start, nullptr, clock);
     std::string why;
     if (!a.converged) why = "open-close";
-    else if (params_.max_penetration > 0 && a.max_penetration > params_.max_penetration) why = "penetration";
-    else if (params_.max_displacement > 0 && a.max_displacement > params_.max_displacement) why = "displacement";
+    else if (a.penetration_excess > 1) why = "penetration";
+    else if (a.displacement_excess > 1) why = "displacement";
     if (why.empty()) break;
     if (!dt_control_.can_cut()) {
       rep.forced = true;
@@ -332,7 +345,7 @@ StepReport Simulation::step() {
   update_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D, dt, params_.dynamic_ratio);
   time_ += dt;
   ++steps_;
-  dt_control_.accepted(a.max_displacement, params_.max_displacement);
+  dt_control_.accepted(a.displacement_excess, 1.0);
   clock.lap(times_.update);
 
   rep.step = steps_;

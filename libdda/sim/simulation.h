@@ -20,9 +20,10 @@
 
 namespace dda {
 
-/// Contact detection as the simulation uses it: current block shapes in, basic contacts out.
-using ContactFinder =
-    std::function<std::vector<ContactGeometry>(const std::vector<Polyhedron>& shapes, double ctl)>;
+/// Contact detection as the simulation uses it: current block shapes and each block's contact
+/// tolerance in, basic contacts out (each with the tolerance of its pair, ContactGeometry::ctl).
+using ContactFinder = std::function<std::vector<ContactGeometry>(const std::vector<Polyhedron>& shapes,
+                                                                 const std::vector<double>& block_ctl)>;
 /// Matching of last step's persistent records to this step's geometry (state, shear history).
 using RecordMatcher = std::function<std::vector<ContactRecord>(
     const std::vector<ContactRecord>& previous, const std::vector<ContactGeometry>& current,
@@ -83,7 +84,11 @@ class Simulation {
   const Scene& scene() const { return scene_; }
   const RunControl& run_control() const { return rc_; }
   const StepParams& params() const { return params_; }
+  /// The largest block contact tolerance (m); each block has its own (block_contact_tolerance).
   double contact_tolerance() const { return ctl_; }
+  const std::vector<double>& block_contact_tolerance() const { return block_ctl_; }
+  /// Largest vertex displacement allowed per step, per block (max_displacement_ratio x its size).
+  const std::vector<double>& displacement_limit() const { return block_limit_; }
   double block_size() const { return block_size_; }
   const std::vector<BlockState>& blocks() const { return blocks_; }
   const std::vector<ContactRecord>& contacts() const { return records_; }
@@ -105,6 +110,7 @@ class Simulation {
   RunControl rc_;
   StepParams params_;
   double ctl_ = 0, block_size_ = 0;
+  std::vector<double> block_ctl_, block_limit_;
   ContactFinder finder_;
   RecordMatcher matcher_;
   std::unique_ptr<Solver> solver_;
@@ -128,5 +134,7 @@ class Simulation {
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
 double characteristic_block_size(const Scene& scene);
+/// A block's size: the largest extent of its bounding box (m).
+double block_box_size(const Polyhedron& shape);
 
 }  // namespace dda

@@ -87,7 +87,7 @@ FrictionLaw friction_law(const StepParams& p) {
   law.stick = p.stick;
   // Cones near zero (no friction, no load) are compared with the force of a shear spring
   // stretched by the open/close band: far below anything that moves a block.
-  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(p.open_tolerance, 1e-12);
+  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(p.band_ratio * p.contact_tolerance, 1e-12);
   return law;
 }
 
@@ -201,7 +201,8 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
     mass = mass * mj / (mass + mj);
   }
   const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
-  const double k = mass * (approach / p.impact_penetration) * (approach / p.impact_penetration);
+  const double depth = impact_depth(c, p);
+  const double k = mass * (approach / depth) * (approach / depth);
   return k > p.penalty ? std::min(k, p.max_stiffness_ratio * p.penalty) : 0.0;
 }
 
@@ -209,7 +210,7 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
 
 void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const StepParams& p) {
-  if (!(p.impact_penetration > 0)) return;
+  if (!p.impact_stiffness) return;
   // Contacts that start the step closed; those that close during it are handled on closing
   // (update_contact_states), which most open contacts never do.
   for (size_t k = 0; k < contacts.size(); ++k)
@@ -231,25 +232,31 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
       // an open contact with d0 > reach_i + reach_j cannot close in this solve.
       const double r = reach[static_cast<size_t>(c.geom.block_i)] +
                        (c.geom.block_j >= 0 ? reach[static_cast<size_t>(c.geom.block_j)] : 0.0);
-      if (c.geom.d0 - r > p.open_tolerance + p.close_tolerance) continue;
+      if (c.geom.d0 - r > 2 * contact_band(c, p)) continue;
     }
     const ContactEval ev = evaluate_contact(c, blocks, D);
+    const double band = contact_band(c, p);
+    // How deep it is against its limit; a redo follows when some contact is deeper than its own.
+    auto deepest = [&](double d) {
+      out.max_penetration = std::max(out.max_penetration, -d);
+      if (p.max_penetration_ratio > 0) out.penetration_excess = std::max(out.penetration_excess, -d / penetration_limit(c, p));
+    };
     if (t.state == ContactState::Open) {
-      if (ev.d < -p.close_tolerance) {  // it penetrates: close, locked with a fresh shear spring
+      if (ev.d < -band) {  // it penetrates: close, locked with a fresh shear spring
         t = ContactTrial{};
         t.state = ContactState::Locked;
         t.cohesion_lost = c.history.has_slid;
-        if (c.history.state == ContactState::Open && p.impact_penetration > 0)
+        if (c.history.state == ContactState::Open && p.impact_stiffness)
           t.stiffness = impact_stiffness(c, blocks, p);
         else
           t.stiffness = c.history.stiffness;
         t.normal_force = -normal_stiffness(t, p) * ev.d;
         ++out.changes;
-        out.max_penetration = std::max(out.max_penetration, -ev.d);
+        deepest(ev.d);
       }
       continue;
     }
-    if (ev.d > p.open_tolerance) {  // the spring would pull: open
+    if (ev.d > band) {  // the spring would pull: open
       const double k = t.stiffness;
       t = ContactTrial{};
       t.stiffness = k;  // kept for the try; a contact that closes again in it is the same spring
@@ -259,7 +266,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
     const LawOutcome law_out = return_map(t, -normal_stiffness(t, p) * ev.d, ev.shear, c.geom.area, law);
     if (!law_out.consistent) ++out.changes;
     t = law_out.next;
-    out.max_penetration = std::max(out.max_penetration, -ev.d);
+    deepest(ev.d);
   }
   return out;
 }
@@ -339,11 +346,43 @@ void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<
 
 void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
                    const Eigen::VectorXd& D, double dt, double dynamic_ratio) {
-  move_blocks(blocks, points, D);
+  // The step's momentum balance is M_n (v1 - v0) = impulse, with M_n of the geometry at the start
+  // of the step; its rotation rows hold the angular momentum about the centroid. Formulation 3.6
+  // (v1 = 2 D / dt - v0, D_r = dt (w0 + w1) / 2 with both spins against the start inertia) keeps
+  // the spin axis fixed in space while the inertia tensor turns with the block: a free block
+  // spinning about a skew axis changed its angular momentum by 62 % in 2 s (1 x 2 x 3 m box).
+  // Instead the rigid angular momentum L = I_n w1 the step ended with is carried across the move
+  // (w1 := I_{n+1}^-1 L), and the rotation is the trapezoidal rule of that spin, D_r = dt (w0 +
+  // I(D_r)^-1 L) / 2, solved by fixed point (it contracts by about |w| dt per iteration). With no
+  // torque this keeps L exactly and the kinetic energy to second order (docs/departures.md).
+  // Translation and strain rates are kept as solved; the strain rates' share of L is left out
+  // (in a small block they alternate in sign from step to step).
+  auto inertia = [](const BlockState& b) {  // about the centroid: M's rotation block (assembly/terms.h)
+    return Mat3(mass_matrix(b.density, b.mass.volume, b.mass.second_moments).block<3, 3>(3, 3));
+  };
+  Eigen::VectorXd Dm = D;
+  std::vector<Vec3> momentum(blocks.size());
+  std::vector<Vec12> v1(blocks.size());
   for (size_t i = 0; i < blocks.size(); ++i) {
-    BlockState& b = blocks[i];
-    const Vec12 v1 = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
-    b.velocity = dynamic_ratio * v1;
+    const BlockState& b = blocks[i];
+    v1[i] = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
+    const Mat3 I0 = inertia(b);
+    momentum[i] = I0 * v1[i].segment<3>(3);
+    if (I0.determinant() <= 0) continue;
+    const Vec3 w0 = b.velocity.segment<3>(3);
+    Vec3 r = Dm.segment<3>(12 * static_cast<long>(i) + 3);
+    for (int it = 0; it < 4; ++it) {
+      const Mat3 R = rotation_matrix(r);
+      const Vec3 w1 = (R * I0 * R.transpose()).ldlt().solve(momentum[i]);
+      r = 0.5 * dt * (w0 + w1);
+    }
+    Dm.segment<3>(12 * static_cast<long>(i) + 3) = r;
+  }
+  move_blocks(blocks, points, Dm);
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const Mat3 I = inertia(blocks[i]);
+    if (I.determinant() > 0) v1[i].segment<3>(3) = I.ldlt().solve(momentum[i]);
+    blocks[i].velocity = dynamic_ratio * v1[i];
   }
 }
 
@@ -351,7 +390,10 @@ void add_settle_regularization(BlockSystem& sys, const std::vector<BlockState>& 
                                const std::vector<double>& factor) {
   for (size_t i = 0; i < blocks.size(); ++i) {
     const BlockState& b = blocks[i];
-    sys.diag[i] += factor[i] * mass_matrix(b.density, b.mass.volume, b.mass.second_moments);
+    // Rigid rows only: the strains have the block's elasticity, and a stand-in there would only
+    // slow the static steps of a small block (whose strain inertia is tiny against its springs).
+    sys.diag[i].topLeftCorner<6, 6>() +=
+        factor[i] * mass_matrix(b.density, b.mass.volume, b.mass.second_moments).topLeftCorner<6, 6>();
   }
 }
 

@@ -22,13 +22,14 @@ struct StepParams {
   double fixed_point_penalty = 1e10;  // N/m
   double dynamic_ratio = 1;      // k_d
   int open_close_limit = 6;
-  double close_tolerance = 0;    // an open contact closes when d < -close_tolerance (m)
-  double open_tolerance = 0;     // a closed contact opens when d > open_tolerance (m)
-  double max_penetration = 0;    // m; a larger penetration after the loop redoes the step (0 = off)
-  double max_displacement = 0;   // m; a larger vertex displacement redoes the step (0 = off)
-  /// m; impact stiffness target (choose_contact_stiffness): a contact that closes at normal speed
-  /// v is stopped within about this depth. 0 = every contact uses p (the paper's single k).
-  double impact_penetration = 0;
+  /// Tolerances are fractions of each contact's own CTL (ContactGeometry::ctl, the pair's: blocks
+  /// of different sizes each have theirs); `contact_tolerance` stands in where a contact has none.
+  double contact_tolerance = 0;  // m
+  double band_ratio = 1e-6;      // open/close band: open when d > band, close when d < -band
+  double max_penetration_ratio = 0;  // a penetration beyond this fraction of CTL redoes the step (0 = off)
+  /// Impact stiffness (choose_contact_stiffness): a contact that closes at normal speed v is
+  /// stopped within half the penetration limit. Off: every contact uses p (the paper's single k).
+  bool impact_stiffness = false;
   double max_stiffness_ratio = 1000;  // impact stiffness at most this times p
   /// Damping ratio of the blocks' deformation modes (stiffness-proportional on the strain rows).
   double strain_damping = 0;
@@ -40,6 +41,18 @@ struct StepParams {
 /// C of the strain-rate damping of block b (6x6, on the strain unknowns): damping ratio `ratio` at
 /// the block's lowest normal-strain frequency. The force is -C times the end-of-step strain rate.
 Mat6 strain_damping_matrix(const BlockState& b, double ratio);
+
+/// A contact's tolerance, band, penetration limit and impact depth (m).
+inline double contact_ctl(const ContactRecord& c, const StepParams& p) {
+  return c.geom.ctl > 0 ? c.geom.ctl : p.contact_tolerance;
+}
+inline double contact_band(const ContactRecord& c, const StepParams& p) { return p.band_ratio * contact_ctl(c, p); }
+inline double penetration_limit(const ContactRecord& c, const StepParams& p) {
+  return p.max_penetration_ratio * contact_ctl(c, p);
+}
+inline double impact_depth(const ContactRecord& c, const StepParams& p) {
+  return p.impact_stiffness ? 0.5 * penetration_limit(c, p) : 0.0;
+}
 
 /// The friction law of the run (sim/contact_law.h).
 FrictionLaw friction_law(const StepParams& p);
@@ -88,13 +101,13 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 
 /// Stage "contact stiffness" (docs/departures.md): a penalty spring p stops a mass m arriving at
 /// normal speed v within v sqrt(m / p), whatever dt. For every contact that was open at the end of
-/// the last step (or is new), k = clamp(m v^2 / impact_penetration^2, p, max_stiffness_ratio p),
+/// the last step (or is new), k = clamp(m v^2 / impact_depth^2, p, max_stiffness_ratio p),
 /// with v the approach speed of the contact points at the start of the step and m the
 /// translational mass (reduced mass for two blocks; the terrain is fixed). A contact closed at
 /// the end of the last step keeps its k, so each closed period is one linear spring and conserves
 /// energy. This stage sets k for the contacts that start the step closed; update_contact_states
 /// sets it (from the same start-of-step velocities) for those that close during the step. A no-op
-/// when impact_penetration is 0.
+/// when impact_stiffness is off.
 void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const StepParams& p);
 
@@ -106,6 +119,7 @@ void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::v
 struct StateUpdate {
   int changes = 0;
   double max_penetration = 0;  // largest -d over contacts that are closed after the update (m)
+  double penetration_excess = 0;  // largest -d / penetration_limit over them (> 1: too deep)
   double max_displacement = 0;  // largest vertex displacement of this D (max_vertex_displacement)
 };
 /// `reach` is vertex_reach of D (an open contact farther than the two blocks' reach cannot close).
@@ -138,7 +152,8 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
 void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
                  const Eigen::VectorXd& D);
 
-/// The start-of-run equilibrium's stand-in for inertia (sim/simulation.h settle): K_ii += factor_i M_i.
+/// The start-of-run equilibrium's stand-in for inertia (sim/simulation.h settle): factor_i M_i on
+/// the translation and rotation rows of block i.
 void add_settle_regularization(BlockSystem& sys, const std::vector<BlockState>& blocks,
                                const std::vector<double>& factor);
 

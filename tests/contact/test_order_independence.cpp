@@ -126,9 +126,9 @@ TEST_CASE("paper-complex: the contacts at step 1 do not depend on the order of b
   const Scene scene = read_blk(site_blk(site).string());
   const RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
   DetectionSettings set;
-  set.ctl = rc.contact_tolerance > 0 ? rc.contact_tolerance
-                                     : default_contact_tolerance(scene, rc.max_displacement_ratio);
-  set.skin = 0.5 * set.ctl;  // as the simulation's finder (sim/contacts.cpp); the first call searches in full
+  set.block_ctl = block_tolerances(scene, rc);
+  set.ctl = *std::max_element(set.block_ctl.begin(), set.block_ctl.end());
+  set.skin_ratio = 0.5;  // as the simulation's finder (sim/contacts.cpp); the first call searches in full
   const ContactDetector original(scene);
   std::vector<Polyhedron> shapes;
   for (const Block& b : scene.blocks) shapes.push_back(b.shape);

@@ -75,9 +75,9 @@ void check_site(const std::string& site, long steps, std::uint64_t recorded) {
 
 // The recorded hashes. Update them only in a commit that changes results on purpose, and say why.
 TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-simple", 2000, 0x5652f3e9d518389aull);
+  check_site("paper-simple", 2000, 0xee988f87af1a95ffull);
 }
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-complex", 2000, 0x44336b45772a089full);
+  check_site("paper-complex", 2000, 0xeba43fd7c922588full);
 }

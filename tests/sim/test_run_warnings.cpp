@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "sim/simulation.h"
@@ -39,17 +40,25 @@ TEST_CASE("a run at the documented defaults on a clean slope raises no warning",
   CHECK(sim.warnings().empty());
 }
 
-TEST_CASE("a time step 100 times too long is reported: contact period, forced steps", "[sim][warnings]") {
+TEST_CASE("a time step 100 times too long is reported, and the slide is right or the run says why not",
+          "[sim][warnings]") {
   // Physical fact: the cube's contact springs ring with period 2 pi sqrt(m / p) = 8.9 ms; a step of
-  // 50 ms cannot follow them, and the run says so instead of quietly sliding 0.88 m short.
+  // 50 ms cannot follow them. The run says so before it starts; then either its dt cuts bring the
+  // slide to 1/2 g (sin a - cos a tan phi) t^2 within 5 % (it is 2.5 % long: the warning said why),
+  // or it reports forced steps or an energy balance that does not close (it once slid 0.88 m
+  // short of 1.70 m, silently).
   RunControl rc;
   rc.time_step = 0.05;
   rc.end_time = 1.0;
   Simulation sim(slope_scene(8), rc);
   REQUIRE(has(sim.warnings(), "time_step"));  // before the first step
+  const Vec3 c0 = sim.blocks()[0].mass.centroid;
   while (!sim.finished()) sim.step();
   sim.finish_checks();
-  CHECK((has(sim.warnings(), "forced_steps") || has(sim.warnings(), "energy_balance")));
+  const double s = (sim.blocks()[0].mass.centroid - c0).norm();
+  const double exact = 0.5 * 9.81 * (0.5 - std::cos(kPi / 6) * std::tan(10 * kPi / 180));
+  CAPTURE(s, exact);
+  CHECK((std::abs(s / exact - 1) < 0.05 || has(sim.warnings(), "forced_steps") || has(sim.warnings(), "energy_balance")));
 }
 
 TEST_CASE("a block that slides off the terrain stops the run, is removed, or goes on, as off_terrain says",

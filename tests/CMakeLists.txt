@@ -25,3 +25,15 @@ foreach(site paper-simple maunga-whau maunga-whau-contours)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties("pipeline: ${site}" PROPERTIES LABELS "pipeline;nosan")
 endforeach()
+
+# The verification suite (docs/verification.md) at the documented defaults: every case through the
+# real pipeline against its closed form, with the tolerances of issue 10. The dt x penalty sweeps
+# and the report are a benchmark: make -f Makefile.pipeline verify. Debian's python3 has numpy.
+find_program(DDA_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DDA_PYTHON3)
+  find_program(DDA_PYTHON3 python3)
+endif()
+add_test(NAME "verification: every case at the defaults"
+  COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/verification/suite.py --quick --bin ${CMAKE_BINARY_DIR}/bin
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties("verification: every case at the defaults" PROPERTIES LABELS "verification;nosan" TIMEOUT 900)

@@ -172,3 +172,41 @@ TEST_CASE("match_records: a doubtful deep contact only continues a record of the
   CHECK(out[0].history.state == ContactState::Sliding);
   CHECK(out[0].geom.d0 == -0.2);
 }
+
+TEST_CASE("a contact found already deep has its spring at rest there, and the offset only shrinks",
+          "[contact]") {
+  // Physical fact: detection sees every contact that can close within a step while it is still
+  // open, so one that appears deep from nothing had its approach missed; a spring starting at that
+  // depth would create 1/2 p d^2 of energy out of nothing. Its normal spring is at rest at the
+  // depth it was found with; as the geometry gets shallower the offset follows it down, never up.
+  ContactGeometry g;
+  g.type = ContactType::VertexFace;
+  g.block_i = 0;
+  g.block_j = kTerrain;
+  g.feature_i = {3, -1, false};
+  g.feature_j = {7, -1, true};
+  g.d0 = -1.6e-3;
+  const double band = 1e-7;
+  std::vector<ContactRecord> r = match_records({}, {g}, band, nullptr);
+  REQUIRE(r.size() == 1);
+  CHECK(r[0].history.found_depth == Approx(1.6e-3));
+  CHECK(std::abs(r[0].geom.d0) < 1e-15);  // effective distance: at rest
+  CHECK(r[0].history.state == ContactState::Locked);
+  // The vertex rises: 0.5 mm of real overlap is left, the offset follows it.
+  g.d0 = -0.5e-3;
+  r = match_records(r, {g}, band, nullptr);
+  CHECK(r[0].history.found_depth == Approx(0.5e-3));
+  CHECK(std::abs(r[0].geom.d0) < 1e-15);
+  // Pushed deeper again: the spring resists the extra 0.3 mm only.
+  g.d0 = -0.8e-3;
+  r = match_records(r, {g}, band, nullptr);
+  CHECK(r[0].history.found_depth == Approx(0.5e-3));
+  CHECK(r[0].geom.d0 == Approx(-0.3e-3));
+  // A contact that closes from open, tracked from its first touch, has no offset.
+  g.d0 = 2e-3;
+  std::vector<ContactRecord> q = match_records({}, {g}, band, nullptr);
+  g.d0 = -1e-4;
+  q = match_records(q, {g}, band, nullptr);
+  CHECK(q[0].history.found_depth == 0);
+  CHECK(q[0].geom.d0 == Approx(-1e-4));
+}

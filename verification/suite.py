@@ -344,7 +344,7 @@ def incline_scene(a, phi, dip=0.0, yaw=0.0, terrain="exact", dims=(1.0, 1.0, 1.0
     return plane, build
 
 
-def slide_check(plane, a, phi, t_s=1.0, tol=0.02, dir_tol=0.2, vtol=None, cohesion_acc=0.0):
+def slide_check(plane, a, phi, t_s=1.0, tol=0.02, dir_tol=0.2, vtol=None, cohesion_acc=0.0, dvn_max=0.05):
     acc = G * (math.sin(math.radians(a)) - math.cos(math.radians(a)) * math.tan(math.radians(phi))) - cohesion_acc
     exact = 0.5 * acc * t_s ** 2
 
@@ -359,7 +359,7 @@ def slide_check(plane, a, phi, t_s=1.0, tol=0.02, dir_tol=0.2, vtol=None, cohesi
         dvn = float(np.max(np.abs(np.diff(run.v[:, 0, :3] @ plane.normal)))) if len(run.t) > 1 else 0.0
         msg = (f"s({t_s:g} s) {s:.6g} m vs {exact:.6g} m ({100 * (s / exact - 1):+.3f} %), direction {ang:+.4f} deg, "
                f"largest normal velocity change in a step {dvn:.3g} m/s")
-        ok = err <= tol and abs(ang) <= dir_tol and dvn <= 0.05
+        ok = err <= tol and abs(ang) <= dir_tol and (dvn_max is None or dvn <= dvn_max)
         if vtol is not None:
             v = float(np.dot(run.vel_at(0.05), plane.down))
             ve = acc * 0.05
@@ -427,8 +427,10 @@ def make_cases():
                 + ("; dip direction oblique to the grid, block yawed" if dip else ""))
         sweep = "incline" if (dip, yaw, phi) == (0, 0, 10) else None
         cases.append(Case(name, fact, build,
+                          # (on +-1 cm bumps, 2 cm over a 1 m cell, the normal velocity at 3 m/s changes
+                          # by about 0.06 m/s from the relief itself: no limit there)
                           slide_check(plane, a, phi, tol=tol if required else 0.05, dir_tol=0.2 if required else 1.0,
-                                      vtol=5e-4 if near else None),
+                                      vtol=5e-4 if near else None, dvn_max=0.05 if required else None),
                           required=required, sweep=sweep and (terrain + " terrain")))
 
     # Friction that holds: friction >= slope + 0.1 deg, drift < 0.1 mm over 2 s.

@@ -59,6 +59,14 @@ struct ContactHistory {
   /// Normal spring stiffness of this contact (N/m); 0 = the run's penalty p. Chosen when the
   /// contact closes and kept while it stays closed (sim/step.h choose_contact_stiffness).
   double stiffness = 0;
+  /// How deep (m, >= 0) the contact already was when it was found with no record before it; its
+  /// normal spring is at rest there (ContactRecord::geom.d0 is offset by it). Detection sees every
+  /// contact that can close within a step while it is still open (CTL >= 2.5 x the step limit),
+  /// so one that appears deep has had its approach missed (a terrain peak within a flat-treated
+  /// kink entering under a block's face); a spring starting at that depth would create
+  /// 1/2 p d^2 of energy (19 kJ for 1.4 mm at 2e10 N/m). The offset only shrinks, to the depth the
+  /// geometry still has (contact/records.h, docs/departures.md).
+  double found_depth = 0;
 };
 
 /// A persistent contact: this step's geometry and the history matched to it by its key

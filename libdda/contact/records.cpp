@@ -226,10 +226,14 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     got[k] = 1;
     carry(out[k], previous[best], false);
   }
-  // 5. New records.
+  // 5. New records. One found deeper than the band has its spring at rest at that depth.
   for (size_t k = 0; k < current.size(); ++k) {
-    if (got[k]) continue;
+    if (got[k]) {
+      out[k].history.found_depth = std::min(out[k].history.found_depth, std::max(0.0, -current[k].d0));
+      continue;
+    }
     out[k].history.state = current[k].d0 < tol_open ? ContactState::Locked : ContactState::Open;
+    out[k].history.found_depth = current[k].d0 < -tol_open ? -current[k].d0 : 0.0;
   }
   // 4. A lost record with shear history passes it to the nearest new point of the same pair and
   // normal, only if that point has none.
@@ -261,6 +265,7 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
       if (!drop[k]) out[w++] = std::move(out[k]);
     out.resize(w);
   }
+  for (ContactRecord& r : out) r.geom.d0 += r.history.found_depth;
   return out;
 }
 

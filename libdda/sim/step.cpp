@@ -303,8 +303,10 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
                 0.5 * p.shear_stiffness * h.shear.squaredNorm();
       }
       const bool slid = h.has_slid;
+      const double found = h.found_depth;  // the geometry's overlap is still there
       h = ContactHistory{};
       h.has_slid = slid;
+      h.found_depth = found;
       continue;
     }
     const ContactEval ev = evaluate_contact(c, blocks, D);

@@ -79,5 +79,5 @@ TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "
 }
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
-  check_site("paper-complex", 2000, 0xeba43fd7c922588full);
+  check_site("paper-complex", 2000, 0xae5e9c0edf686e20ull);
 }

@@ -787,6 +787,9 @@ def write_report(out, results, sweeps):
     print(f"suite: wrote {out}/report.md")
 
 
+FLOOR = 1e-13  # errors below are drawn here (round-off)
+
+
 def plot_sweeps(out, sweeps):
     import matplotlib
     matplotlib.use("Agg")
@@ -800,13 +803,13 @@ def plot_sweeps(out, sweeps):
                          if s["penalty"] == p and s["error"] is not None and s["loop_wall"] > 0)
             if not pts:
                 continue
-            ax.loglog([q[0] for q in pts], [max(q[1], 1e-7) for q in pts], "o-", label=f"landslide-dda, penalty {p:g} N/m")
+            ax.loglog([q[0] for q in pts], [max(q[1], FLOOR) for q in pts], "o-", label=f"landslide-dda, penalty {p:g} N/m")
             for w, e, dt in pts:
-                ax.annotate(f"{dt:g}", (w, max(e, 1e-7)), fontsize=6, xytext=(3, 3), textcoords="offset points")
+                ax.annotate(f"{dt:g}", (w, max(e, FLOOR)), fontsize=6, xytext=(3, 3), textcoords="offset points")
         if name.startswith("exact"):
             ax.loglog(PEER["wall"], PEER["error"], "s--", color="grey", label="YADE 2023.02a (DEM), same case")
         ax.set_xlabel("loop wall time (s), 2 s simulated" if "terrain" in name else "loop wall time (s)")
-        ax.set_ylabel("relative error")
+        ax.set_ylabel(f"relative error (below {FLOOR:g}: drawn at it)")
         ax.set_title(f"{name}: error against run time (labels: dt in s)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)

@@ -113,6 +113,20 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
                                            "or time_step_rule automatic",
                           f.step, f.time));
   }
+  // Contact states that flip back and forth within a step (open-close) make the step redo itself
+  // at a smaller dt; when that is the rule rather than the exception the contacts chatter (a
+  // penalty far stiffer than the blocks themselves, for one), and the answer is off by percents
+  // although every accepted step converged: 3.5 % too much deceleration at p = 40 E L.
+  s.open_close_cuts += f.open_close_cuts;
+  if (!s.open_close_raised && s.steps >= 100 && s.open_close_cuts > s.steps / 10) {
+    s.open_close_raised = true;
+    out.push_back(warning("open_close", std::to_string(s.open_close_cuts) + " of the first " + std::to_string(s.steps) +
+                                            " steps were redone because their contact states did not settle "
+                                            "(open-close): the contacts chatter and the results may be off by "
+                                            "percents; lower the penalty towards E x block size, or raise "
+                                            "open_close_limit",
+                          f.step, f.time));
+  }
   // Energy: the total (with friction, damping and the time integration's loss counted) stays
   // within 1 % of what the run has put into motion (potential released and the initial kinetic
   // energy), or of a small floor (lifting every block by 0.1 % of its size).

@@ -21,8 +21,8 @@ std::string off_terrain_side(const Terrain& terrain, const BlockState& block);
 
 /// The check's memory: what has been raised, and the run's energy scale.
 struct RunCheckState {
-  long forced = 0, displacement_cuts = 0, steps = 0;
-  bool forced_raised = false, energy_raised = false, cuts_raised = false;
+  long forced = 0, displacement_cuts = 0, open_close_cuts = 0, steps = 0;
+  bool forced_raised = false, energy_raised = false, cuts_raised = false, open_close_raised = false;
   double energy0 = 0;          // total energy at the start (after the settle)
   double potential0 = 0, kinetic0 = 0;
   double released = 0;         // largest potential released + initial kinetic so far (J)
@@ -44,6 +44,7 @@ struct StepFacts {
   double time_step = 0;       // the run's time step (run control), which cuts reduce
   bool forced = false;
   int displacement_cuts = 0;  // cuts of this step for the displacement limit
+  int open_close_cuts = 0;    // cuts of this step because its contact states did not settle
   Energies energies;
 };
 

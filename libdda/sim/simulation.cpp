@@ -360,6 +360,8 @@ StepReport Simulation::step() {
   for (size_t k = rep.cut_reasons.find("displacement"); k != std::string::npos;
        k = rep.cut_reasons.find("displacement", k + 1))
     ++facts.displacement_cuts;
+  for (size_t k = rep.cut_reasons.find("open-close"); k != std::string::npos; k = rep.cut_reasons.find("open-close", k + 1))
+    ++facts.open_close_cuts;
   facts.energies = energies();
   std::vector<int> left;
   for (RunWarning& w : step_checks(scene_, blocks_, facts, checks_, left)) warnings_.push_back(std::move(w));

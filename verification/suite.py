@@ -457,6 +457,7 @@ def make_cases():
 
     # Deceleration where friction holds: a = g (cos a tan phi - sin a), stops at v0^2 / (2 a).
     plane, build = incline_scene(20, 30, v0=3.0, extent=(24, 16))
+    decel_build = build
     dec = G * (math.cos(math.radians(20)) * math.tan(math.radians(30)) - math.sin(math.radians(20)))
 
     def decel_check(run, plane=plane, dec=dec, v0=3.0):
@@ -634,6 +635,12 @@ def make_cases():
     extreme_incline("dt x100", "dt 100 x the default (5e-2 s)", dt=5e-2)
     extreme_incline("plate 1 x 1 x 0.01", "a 1 x 1 x 0.01 m plate slides as a cube does", dims=(1, 1, 0.01))
 
+    # A penalty 40 x the block's own stiffness E L: the contact states chatter while it slides
+    # (3.5 % too much deceleration at every dt); the run must say so (open_close).
+    cases.append(Case("decelerate, penalty 40 E L", "the deceleration case on springs of 2e11 N/m = 40 E L (dt 1e-4 s, "
+                      "below the time_step warning): right, or the run reports chattering contacts",
+                      lambda dt, p, e, b=decel_build: b(1e-4, 2e11, 2.5), decel_check, required=False, group="extreme"))
+
     # Sizes 1:1000 in one scene: a 1 cm and a 10 m cube slide side by side, each as alone.
     plane_s = Plane(30, 0, z0=40.0, xc=40, yc=20)
 
@@ -676,7 +683,7 @@ def make_cases():
 # ---------------------------------------------------------------- running and reporting
 def evaluate(pipe, case, dt=DEFAULT_DT, penalty=None, tag="default"):
     spec = case.build(dt, penalty, 2.0)
-    name = (case.name + "-" + tag).replace(" ", "_").replace(":", "_")
+    name = (case.name + "-" + tag).replace(" ", "_").replace(":", "_").replace("/", "_")
     run = pipe.run_case(name, **spec)
     res = {"case": case.name, "dt": dt, "penalty": penalty or DEFAULT_PENALTY, "wall": run.wall,
            "loop_wall": run.loop_wall, "steps": run.steps, "cuts": run.cuts, "forced": run.forced,

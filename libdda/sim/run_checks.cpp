@@ -88,6 +88,19 @@ std::vector<RunWarning> start_checks(const Scene& scene, const std::vector<Block
   return out;
 }
 
+static bool open_close_check(RunCheckState& s, const StepFacts& f, RunWarning& w) {
+  // 5 %: on +-1 cm noisy terrain, where the answer is within 0.3 %, the rate is 4.7 %; at p = 40 E L
+  // it is 6-9 % at every dt.
+  if (s.open_close_raised || s.steps < 100 || s.open_close_cuts <= s.steps / 20) return false;
+  s.open_close_raised = true;
+  w = warning("open_close", std::to_string(s.open_close_cuts) + " of the first " + std::to_string(s.steps) +
+                                " steps were redone because their contact states did not settle (open-close): "
+                                "the contacts chatter and the results may be off by percents; lower the penalty "
+                                "towards E x block size, or raise open_close_limit",
+              f.step, f.time);
+  return true;
+}
+
 std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockState>& blocks, const StepFacts& f,
                                     RunCheckState& s, std::vector<int>& left) {
   std::vector<RunWarning> out;
@@ -116,16 +129,12 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
   // Contact states that flip back and forth within a step (open-close) make the step redo itself
   // at a smaller dt; when that is the rule rather than the exception the contacts chatter (a
   // penalty far stiffer than the blocks themselves, for one), and the answer is off by percents
-  // although every accepted step converged: 3.5 % too much deceleration at p = 40 E L.
+  // although every accepted step converged: 3.5 % too much deceleration at p = 40 E L. Judged
+  // over 2,000 steps or more (and at the end), so that a landing's burst of cuts does not count.
   s.open_close_cuts += f.open_close_cuts;
-  if (!s.open_close_raised && s.steps >= 100 && s.open_close_cuts > s.steps / 10) {
-    s.open_close_raised = true;
-    out.push_back(warning("open_close", std::to_string(s.open_close_cuts) + " of the first " + std::to_string(s.steps) +
-                                            " steps were redone because their contact states did not settle "
-                                            "(open-close): the contacts chatter and the results may be off by "
-                                            "percents; lower the penalty towards E x block size, or raise "
-                                            "open_close_limit",
-                          f.step, f.time));
+  if (s.steps >= 2000) {
+    RunWarning w;
+    if (open_close_check(s, f, w)) out.push_back(std::move(w));
   }
   // Energy: the total (with friction, damping and the time integration's loss counted) stays
   // within 1 % of what the run has put into motion (potential released and the initial kinetic
@@ -161,8 +170,10 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
   return out;
 }
 
-std::vector<RunWarning> end_checks(const StepFacts& last, const RunCheckState& s) {
+std::vector<RunWarning> end_checks(const StepFacts& last, RunCheckState& s) {
   std::vector<RunWarning> out;
+  RunWarning w;
+  if (open_close_check(s, last, w)) out.push_back(std::move(w));
   if (s.forced > 1)
     out.push_back(warning("forced_steps", std::to_string(s.forced) + " of " + std::to_string(s.steps) +
                                               " steps were forced in all",

@@ -54,6 +54,6 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
                                     RunCheckState& state, std::vector<int>& left);
 
 /// Warnings at the end of a run: totals of what repeated (forced steps, displacement cuts).
-std::vector<RunWarning> end_checks(const StepFacts& last, const RunCheckState& state);
+std::vector<RunWarning> end_checks(const StepFacts& last, RunCheckState& state);
 
 }  // namespace dda

@@ -220,7 +220,7 @@ bool Simulation::finished() const {
   return time_ >= rc_.end_time * (1 - 1e-12);
 }
 
-std::vector<ContactGeometry> Simulation::detect_now() const {
+std::vector<ContactGeometry> Simulation::detect_now() {
   // The finder takes shapes; keep one copy whose face lists never change and refresh the vertices.
   if (shapes_.size() != blocks_.size()) {
     shapes_.clear();

@@ -97,14 +97,15 @@ class Simulation {
   const StageTimes& stage_times() const { return times_; }
   const SettleReport& settle_report() const { return settle_; }
 
-  /// Contacts of the current geometry (for start-of-run checks), without changing the state.
-  std::vector<ContactGeometry> detect_now() const;
 
  private:
   struct Attempt;
   Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
                      StageClock& clock);
   void settle();
+  /// Contacts of the current geometry (stage 1), found on shapes_ (the finder takes plain
+  /// polyhedra; the copy is kept to reuse its storage).
+  std::vector<ContactGeometry> detect_now();
   void drop_removed(std::vector<ContactGeometry>& geometry) const;
   Scene scene_;
   RunControl rc_;
@@ -128,7 +129,7 @@ class Simulation {
   std::vector<RunWarning> warnings_;
   std::string stop_reason_;
   StepReport last_report_;
-  mutable std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
+  std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };
 

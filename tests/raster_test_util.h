@@ -1,5 +1,5 @@
 #pragma once
-// Helpers shared by tests/test_raster.cpp and tests/test_contours.cpp: a unique temporary directory,
+// Helpers shared by tests/io/test_raster.cpp and tests/tools/test_contours.cpp: a unique temporary directory,
 // running a command with captured stderr, reading files, a minimal OBJ reader.
 #include <unistd.h>
 

@@ -4,7 +4,7 @@
 // build_obt_polyhedron(grid, z, base_z) (top vertices in OBT order, then the 4 base corners) and its
 // faces (top triangles in OBT face order, the 4 side walls as polygons, the base); 1-based indices.
 // Only terrain.grid, z, base_z and name are used (terrain.shape may be empty): the polyhedron is
-// generated on the fly, identical to build_obt_polyhedron's (tests/test_raster.cpp checks it).
+// generated on the fly, identical to build_obt_polyhedron's (tests/io/test_raster.cpp checks it).
 // Numbers: shortest round-trip decimals in fixed notation (no exponent), so reading the OBJ back
 // gives the same doubles; elevations on the 0.1 mm lattice have at most 4 fraction digits.
 #include <ostream>

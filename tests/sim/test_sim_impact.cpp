@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "sim/simulation.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

@@ -4,7 +4,7 @@
 
 #include "sim/block_state.h"
 #include "sim/step.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

@@ -12,7 +12,7 @@
 
 #include "io/blk.h"
 #include "io/results_reader.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

@@ -3,7 +3,7 @@
 
 #include "sim/block_state.h"
 #include "sim/simulation.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

@@ -10,7 +10,7 @@
 #include <memory>
 
 #include "io/raster.h"
-#include "raster_test_util.h"
+#include "../raster_test_util.h"
 
 using namespace dda_test;
 

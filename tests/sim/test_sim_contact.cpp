@@ -4,7 +4,7 @@
 #include <cstdio>
 
 #include "sim/simulation.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "sim/overlap.h"
-#include "sim_fixtures.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using namespace dda::testing;

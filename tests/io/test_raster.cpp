@@ -7,7 +7,7 @@
 #include "io/grid_sidecar.h"
 #include "io/obj_terrain_writer.h"
 #include "io/raster.h"
-#include "raster_test_util.h"
+#include "../raster_test_util.h"
 #include "terrain/obt_block.h"
 #include "terrain/obt_from_dem.h"
 #include "util/error.h"

@@ -221,7 +221,7 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
         }
         m.cell_zmax[c * g.nrows + r] = z;
       }
-    const int ntri = g.start_fid + g.triangle_count();
+    const int ntri = static_cast<int>(g.start_fid + g.triangle_count());
     for (int f = 0; f < static_cast<int>(m.terrain_shape.faces.size()); ++f)
       if (f < g.start_fid || f >= ntri) m.extra_faces.push_back(f);
   }

@@ -711,8 +711,8 @@ MassCutResult Cutter::run() {
     t_stage = Clock::now();
     c_stage = std::clock();
   };
-  const int ntri = g_.triangle_count();
-  const int nv = g_.vertex_count();
+  const int ntri = static_cast<int>(g_.triangle_count());
+  const int nv = static_cast<int>(g_.vertex_count());
   if (static_cast<int>(s_.top.size()) != nv || static_cast<int>(s_.bottom.size()) != nv ||
       static_cast<int>(s_.cell_in.size()) != g_.ncols * g_.nrows)
     throw std::logic_error("cut_mass: surfaces do not match the grid");

@@ -20,6 +20,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/number_format.h"
+#include "util/text_check.h"
 
 namespace dda {
 namespace {
@@ -52,7 +53,7 @@ void split(std::string_view s, Tokens& out) {
   }
 }
 
-std::string q(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string q(std::string_view s) { return excerpt(s); }
 std::string num(double v) { return format_double(v); }
 
 // Every keyword the format knows; a data line that starts with one of these means a count ran short.
@@ -72,6 +73,7 @@ class Parser {
   Parser(const std::string& text, const std::string& name) : text_(text), name_(name) {}
 
   Scene run() {
+    check_no_nul(text_, name_);
     read_magic();
     while (next()) {
       const std::string_view kw = tok_[0];
@@ -429,6 +431,13 @@ class Parser {
         if (!keys.lines[1]) fail("'elevations' before 'grid' in " + sec);
         if (tok_.size() != 1) fail("'elevations' takes no values (the columns follow, one per line)");
         const size_t per = static_cast<size_t>(g.nrows) + 1;
+        // Each elevation takes at least two bytes ("0 "): a grid larger than the rest of the
+        // file is a lie of the grid line, refused before the allocation.
+        if (g.vertex_count() > static_cast<long long>(text_.size() - std::min(pos_, text_.size())) / 2 + 1)
+          fail_at(keys.lines[1], "grid of " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) +
+                                     " cells needs " + std::to_string(g.vertex_count()) +
+                                     " elevations but the rest of the file is only " +
+                                     std::to_string(text_.size() - std::min(pos_, text_.size())) + " bytes");
         t.z.resize(static_cast<size_t>(g.vertex_count()));
         data_lines(g.ncols + 1, "elevation columns (ncols + 1)", line_, [&](long long c) {
           if (tok_.size() != per)
@@ -615,7 +624,11 @@ void write_blk(const Scene& sc, std::ostream& out) {
 
 void write_blk_file(const Scene& scene, const std::string& path) {
   AtomicOutput out(path);
-  write_blk(scene, out.stream());
+  try {
+    write_blk(scene, out.stream());
+  } catch (const InputError&) {  // the stream failed: name the file
+    throw InputError(path + ": write failed (disk full?)");
+  }
   out.commit();
 }
 

@@ -8,6 +8,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 
@@ -42,8 +43,7 @@ void check_grid(const ObtGrid& g, const std::function<InputError(const std::stri
   if (!(g.cell_size > 0)) throw err("cell_size", "must be > 0");
   if (g.ncols < 1) throw err("ncols", "must be >= 1");
   if (g.nrows < 1) throw err("nrows", "must be >= 1");
-  if (static_cast<long long>(g.ncols + 1) * (g.nrows + 1) > 2000000000LL)
-    throw err("ncols", "grid too large (more than 2e9 vertices)");
+  if (const std::string why = grid_size_problem(g); !why.empty()) throw err("ncols", why);
 }
 
 std::string number(double v) {
@@ -147,7 +147,7 @@ std::optional<GridSidecar> parse_obj_grid_comments(const std::string& text, cons
                           "malformed '# dda-grid' line (expected x0 y0 cell_size ncols nrows "
                           "first_top_vertex start_fid base_z)");
       std::string extra;
-      if (in >> extra) throw input_error(name, line_no, "'# dda-grid' line has extra text '" + extra + "'");
+      if (in >> extra) throw input_error(name, line_no, "'# dda-grid' line has extra text " + excerpt(extra));
       if (ncols < 1 || nrows < 1 || ncols > 2147483647LL || nrows > 2147483647LL)
         throw input_error(name, line_no, "'# dda-grid': ncols and nrows must be >= 1");
       if (ftv < 0 || sfid < 0 || ftv > 2147483647LL || sfid > 2147483647LL)
@@ -158,6 +158,8 @@ std::optional<GridSidecar> parse_obj_grid_comments(const std::string& text, cons
       g.start_fid = static_cast<int>(sfid);
       if (!(g.cell_size > 0) || !std::isfinite(g.x0) || !std::isfinite(g.y0) || !std::isfinite(s.base_z))
         throw input_error(name, line_no, "'# dda-grid': cell_size must be > 0 and all numbers finite");
+      if (const std::string why = grid_size_problem(g); !why.empty())
+        throw input_error(name, line_no, "'# dda-grid': " + why);
       have_grid = true;
     } else if (key == "dda-origin") {
       double x, y, z;

@@ -22,6 +22,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 
@@ -148,7 +149,19 @@ std::string Mesh::describe_face(const MeshObject& o, int f) const {
   return s;
 }
 
+// OBJ statements that carry nothing we use; any other keyword is an error (garbage is not skipped).
+bool ignored_obj_statement(std::string_view k) {
+  static const char* const kw[] = {"vt", "vn", "vp", "s", "mtllib", "l", "p", "cstype", "deg", "bmat", "step",
+                                   "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con",
+                                   "mg", "lod", "usemap", "maplib", "shadow_obj", "trace_obj", "ctech", "stech",
+                                   "bevel", "c_interp", "d_interp", "vc", "call", "csh"};
+  for (const char* w : kw)
+    if (k == w) return true;
+  return false;
+}
+
 Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
+  check_no_nul(text, name);
   Mesh mesh;
   mesh.source = name;
   mesh.y_up = y_up;
@@ -256,6 +269,8 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
       start_object(rest(), false);
     } else if (key == "usemtl") {
       current_material = rest();
+    } else if (!ignored_obj_statement(key)) {
+      throw input_error(name, line, "unknown OBJ statement " + excerpt(key) + " (not a Wavefront OBJ line)");
     }
     // vt, vn, vp, s, mtllib, l, p, curves: not geometry we use.
   }

@@ -171,7 +171,7 @@ void write_obt_obj(const Terrain& t, const GeoReference& geo, std::ostream& out,
       w.reserve(2);
       w.put('\n');
     }
-  const int b00 = g.vertex_count(), b10 = b00 + 1, b11 = b00 + 2, b01 = b00 + 3;
+  const int b00 = static_cast<int>(g.vertex_count()), b10 = b00 + 1, b11 = b00 + 2, b01 = b00 + 3;
   auto face_start = [&](int a, int b) {
     w.reserve(2);
     w.put('f');

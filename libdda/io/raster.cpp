@@ -22,6 +22,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 
@@ -93,6 +94,12 @@ std::string fmt(double v, int decimals = 3) {
   return buf;
 }
 
+std::string sci(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 bool file_exists(const std::string& path) {
   struct stat st;
   return ::stat(path.c_str(), &st) == 0;
@@ -110,10 +117,16 @@ struct AsciiLayout {
   long first_data_line = 0;
 };
 
+// Elevations past this are not terrain (1e308 would become FLT_MAX in GDAL's float grid and a
+// base 3.4e37 m deep): refused naming the value.
+constexpr double kMaxElevation = 1e7;  // m
+
 AsciiLayout validate_ascii_grid_impl(const std::string& text, const std::string& name) {
+  check_no_nul(text, name);
   AsciiLayout layout;
   long ncols = -1, nrows = -1;
-  bool have_x = false, have_y = false, have_cs = false, have_dx = false, have_dy = false;
+  bool have_x = false, have_y = false, have_cs = false, have_dx = false, have_dy = false, have_nodata = false;
+  double nodata_v = 0;
   size_t pos = 0;
   long line_no = 0;
   auto next_line = [&](std::string_view& line) -> bool {
@@ -160,22 +173,25 @@ AsciiLayout validate_ascii_grid_impl(const std::string& text, const std::string&
       const char c = toks[0][0];
       const bool numeric_start = std::isdigit(static_cast<unsigned char>(c)) || c == '-' || c == '+' || c == '.';
       if (!numeric_start && ncols < 0 && nrows < 0)
-        throw input_error(name, line_no, "unknown header keyword '" + std::string(toks[0]) +
-                                             "' (an ESRI ASCII grid starts with ncols, nrows, xllcorner, "
+        throw input_error(name, line_no, "unknown header keyword " + excerpt(toks[0]) +
+                                             " (an ESRI ASCII grid starts with ncols, nrows, xllcorner, "
                                              "yllcorner, cellsize, NODATA_value)");
       pending = true;
       break;
     }
     if (toks.size() != 2)
-      throw input_error(name, line_no, "header line '" + std::string(toks[0]) + "' must have exactly one value");
+      throw input_error(name, line_no, "header line " + excerpt(toks[0]) + " must have exactly one value");
     double v;
     if (!parse_double(toks[1], v) || !std::isfinite(v))
-      throw input_error(name, line_no, "header " + std::string(toks[0]) + ": '" + std::string(toks[1]) +
-                                           "' is not a finite number");
+      throw input_error(name, line_no, "header " + std::string(toks[0]) + ": " + excerpt(toks[1]) +
+                                           " is not a finite number");
     if (key == "ncols" || key == "nrows") {
       if (v != std::floor(v) || v < 1 || v > 1e8)
-        throw input_error(name, line_no, "header " + key + ": '" + std::string(toks[1]) + "' is not a positive integer");
+        throw input_error(name, line_no, "header " + key + ": " + excerpt(toks[1]) + " is not a positive integer");
       (key == "ncols" ? ncols : nrows) = static_cast<long>(v);
+    } else if (key == "nodata_value") {
+      have_nodata = true;
+      nodata_v = v;
     } else if (key == "xllcorner" || key == "xllcenter") {
       have_x = true;
     } else if (key == "yllcorner" || key == "yllcenter") {
@@ -218,13 +234,16 @@ AsciiLayout validate_ascii_grid_impl(const std::string& text, const std::string&
     for (long k = 0; k < n; ++k) {
       double v;
       if (!parse_double(toks[k], v))
-        throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line: '" +
-                                             std::string(toks[k]) + "' is not a number");
+        throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line: " +
+                                             excerpt(toks[k]) + " is not a number");
       if (std::isnan(v))
         throw input_error(name, line_no, "value " + std::to_string(k + 1) +
                                              " on the line is NaN (mark holes with NODATA_value)");
       if (!std::isfinite(v))
         throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line is infinite");
+      if (std::fabs(v) > kMaxElevation && !(have_nodata && v == nodata_v))
+        throw input_error(name, line_no, "value " + std::to_string(k + 1) + " on the line, " + excerpt(toks[k]) +
+                                             ", is not an elevation (more than 1e7 m from zero)");
       if (++count > expected)
         throw input_error(name, line_no, "more values than the header's ncols x nrows = " +
                                              std::to_string(ncols) + " x " + std::to_string(nrows) + " = " +
@@ -489,6 +508,10 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
       const double v = out.z[i];
       if (std::isnan(v) || (has_nd && (v == nd || (std::isnan(nd) && std::isnan(v))))) valid[i] = 0;
       else if (!std::isfinite(v)) valid[i] = 0;
+      else if (std::fabs(v) > kMaxElevation)
+        throw InputError(path + ": pixel (column " + std::to_string(x_off + static_cast<long>(i % static_cast<size_t>(nx))) +
+                         ", row " + std::to_string(y_off + static_cast<long>(i / static_cast<size_t>(nx))) +
+                         ") holds " + sci(v) + ", not an elevation (more than 1e7 m from zero; a NODATA value not declared?)");
     }
   };
 

@@ -10,6 +10,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 namespace {
@@ -22,14 +23,14 @@ double parse_number(const std::string& tok, const std::string& file, long line,
     if (used != tok.size() || !std::isfinite(v)) throw std::invalid_argument(tok);
     return v;
   } catch (const std::exception&) {
-    throw input_error(file, line, key + ": '" + tok + "' is not a number");
+    throw input_error(file, line, key + ": " + excerpt(tok) + " is not a finite number");
   }
 }
 
 long parse_count(const std::string& tok, const std::string& file, long line, const std::string& key) {
   const double v = parse_number(tok, file, line, key);
   if (v != std::floor(v) || std::fabs(v) > 1e15)
-    throw input_error(file, line, key + ": '" + tok + "' is not a whole number");
+    throw input_error(file, line, key + ": " + excerpt(tok) + " is not a whole number");
   return static_cast<long>(v);
 }
 
@@ -40,9 +41,18 @@ std::string fmt(double v) {
   return s.str();
 }
 
+// What can run (docs/run-control.md, "Ranges").
+constexpr double kMaxTimeStep = 10;      // s
+constexpr double kMaxEndTime = 1e8;      // s (3 years)
+constexpr double kMaxSteps = 1e10;
+constexpr double kMaxStiffness = 1e20;   // N/m
+constexpr double kMaxLength = 1e5;       // m
+constexpr double kMaxGravity = 1e3;      // m/s^2
+
 }  // namespace
 
 RunControl parse_run_control(const std::string& text, const std::string& name) {
+  check_no_nul(text, name);
   RunControl rc;
   using Args = std::vector<std::string>;
   struct Key {
@@ -52,101 +62,107 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   auto num = [&](const Args& a, long line, const std::string& key, size_t k) {
     return parse_number(a[k], name, line, key);
   };
-  auto positive = [&](const std::string& key, double& field) {
-    return Key{1, 1, [&, key](const Args& a, long line) {
+  // Values past `hi` cannot run (a time step of 1e308 s overflows the dynamics): refused here with
+  // the line, not later as a numerical breakdown.
+  auto positive = [&](const std::string& key, double& field, double hi) {
+    return Key{1, 1, [&, key, hi](const Args& a, long line) {
                  const double v = num(a, line, key, 0);
-                 if (!(v > 0)) throw input_error(name, line, key + " must be > 0 (got " + a[0] + ")");
+                 if (!(v > 0)) throw input_error(name, line, key + " must be > 0 (got " + excerpt(a[0]) + ")");
+                 if (v > hi) throw input_error(name, line, key + " must be <= " + fmt(hi) + " (got " + excerpt(a[0]) + ")");
                  field = v;
                }};
   };
-  auto nonneg = [&](const std::string& key, double& field) {
-    return Key{1, 1, [&, key](const Args& a, long line) {
+  auto nonneg = [&](const std::string& key, double& field, double hi) {
+    return Key{1, 1, [&, key, hi](const Args& a, long line) {
                  const double v = num(a, line, key, 0);
-                 if (v < 0) throw input_error(name, line, key + " must be >= 0 (got " + a[0] + ")");
+                 if (v < 0) throw input_error(name, line, key + " must be >= 0 (got " + excerpt(a[0]) + ")");
+                 if (v > hi) throw input_error(name, line, key + " must be <= " + fmt(hi) + " (got " + excerpt(a[0]) + ")");
                  field = v;
                }};
   };
   std::map<std::string, Key> keys;
-  keys["time_step"] = positive("time_step", rc.time_step);
-  keys["min_time_step"] = nonneg("min_time_step", rc.min_time_step);
-  keys["max_displacement_ratio"] = positive("max_displacement_ratio", rc.max_displacement_ratio);
+  keys["time_step"] = positive("time_step", rc.time_step, kMaxTimeStep);
+  keys["min_time_step"] = nonneg("min_time_step", rc.min_time_step, kMaxTimeStep);
+  keys["max_displacement_ratio"] = positive("max_displacement_ratio", rc.max_displacement_ratio, 1);
   keys["time_step_growth"] = Key{1, 1, [&](const Args& a, long line) {
     const double v = num(a, line, "time_step_growth", 0);
-    if (v < 1) throw input_error(name, line, "time_step_growth must be >= 1 (got " + a[0] + ")");
+    if (v < 1 || v > 100) throw input_error(name, line, "time_step_growth must be in [1, 100] (got " + excerpt(a[0]) + ")");
     rc.time_step_growth = v;
   }};
   keys["time_step_cut"] = Key{1, 1, [&](const Args& a, long line) {
     const double v = num(a, line, "time_step_cut", 0);
-    if (!(v > 1)) throw input_error(name, line, "time_step_cut must be > 1 (got " + a[0] + ")");
+    if (!(v > 1) || v > 1e3) throw input_error(name, line, "time_step_cut must be in (1, 1000] (got " + excerpt(a[0]) + ")");
     rc.time_step_cut = v;
   }};
   keys["time_step_rule"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "fixed") rc.time_step_rule = TimeStepRule::Fixed;
     else if (a[0] == "automatic" || a[0] == "auto") rc.time_step_rule = TimeStepRule::Automatic;
-    else throw input_error(name, line, "time_step_rule must be 'fixed' or 'automatic' (got '" + a[0] + "')");
+    else throw input_error(name, line, "time_step_rule must be 'fixed' or 'automatic' (got " + excerpt(a[0]) + ")");
   }};
   keys["steps"] = Key{1, 1, [&](const Args& a, long line) {
     const long v = parse_count(a[0], name, line, "steps");
-    if (v <= 0) throw input_error(name, line, "steps must be > 0 (got " + a[0] + ")");
+    if (v <= 0 || v > kMaxSteps) throw input_error(name, line, "steps must be in [1, " + fmt(kMaxSteps) + "] (got " + excerpt(a[0]) + ")");
     rc.steps = v;
   }};
-  keys["end_time"] = positive("end_time", rc.end_time);
+  keys["end_time"] = positive("end_time", rc.end_time, kMaxEndTime);
   keys["gravity"] = Key{1, 3, [&](const Args& a, long line) {
     if (a.size() == 2) throw input_error(name, line, "gravity takes gz or gx gy gz");
     if (a.size() == 1) rc.gravity = Vec3(0, 0, num(a, line, "gravity", 0));
     else rc.gravity = Vec3(num(a, line, "gravity", 0), num(a, line, "gravity", 1), num(a, line, "gravity", 2));
+    if (!(rc.gravity.norm() <= kMaxGravity))
+      throw input_error(name, line, "gravity must be at most " + fmt(kMaxGravity) + " m/s^2 in magnitude");
   }};
   keys["dynamic_ratio"] = Key{1, 1, [&](const Args& a, long line) {
     const double v = num(a, line, "dynamic_ratio", 0);
-    if (v < 0 || v > 1) throw input_error(name, line, "dynamic_ratio must be in [0, 1] (got " + a[0] + ")");
+    if (v < 0 || v > 1) throw input_error(name, line, "dynamic_ratio must be in [0, 1] (got " + excerpt(a[0]) + ")");
     rc.dynamic_ratio = v;
   }};
   keys["strain_damping"] = Key{1, 1, [&](const Args& a, long line) {
     const double v = num(a, line, "strain_damping", 0);
-    if (v < 0 || v > 10) throw input_error(name, line, "strain_damping must be in [0, 10] (got " + a[0] + ")");
+    if (v < 0 || v > 10) throw input_error(name, line, "strain_damping must be in [0, 10] (got " + excerpt(a[0]) + ")");
     rc.strain_damping = v;
   }};
-  keys["penalty"] = positive("penalty", rc.penalty);
-  keys["shear_stiffness_ratio"] = positive("shear_stiffness_ratio", rc.shear_stiffness_ratio);
-  keys["fixed_point_penalty"] = positive("fixed_point_penalty", rc.fixed_point_penalty);
+  keys["penalty"] = positive("penalty", rc.penalty, kMaxStiffness);
+  keys["shear_stiffness_ratio"] = positive("shear_stiffness_ratio", rc.shear_stiffness_ratio, 1e3);
+  keys["fixed_point_penalty"] = positive("fixed_point_penalty", rc.fixed_point_penalty, kMaxStiffness);
   keys["open_close_limit"] = Key{1, 1, [&](const Args& a, long line) {
     const long v = parse_count(a[0], name, line, "open_close_limit");
-    if (v < 1 || v > 1000) throw input_error(name, line, "open_close_limit must be in [1, 1000] (got " + a[0] + ")");
+    if (v < 1 || v > 1000) throw input_error(name, line, "open_close_limit must be in [1, 1000] (got " + excerpt(a[0]) + ")");
     rc.open_close_limit = static_cast<int>(v);
   }};
-  keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance);
-  keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio);
+  keys["contact_tolerance"] = positive("contact_tolerance", rc.contact_tolerance, kMaxLength);
+  keys["max_penetration_ratio"] = positive("max_penetration_ratio", rc.max_penetration_ratio, 10);
   keys["off_terrain"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "stop") rc.off_terrain = OffTerrain::Stop;
     else if (a[0] == "remove") rc.off_terrain = OffTerrain::Remove;
     else if (a[0] == "continue") rc.off_terrain = OffTerrain::Continue;
-    else throw input_error(name, line, "off_terrain must be 'stop', 'remove' or 'continue' (got '" + a[0] + "')");
+    else throw input_error(name, line, "off_terrain must be 'stop', 'remove' or 'continue' (got " + excerpt(a[0]) + ")");
   }};
   keys["settle"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "on") rc.settle = true;
     else if (a[0] == "off") rc.settle = false;
-    else throw input_error(name, line, "settle must be 'on' or 'off' (got '" + a[0] + "')");
+    else throw input_error(name, line, "settle must be 'on' or 'off' (got " + excerpt(a[0]) + ")");
   }};
   keys["impact_stiffness"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "on") rc.impact_stiffness = true;
     else if (a[0] == "off") rc.impact_stiffness = false;
-    else throw input_error(name, line, "impact_stiffness must be 'on' or 'off' (got '" + a[0] + "')");
+    else throw input_error(name, line, "impact_stiffness must be 'on' or 'off' (got " + excerpt(a[0]) + ")");
   }};
   keys["solver"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "cholmod") rc.solver = SolverChoice::Cholmod;
     else if (a[0] == "cg" || a[0] == "pcg") rc.solver = SolverChoice::BlockJacobiCG;
-    else throw input_error(name, line, "solver must be 'cholmod' or 'cg' (got '" + a[0] + "')");
+    else throw input_error(name, line, "solver must be 'cholmod' or 'cg' (got " + excerpt(a[0]) + ")");
   }};
-  keys["cg_tolerance"] = positive("cg_tolerance", rc.cg_tolerance);
+  keys["cg_tolerance"] = positive("cg_tolerance", rc.cg_tolerance, 0.1);
   keys["output_interval"] = Key{1, 1, [&](const Args& a, long line) {
     const long v = parse_count(a[0], name, line, "output_interval");
-    if (v < 0) throw input_error(name, line, "output_interval must be >= 0 (got " + a[0] + ")");
+    if (v < 0 || v > kMaxSteps) throw input_error(name, line, "output_interval must be in [0, " + fmt(kMaxSteps) + "] (got " + excerpt(a[0]) + ")");
     rc.output_interval = v;
   }};
-  keys["output_time_interval"] = positive("output_time_interval", rc.output_time_interval);
+  keys["output_time_interval"] = positive("output_time_interval", rc.output_time_interval, kMaxEndTime);
   keys["vertices_every"] = Key{1, 1, [&](const Args& a, long line) {
     const long v = parse_count(a[0], name, line, "vertices_every");
-    if (v < 0 || v > 1000000000) throw input_error(name, line, "vertices_every must be >= 0 (got " + a[0] + ")");
+    if (v < 0 || v > 1000000000) throw input_error(name, line, "vertices_every must be >= 0 (got " + excerpt(a[0]) + ")");
     rc.vertices_every = static_cast<int>(v);
   }};
 
@@ -164,8 +180,8 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     Args args;
     for (std::string tok; ls >> tok;) args.push_back(tok);
     const auto it = keys.find(key);
-    if (it == keys.end()) throw input_error(name, line, "unknown key '" + key + "' (see docs/run-control.md)");
-    if (!seen.insert(key).second) throw input_error(name, line, "key '" + key + "' given twice");
+    if (it == keys.end()) throw input_error(name, line, "unknown key " + excerpt(key) + " (see docs/run-control.md)");
+    if (!seen.insert(key).second) throw input_error(name, line, "key " + excerpt(key) + " given twice");
     if (args.size() < it->second.nargs_min || args.size() > it->second.nargs_max)
       throw input_error(name, line, key + ": expected " + std::to_string(it->second.nargs_min) +
                                         (it->second.nargs_max > it->second.nargs_min
@@ -173,6 +189,9 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
                                         " value(s), got " + std::to_string(args.size()));
     it->second.set(args, line);
   }
+  if (rc.min_time_step > rc.time_step)
+    throw InputError(name + ": min_time_step (" + fmt(rc.min_time_step) + " s) is longer than time_step (" +
+                     fmt(rc.time_step) + " s)");
   if (seen.count("steps") && seen.count("end_time"))
     throw InputError(name + ": give either steps or end_time, not both");
   if (!seen.count("steps") && !seen.count("end_time"))

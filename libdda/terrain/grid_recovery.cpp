@@ -168,6 +168,8 @@ RecoveredGrid recover_grid(const Mesh& mesh, const MeshObject& o, const GridReco
     }
     const double wx = tx1 - tx0, wy = ty1 - ty0;
     const double cx_ = wx / dl, cy_ = wy / dl;
+    if (!(cx_ < 2e9 && cy_ < 2e9))  // before the casts to int below
+      throw cx.general("top surface " + num(wx) + " x " + num(wy) + " is more than 2e9 cells of size " + num(dl));
     g.ncols = static_cast<int>(opt.resample ? std::floor(cx_ + opt.tolerance) : std::lround(cx_));
     g.nrows = static_cast<int>(opt.resample ? std::floor(cy_ + opt.tolerance) : std::lround(cy_));
     if (g.ncols < 1 || g.nrows < 1)
@@ -184,6 +186,15 @@ RecoveredGrid recover_grid(const Mesh& mesh, const MeshObject& o, const GridReco
     g.x0 = nice(tx0, 2 * prec * std::abs(tx0));
     g.y0 = nice(ty0, 2 * prec * std::abs(ty0));
   }
+  // A grid descriptor is a claim of the file: check it against the vertices present before
+  // anything of its size is allocated (a 1 KB OBJ must not ask for 2e9 nodes).
+  if (const std::string why = grid_size_problem(g); !why.empty()) throw cx.general("grid: " + why);
+  const long long have = static_cast<long long>(o.vertices.size());
+  const long long limit = opt.resample ? 64 * have + 1000000 : have;  // resampling may refine
+  if (g.vertex_count() > limit)
+    throw cx.general("the grid of " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) + " cells needs " +
+                     std::to_string(g.vertex_count()) + " top vertices but the terrain has only " +
+                     std::to_string(have) + " vertices (wrong grid descriptor?)");
   const double dl = g.cell_size;
   const double tol = opt.tolerance * dl + eps_c;
   const int ncols = g.ncols, nrows = g.nrows;

@@ -7,14 +7,14 @@ namespace dda {
 Polyhedron build_obt_polyhedron(const ObtGrid& g, const std::vector<double>& z, double base_z) {
   if (g.first_top_vertex != 0 || g.start_fid != 0)
     throw std::invalid_argument("build_obt_polyhedron: expects first_top_vertex = start_fid = 0");
-  if (static_cast<int>(z.size()) != g.vertex_count())
+  if (static_cast<long long>(z.size()) != g.vertex_count())
     throw std::invalid_argument("build_obt_polyhedron: elevation count does not match the grid");
   Polyhedron p;
   p.vertices.reserve(static_cast<size_t>(g.vertex_count()) + 4);
   for (int c = 0; c <= g.ncols; ++c)
     for (int r = 0; r <= g.nrows; ++r)
       p.vertices.emplace_back(g.vertex_x(c), g.vertex_y(r), z[static_cast<size_t>(g.vertex_id(c, r))]);
-  const int b00 = g.vertex_count(), b10 = b00 + 1, b11 = b00 + 2, b01 = b00 + 3;  // base corners
+  const int b00 = static_cast<int>(g.vertex_count()), b10 = b00 + 1, b11 = b00 + 2, b01 = b00 + 3;  // base corners
   p.vertices.emplace_back(g.x0, g.y0, base_z);
   p.vertices.emplace_back(g.x1(), g.y0, base_z);
   p.vertices.emplace_back(g.x1(), g.y1(), base_z);

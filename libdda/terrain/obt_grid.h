@@ -24,8 +24,10 @@ struct ObtGrid {
   int first_top_vertex = 0; // block vertex index of vertex(0, 0)
   int start_fid = 0;        // block face index of face(0, 0, 0) (the paper's StartFid)
 
-  int vertex_count() const { return (ncols + 1) * (nrows + 1); }
-  int triangle_count() const { return 2 * ncols * nrows; }
+  // 64-bit: a hostile header may claim 2^31 - 1 columns. Readers refuse grids whose indices do
+  // not fit an int (grid_size_problem) before anything is allocated or indexed.
+  long long vertex_count() const { return (static_cast<long long>(ncols) + 1) * (static_cast<long long>(nrows) + 1); }
+  long long triangle_count() const { return 2LL * ncols * nrows; }
   double x1() const { return x0 + ncols * cell_size; }  // tmax.x
   double y1() const { return y0 + nrows * cell_size; }  // tmax.y
   int vertex_id(int col, int row) const { return first_top_vertex + col * (nrows + 1) + row; }
@@ -33,6 +35,20 @@ struct ObtGrid {
   double vertex_x(int col) const { return x0 + col * cell_size; }
   double vertex_y(int row) const { return y0 + row * cell_size; }
 };
+
+/// Why the grid cannot be used (cell size not > 0 and finite, counts < 1, vertex or face indices
+/// past INT_MAX with the 4 base corners and 5 base faces), or "" if it can.
+inline std::string grid_size_problem(const ObtGrid& g) {
+  constexpr long long kMaxIndex = 2147483647LL;
+  if (!(g.cell_size > 0) || !std::isfinite(g.cell_size)) return "cell_size must be a finite number > 0";
+  if (!std::isfinite(g.x0) || !std::isfinite(g.y0)) return "x0 and y0 must be finite";
+  if (g.ncols < 1 || g.nrows < 1) return "ncols and nrows must be >= 1";
+  if (g.first_top_vertex < 0 || g.start_fid < 0) return "first_top_vertex and start_fid must be >= 0";
+  if (g.first_top_vertex + g.vertex_count() + 4 > kMaxIndex || g.start_fid + g.triangle_count() + 5 > kMaxIndex)
+    return "grid of " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) +
+           " cells is too large (vertex or face numbers past 2^31 - 1)";
+  return "";
+}
 
 /// Paper eq. (6)-(8): 1-based cell indices of the cover box [bx0,bx1] x [by0,by1] enlarged by ctl
 /// and clipped to the OBT extent (eq. 7). Also clamps to [1, ncols] x [1, nrows] so that a box edge

@@ -1,6 +1,11 @@
 #include "util/atomic_file.h"
 
+#include <atomic>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <iterator>
 #include <sstream>
@@ -11,12 +16,87 @@
 
 namespace dda {
 
+namespace {
+
+// The temporaries a signal handler must remove. A fixed table of plain char arrays because a
+// handler may only call async-signal-safe functions (unlink); process-wide by nature.
+constexpr int kMaxTemporaries = 16;
+constexpr size_t kMaxTempPath = 4096;
+char g_temp_paths[kMaxTemporaries][kMaxTempPath];
+std::atomic<bool> g_temp_used[kMaxTemporaries];     // armed: the handler removes it
+std::atomic<bool> g_temp_claimed[kMaxTemporaries];  // slot taken
+
+extern "C" void remove_temporaries_and_die(int sig) {
+  for (int i = 0; i < kMaxTemporaries; ++i)
+    if (g_temp_used[i].load()) ::unlink(g_temp_paths[i]);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+bool all_digits(const std::string& s) {
+  if (s.empty()) return false;
+  for (char c : s)
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+}  // namespace
+
+int remember_temporary(const std::string& tmp) {
+  if (tmp.size() >= kMaxTempPath) return -1;
+  for (int i = 0; i < kMaxTemporaries; ++i) {
+    bool expected = false;
+    if (!g_temp_claimed[i].compare_exchange_strong(expected, true)) continue;
+    // The path is complete before the handler may see it (a prefix could name the target).
+    std::memcpy(g_temp_paths[i], tmp.c_str(), tmp.size() + 1);
+    g_temp_used[i].store(true);
+    return i;
+  }
+  return -1;
+}
+
+void forget_temporary(int slot) {
+  if (slot < 0 || slot >= kMaxTemporaries) return;
+  g_temp_used[slot].store(false);
+  g_temp_claimed[slot].store(false);
+}
+
+void install_temporary_cleanup() {
+  std::signal(SIGINT, remove_temporaries_and_die);
+  std::signal(SIGTERM, remove_temporaries_and_die);
+}
+
+std::string temporary_path(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp.";
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string pid_text = name.substr(prefix.size());
+    if (!all_digits(pid_text) || pid_text.size() > 9) continue;
+    const long pid = std::stol(pid_text);
+    if (pid == static_cast<long>(::getpid())) continue;
+    // kill(pid, 0) fails with ESRCH only if no such process exists (EPERM: it exists, not ours).
+    if (::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH) {
+      std::error_code rm;
+      fs::remove(it->path(), rm);
+    }
+  }
+}
+
 AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
   if (path == "-") {
     to_stdout_ = true;
     return;
   }
   struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory (give a file name for the output)");
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
     // A device or pipe (/dev/null, a FIFO): it cannot be replaced by a rename; write to it.
     direct_ = true;
@@ -24,9 +104,14 @@ AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
     if (!file_) throw InputError(path + ": cannot open output for writing");
     return;
   }
-  tmp_ = path + ".tmp." + std::to_string(::getpid());
+  remove_stale_temporaries(path);
+  tmp_ = temporary_path(path);
+  slot_ = remember_temporary(tmp_);
   file_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!file_) throw InputError(path + ": cannot create output file (check the directory exists and is writable)");
+  if (!file_) {
+    forget_temporary(slot_);
+    throw InputError(path + ": cannot create output file (check the directory exists and is writable)");
+  }
   static thread_local char buffer[1 << 20];
   file_.rdbuf()->pubsetbuf(buffer, sizeof buffer);
 }
@@ -36,6 +121,7 @@ AtomicOutput::~AtomicOutput() {
     file_.close();
     std::remove(tmp_.c_str());
   }
+  forget_temporary(slot_);
 }
 
 std::ostream& AtomicOutput::stream() { return to_stdout_ ? std::cout : file_; }
@@ -43,12 +129,14 @@ std::ostream& AtomicOutput::stream() { return to_stdout_ ? std::cout : file_; }
 void AtomicOutput::commit() {
   if (to_stdout_) {
     std::cout.flush();
+    if (!std::cout) throw InputError("<stdout>: write failed");
     committed_ = true;
     return;
   }
   file_.flush();
   if (!file_) throw InputError(path_ + ": write failed (disk full?)");
   file_.close();
+  if (!file_) throw InputError(path_ + ": write failed (disk full?)");
   if (direct_) {
     committed_ = true;
     return;
@@ -56,6 +144,8 @@ void AtomicOutput::commit() {
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
     throw InputError(path_ + ": cannot rename temporary output onto the target");
   committed_ = true;
+  forget_temporary(slot_);
+  slot_ = -1;
 }
 
 std::string read_all(const std::string& path) {
@@ -64,13 +154,37 @@ std::string read_all(const std::string& path) {
     ss << std::cin.rdbuf();
     return ss.str();
   }
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open file for reading");
-  in.seekg(0, std::ios::end);
-  std::string s(static_cast<size_t>(in.tellg()), '\0');
-  in.seekg(0);
-  in.read(s.data(), static_cast<std::streamsize>(s.size()));
-  return s;
+  if (S_ISREG(st.st_mode)) {
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    if (size >= 0) {
+      std::string s(static_cast<size_t>(size), '\0');
+      in.seekg(0);
+      in.read(s.data(), static_cast<std::streamsize>(s.size()));
+      if (in.gcount() != static_cast<std::streamsize>(s.size())) throw InputError(path + ": read error");
+      return s;
+    }
+  }
+  // A pipe or device: no size to ask for.
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  if (output.empty() || output == "-") return;
+  for (const std::string& in : inputs) {
+    if (in.empty() || in == "-") continue;
+    std::error_code ec;
+    if (fs::equivalent(fs::path(output), fs::path(in), ec) && !ec)
+      throw InputError(output + ": output is the input file " + in + " (refusing to overwrite an input; choose another output)");
+  }
 }
 
 }  // namespace dda

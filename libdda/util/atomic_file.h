@@ -2,9 +2,13 @@
 // Output files appear whole or not at all: write to a temporary beside the target, then rename.
 // The path "-" means standard output (written directly, for Unix pipes); a target that exists and
 // is not a regular file (/dev/null, a FIFO) is also written directly.
+// Temporaries are named "<target>.tmp.<pid>". They are removed when the writer is destroyed
+// without commit(), on SIGINT/SIGTERM (install_temporary_cleanup), and, if a process was killed
+// (SIGKILL) and left one, by the next AtomicOutput on the same target once that pid is gone.
 #include <fstream>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace dda {
 
@@ -24,9 +28,30 @@ class AtomicOutput {
   std::string path_, tmp_;
   std::ofstream file_;
   bool to_stdout_ = false, direct_ = false, committed_ = false;
+  int slot_ = -1;  // in the signal-cleanup table
 };
 
-/// Reads a whole file ("-" = standard input) into a string; throws InputError if unreadable.
+/// Reads a whole file ("-" = standard input) into a string; throws InputError naming the file if
+/// it is unreadable or a directory.
 std::string read_all(const std::string& path);
+
+/// Throws InputError naming both files if writing `output` would replace one of `inputs` (same
+/// file by std::filesystem::equivalent, so links and "./x" are caught). "-" and empty are skipped.
+void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);
+
+/// "<path>.tmp.<pid>" of this process.
+std::string temporary_path(const std::string& path);
+
+/// Removes "<path>.tmp.<pid>" files beside `path` whose process no longer exists.
+void remove_stale_temporaries(const std::string& path);
+
+/// Registers a temporary for removal on SIGINT/SIGTERM; returns a slot for forget_temporary
+/// (-1 if the table is full: then it is only removed by the destructor or the next run).
+int remember_temporary(const std::string& tmp);
+void forget_temporary(int slot);
+
+/// Installs SIGINT/SIGTERM handlers that remove the remembered temporaries and then end the
+/// process as the signal would (exit status 128 + signal). Every tool calls it through run_tool.
+void install_temporary_cleanup();
 
 }  // namespace dda

@@ -1,0 +1,45 @@
+#pragma once
+// Helpers of the tests that drive the tools and write scratch files.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace dda_test {
+
+/// A fresh directory under the system temp dir, unique per test process and tag.
+inline std::filesystem::path scratch_dir(const std::string& tag) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("dda_" + tag + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+inline std::string file_content(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct ToolRun {
+  int exit_code = -1;  // -1: killed by a signal
+  std::string err;
+};
+
+/// Runs DDA_BIN_DIR/<name> <args> with stderr captured in <dir>/stderr.txt.
+inline ToolRun run_tool_binary(const std::string& name, const std::string& args, const std::filesystem::path& dir) {
+  const std::filesystem::path err = dir / "stderr.txt";
+  const std::string cmd = std::string(DDA_BIN_DIR) + "/" + name + " " + args + " 2> " + err.string();
+  const int st = std::system(cmd.c_str());
+  ToolRun r;
+  r.exit_code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.err = file_content(err);
+  return r;
+}
+
+}  // namespace dda_test

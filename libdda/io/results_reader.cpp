@@ -1,156 +1,289 @@
 #include "io/results_reader.h"
 
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
+#include "terrain/obt_grid.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 namespace {
 
 using json = nlohmann::json;
 
+// Every value is checked before it is used (docs/results-format.md): post-processing indexes
+// vertex arrays with the face lists and sizes buffers with the counts, so a corrupt file must be
+// refused here with its line, not read out of bounds later. Errors are thrown as Bad("element:
+// what") and turned into "file:line: element: what" by the line loop.
+struct Bad : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+const json& member(const json& j, const char* key, const std::string& where) {
+  if (!j.is_object()) throw Bad(where + ": expected a JSON object");
+  auto it = j.find(key);
+  if (it == j.end()) throw Bad(where + (where.empty() ? "" : ".") + key + ": missing");
+  return *it;
+}
+
+std::string sub(const std::string& where, const char* key) { return where.empty() ? key : where + "." + key; }
+
+double finite(const json& v, const std::string& what) {
+  if (v.is_null()) throw Bad(what + ": null where a number is expected (a non-finite value?)");
+  if (!v.is_number()) throw Bad(what + ": expected a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw Bad(what + ": not a finite number");
+  return d;
+}
+
+double number_at(const json& j, const char* key, const std::string& where) {
+  return finite(member(j, key, where), sub(where, key));
+}
+
+long long integer(const json& v, const std::string& what, long long lo, long long hi) {
+  if (v.is_null()) throw Bad(what + ": null where a whole number is expected");
+  if (!v.is_number_integer()) throw Bad(what + ": expected a whole number");
+  const long long n = v.is_number_unsigned() && v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                          ? hi + 1
+                          : v.get<long long>();
+  if (n < lo || n > hi)
+    throw Bad(what + ": " + std::to_string(n) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return n;
+}
+
+constexpr long long kMaxInt = std::numeric_limits<int>::max();
+constexpr long long kMaxLong = std::numeric_limits<long>::max();
+
+int int_at(const json& j, const char* key, const std::string& where, long long lo = 0, long long hi = kMaxInt) {
+  return static_cast<int>(integer(member(j, key, where), sub(where, key), lo, hi));
+}
+
+std::string string_at(const json& j, const char* key, const std::string& where) {
+  const json& v = member(j, key, where);
+  if (!v.is_string()) throw Bad(sub(where, key) + ": expected a string");
+  return v.get<std::string>();
+}
+
+std::string optional_string(const json& j, const char* key, const std::string& where) {
+  return j.contains(key) ? string_at(j, key, where) : std::string();
+}
+
 template <int N>
-Eigen::Matrix<double, N, 1> fixed(const json& a) {
+Eigen::Matrix<double, N, 1> fixed(const json& a, const std::string& what) {
+  if (!a.is_array() || a.size() != static_cast<size_t>(N))
+    throw Bad(what + ": expected an array of " + std::to_string(N) + " numbers");
   Eigen::Matrix<double, N, 1> v;
-  if (!a.is_array() || a.size() != static_cast<size_t>(N)) throw std::runtime_error("expected " + std::to_string(N) + " numbers");
-  for (int k = 0; k < N; ++k) v(k) = a[static_cast<size_t>(k)].is_null() ? std::nan("") : a[static_cast<size_t>(k)].get<double>();
+  for (int k = 0; k < N; ++k) v(k) = finite(a[static_cast<size_t>(k)], what + "[" + std::to_string(k) + "]");
   return v;
 }
 
-std::vector<Vec3> points(const json& a) {
+template <int N>
+Eigen::Matrix<double, N, 1> fixed_at(const json& j, const char* key, const std::string& where) {
+  return fixed<N>(member(j, key, where), sub(where, key));
+}
+
+std::vector<Vec3> points(const json& a, const std::string& what) {
+  if (!a.is_array()) throw Bad(what + ": expected an array of [x, y, z] points");
   std::vector<Vec3> out;
-  for (const json& p : a) out.push_back(fixed<3>(p));
+  out.reserve(a.size());
+  for (size_t i = 0; i < a.size(); ++i) out.push_back(fixed<3>(a[i], what + "[" + std::to_string(i) + "]"));
   return out;
+}
+
+const json& array_at(const json& j, const char* key, const std::string& where) {
+  const json& a = member(j, key, where);
+  if (!a.is_array()) throw Bad(sub(where, key) + ": expected an array");
+  return a;
+}
+
+void read_header(const json& j, Results& r) {
+  if (string_at(j, "type", "") != "header" || !j.contains("format") || !j["format"].is_string() ||
+      j["format"].get<std::string>() != "dda-results")
+    throw Bad("not a dda-results file (no header line)");
+  r.version = int_at(j, "version", "");
+  if (r.version != 1) throw Bad("unsupported results version " + std::to_string(r.version));
+  r.scene_file = optional_string(j, "scene_file", "");
+  r.control_file = optional_string(j, "control_file", "");
+  r.run_control = optional_string(j, "run_control", "");
+  r.crs_wkt = optional_string(j, "crs_wkt", "");
+  r.origin = fixed_at<3>(j, "origin", "");
+  const json& blocks = array_at(j, "blocks", "");
+  r.blocks.reserve(blocks.size());
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const std::string w = "blocks[" + std::to_string(i) + "]";
+    const json& b = blocks[i];
+    ResultsBlockInfo bi;
+    bi.name = string_at(b, "name", w);
+    bi.material = int_at(b, "material", w);
+    bi.volume = number_at(b, "volume", w);
+    bi.mass = number_at(b, "mass", w);
+    if (!(bi.volume > 0) || !(bi.mass > 0)) throw Bad(w + ": volume and mass must be > 0");
+    bi.centroid = fixed_at<3>(b, "centroid", w);
+    bi.vertices = points(member(b, "vertices", w), w + ".vertices");
+    if (bi.vertices.size() < 4) throw Bad(w + ".vertices: a block needs at least 4 vertices");
+    const json& faces = array_at(b, "faces", w);
+    if (faces.size() < 4) throw Bad(w + ".faces: a block needs at least 4 faces");
+    const long long nv = static_cast<long long>(bi.vertices.size());
+    bi.faces.resize(faces.size());
+    for (size_t f = 0; f < faces.size(); ++f) {
+      const std::string wf = w + ".faces[" + std::to_string(f) + "]";
+      if (!faces[f].is_array() || faces[f].size() < 3) throw Bad(wf + ": a face needs at least 3 vertex indices");
+      bi.faces[f].reserve(faces[f].size());
+      for (size_t k = 0; k < faces[f].size(); ++k)
+        bi.faces[f].push_back(static_cast<int>(
+            integer(faces[f][k], wf + "[" + std::to_string(k) + "] (vertex index; the block has " +
+                                     std::to_string(nv) + " vertices)", 0, nv - 1)));
+    }
+    r.blocks.push_back(std::move(bi));
+  }
+  const json& t = member(j, "terrain", "");
+  if (!t.is_null()) {
+    r.has_terrain = true;
+    ObtGrid g;
+    g.x0 = r.terrain_x0 = number_at(t, "x0", "terrain");
+    g.y0 = r.terrain_y0 = number_at(t, "y0", "terrain");
+    g.cell_size = r.terrain_cell_size = number_at(t, "cell_size", "terrain");
+    g.ncols = r.terrain_ncols = int_at(t, "ncols", "terrain", 1);
+    g.nrows = r.terrain_nrows = int_at(t, "nrows", "terrain", 1);
+    if (const std::string why = grid_size_problem(g); !why.empty()) throw Bad("terrain: " + why);
+  }
+  r.contact_tolerance = number_at(member(j, "settings", ""), "contact_tolerance", "settings");
+  if (r.contact_tolerance < 0) throw Bad("settings.contact_tolerance: must be >= 0");
+}
+
+ResultsStep read_step(const json& j) {
+  ResultsStep st;
+  st.step = static_cast<long>(integer(member(j, "step", ""), "step", 0, kMaxLong));
+  st.time = number_at(j, "time", "");
+  st.dt = number_at(j, "dt", "");
+  if (st.dt < 0) throw Bad("dt: must be >= 0");
+  st.open_close = int_at(j, "open_close", "");
+  st.cuts = int_at(j, "cuts", "");
+  if (j.contains("forced")) {
+    if (!j["forced"].is_boolean()) throw Bad("forced: expected true or false");
+    st.forced = j["forced"].get<bool>();
+  }
+  st.max_penetration = number_at(j, "max_penetration", "");
+  st.max_displacement = number_at(j, "max_displacement", "");
+  const json& c = member(j, "contacts", "");
+  if (!c.is_array() || c.size() != 3) throw Bad("contacts: expected [open, locked, sliding]");
+  st.open = static_cast<int>(integer(c[0], "contacts[0]", 0, kMaxInt));
+  st.locked = static_cast<int>(integer(c[1], "contacts[1]", 0, kMaxInt));
+  st.sliding = static_cast<int>(integer(c[2], "contacts[2]", 0, kMaxInt));
+  return st;
+}
+
+ResultsFrame read_frame(const json& j, const Results& r) {
+  ResultsFrame f;
+  f.frame = static_cast<long>(integer(member(j, "frame", ""), "frame", 0, kMaxLong));
+  f.step = static_cast<long>(integer(member(j, "step", ""), "step", 0, kMaxLong));
+  f.time = number_at(j, "time", "");
+  const json& blocks = array_at(j, "blocks", "");
+  if (blocks.size() != r.blocks.size())
+    throw Bad("blocks: " + std::to_string(blocks.size()) + " blocks but the header has " +
+              std::to_string(r.blocks.size()));
+  f.blocks.reserve(blocks.size());
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const std::string w = "blocks[" + std::to_string(i) + "]";
+    const json& b = blocks[i];
+    ResultsBlockFrame bf;
+    bf.D = fixed_at<12>(b, "D", w);
+    bf.centroid = fixed_at<3>(b, "centroid", w);
+    bf.velocity = fixed_at<12>(b, "velocity", w);
+    bf.rotation = fixed_at<3>(b, "rotation", w);
+    bf.stress = fixed_at<6>(b, "stress", w);
+    if (b.contains("vertices")) {
+      bf.vertices = points(b["vertices"], w + ".vertices");
+      if (bf.vertices.size() != r.blocks[i].vertices.size())
+        throw Bad(w + ".vertices: " + std::to_string(bf.vertices.size()) + " vertices but the block has " +
+                  std::to_string(r.blocks[i].vertices.size()));
+    }
+    // Either every block of a frame has its vertices or none has (ResultsFrame::has_vertices).
+    if (i > 0 && bf.vertices.empty() != f.blocks[0].vertices.empty())
+      throw Bad(w + ": vertices given for some blocks of the frame but not for all");
+    f.blocks.push_back(std::move(bf));
+  }
+  const json& c = member(j, "contacts", "");
+  f.open = int_at(c, "open", "contacts");
+  f.locked = int_at(c, "locked", "contacts");
+  f.sliding = int_at(c, "sliding", "contacts");
+  const json& e = member(j, "energy", "");
+  f.energy = {number_at(e, "kinetic", "energy"), number_at(e, "potential", "energy"),
+              number_at(e, "elastic", "energy"), number_at(e, "contact", "energy"),
+              number_at(e, "friction", "energy"), number_at(e, "damping", "energy"),
+              number_at(e, "total", "energy")};
+  f.energy.integration = e.contains("integration") ? number_at(e, "integration", "energy") : 0.0;
+  if (j.contains("measured_points")) f.measured_points = points(j["measured_points"], "measured_points");
+  return f;
+}
+
+ResultsWarning read_warning(const json& j, const Results& r) {
+  ResultsWarning w;
+  w.code = string_at(j, "code", "");
+  w.message = string_at(j, "message", "");
+  if (j.contains("step")) w.step = static_cast<long>(integer(j["step"], "step", 0, kMaxLong));
+  if (j.contains("time")) w.time = number_at(j, "time", "");
+  if (j.contains("block")) w.block = static_cast<int>(integer(j["block"], "block", -1, static_cast<long long>(r.blocks.size()) - 1));
+  return w;
 }
 
 }  // namespace
 
 Results read_results(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a results file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the results file");
   Results r;
-  std::string text;
   long line = 0;
   bool have_header = false;
-  std::vector<std::string> lines;
-  for (std::string s; std::getline(in, s);) lines.push_back(s);
-  const bool last_complete = [&] {  // was the final line terminated by '\n'?
-    in.clear();
-    in.seekg(0, std::ios::end);
-    const auto size = static_cast<long long>(in.tellg());
-    if (size <= 0) return true;
-    in.seekg(size - 1);
-    return in.get() == '\n';
-  }();
-  for (size_t k = 0; k < lines.size(); ++k) {
-    line = static_cast<long>(k) + 1;
-    const std::string& s = lines[k];
+  for (std::string s; std::getline(in, s);) {
+    ++line;
+    const bool terminated = !in.eof();  // false: the last line, cut off mid-line by an interruption
     if (s.empty()) continue;
+    if (r.complete) throw input_error(path, line, "text after the 'end' line");
+    if (s.find('\0') != std::string::npos) throw input_error(path, line, "NUL byte (binary data, not a results line)");
     json j;
     try {
       j = json::parse(s);
     } catch (const std::exception&) {
-      if (k + 1 == lines.size() && !last_complete) break;  // cut off mid-line by an interruption
+      if (!terminated) break;
       throw input_error(path, line, "not a JSON line");
     }
     try {
-      const std::string type = j.at("type").get<std::string>();
+      if (!j.is_object()) throw Bad("not a JSON object");
       if (!have_header) {
-        if (type != "header" || j.value("format", "") != "dda-results")
-          throw std::runtime_error("not a dda-results file (no header line)");
+        read_header(j, r);
         have_header = true;
-        r.version = j.at("version").get<int>();
-        if (r.version != 1) throw std::runtime_error("unsupported results version " + std::to_string(r.version));
-        r.scene_file = j.value("scene_file", "");
-        r.control_file = j.value("control_file", "");
-        r.run_control = j.value("run_control", "");
-        r.crs_wkt = j.value("crs_wkt", "");
-        r.origin = fixed<3>(j.at("origin"));
-        for (const json& b : j.at("blocks")) {
-          ResultsBlockInfo bi;
-          bi.name = b.at("name").get<std::string>();
-          bi.material = b.at("material").get<int>();
-          bi.volume = b.at("volume").get<double>();
-          bi.mass = b.at("mass").get<double>();
-          bi.centroid = fixed<3>(b.at("centroid"));
-          bi.vertices = points(b.at("vertices"));
-          bi.faces = b.at("faces").get<std::vector<std::vector<int>>>();
-          r.blocks.push_back(std::move(bi));
-        }
-        const json& t = j.at("terrain");
-        if (!t.is_null()) {
-          r.has_terrain = true;
-          r.terrain_x0 = t.at("x0").get<double>();
-          r.terrain_y0 = t.at("y0").get<double>();
-          r.terrain_cell_size = t.at("cell_size").get<double>();
-          r.terrain_ncols = t.at("ncols").get<int>();
-          r.terrain_nrows = t.at("nrows").get<int>();
-        }
-        r.contact_tolerance = j.at("settings").at("contact_tolerance").get<double>();
-      } else if (type == "step") {
-        ResultsStep st;
-        st.step = j.at("step").get<long>();
-        st.time = j.at("time").get<double>();
-        st.dt = j.at("dt").get<double>();
-        st.open_close = j.at("open_close").get<int>();
-        st.cuts = j.at("cuts").get<int>();
-        st.forced = j.value("forced", false);
-        st.max_penetration = j.at("max_penetration").get<double>();
-        st.max_displacement = j.at("max_displacement").get<double>();
-        const json& c = j.at("contacts");
-        st.open = c.at(0).get<int>();
-        st.locked = c.at(1).get<int>();
-        st.sliding = c.at(2).get<int>();
-        r.steps.push_back(st);
+        continue;
+      }
+      const std::string type = string_at(j, "type", "");
+      if (type == "step") {
+        r.steps.push_back(read_step(j));
       } else if (type == "frame") {
-        ResultsFrame f;
-        f.frame = j.at("frame").get<long>();
-        f.step = j.at("step").get<long>();
-        f.time = j.at("time").get<double>();
-        for (const json& b : j.at("blocks")) {
-          ResultsBlockFrame bf;
-          bf.D = fixed<12>(b.at("D"));
-          bf.centroid = fixed<3>(b.at("centroid"));
-          bf.velocity = fixed<12>(b.at("velocity"));
-          bf.rotation = fixed<3>(b.at("rotation"));
-          bf.stress = fixed<6>(b.at("stress"));
-          if (b.contains("vertices")) bf.vertices = points(b.at("vertices"));
-          f.blocks.push_back(std::move(bf));
-        }
-        if (f.blocks.size() != r.blocks.size()) throw std::runtime_error("frame has the wrong number of blocks");
-        const json& c = j.at("contacts");
-        f.open = c.at("open").get<int>();
-        f.locked = c.at("locked").get<int>();
-        f.sliding = c.at("sliding").get<int>();
-        const json& e = j.at("energy");
-        f.energy = {e.at("kinetic").get<double>(), e.at("potential").get<double>(), e.at("elastic").get<double>(),
-                    e.at("contact").get<double>(),  e.at("friction").get<double>(),  e.at("damping").get<double>(),
-                    e.at("total").get<double>()};
-        f.energy.integration = e.value("integration", 0.0);
-        if (j.contains("measured_points")) f.measured_points = points(j.at("measured_points"));
-        r.frames.push_back(std::move(f));
+        r.frames.push_back(read_frame(j, r));
       } else if (type == "warning") {
-        ResultsWarning w;
-        w.code = j.at("code").get<std::string>();
-        w.message = j.at("message").get<std::string>();
-        w.step = j.value("step", 0L);
-        w.time = j.value("time", 0.0);
-        w.block = j.value("block", -1);
-        r.warnings.push_back(std::move(w));
+        r.warnings.push_back(read_warning(j, r));
       } else if (type == "end") {
         r.complete = true;
-        r.status = j.value("status", "");
-        r.wall_seconds = j.value("wall_seconds", 0.0);
+        r.status = optional_string(j, "status", "");
+        r.wall_seconds = j.contains("wall_seconds") ? number_at(j, "wall_seconds", "") : 0.0;
+      } else if (type == "header") {
+        throw Bad("a second header line");
       } else {
-        throw std::runtime_error("unknown line type '" + type + "'");
+        throw Bad("unknown line type " + excerpt(type));
       }
-    } catch (const InputError&) {
-      throw;
-    } catch (const std::exception& e) {
+    } catch (const Bad& e) {
       throw input_error(path, line, e.what());
+    } catch (const json::exception& e) {
+      throw input_error(path, line, std::string("malformed line (") + e.what() + ")");
     }
   }
+  if (in.bad()) throw InputError(path + ": read error");
   if (!have_header) throw InputError(path + ": empty or not a dda-results file");
   return r;
 }

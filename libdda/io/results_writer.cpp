@@ -2,6 +2,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <sys/stat.h>
+
+#include "util/atomic_file.h"
 #include "util/error.h"
 
 namespace dda {
@@ -26,8 +30,42 @@ const char* state_name(ContactState s) {
 
 }  // namespace
 
-ResultsWriter::ResultsWriter(const std::string& path) : path_(path), out_(path, std::ios::binary | std::ios::trunc) {
-  if (!out_) throw InputError(path + ": cannot create the results file");
+ResultsWriter::ResultsWriter(const std::string& path) : path_(path) {
+  struct stat st;
+  const bool exists = ::stat(path.c_str(), &st) == 0;
+  if (exists && S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory (give a file name for the results)");
+  if (exists && !S_ISREG(st.st_mode)) {  // /dev/null, a FIFO: written directly
+    out_.open(path, std::ios::binary);
+  } else {
+    remove_stale_temporaries(path);
+    tmp_ = temporary_path(path);
+    slot_ = remember_temporary(tmp_);
+    out_.open(tmp_, std::ios::binary | std::ios::trunc);
+  }
+  if (!out_) {
+    forget_temporary(slot_);
+    throw InputError(path + ": cannot create the results file (check the directory exists and is writable)");
+  }
+}
+
+ResultsWriter::~ResultsWriter() {
+  if (!tmp_.empty()) {
+    out_.close();
+    std::remove(tmp_.c_str());
+  }
+  forget_temporary(slot_);
+}
+
+void ResultsWriter::publish() {
+  if (tmp_.empty()) return;
+  out_.flush();
+  if (!out_) throw InputError(path_ + ": write error (disk full?)");
+  // The open stream follows the renamed file, so the run goes on writing into `path`.
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+    throw InputError(path_ + ": cannot rename the temporary results file " + tmp_ + " onto it");
+  tmp_.clear();
+  forget_temporary(slot_);
+  slot_ = -1;
 }
 
 void ResultsWriter::line(const std::string& s, bool flush) {
@@ -168,6 +206,7 @@ void ResultsWriter::finish(const Simulation& sim, const std::string& status, dou
   e["attempts"] = t.attempts;
   e["open_close_iterations"] = t.iterations;
   line(e.dump(), true);
+  publish();
 }
 
 }  // namespace dda

@@ -16,6 +16,7 @@
 #include "io/run_control.h"
 #include "sim/simulation.h"
 #include "sim/validate_run.h"
+#include "util/atomic_file.h"
 #include "util/heap.h"
 #include "util/tool_main.h"
 
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   return dda::run_tool(app, argc, argv, [&] {
     using Clock = std::chrono::steady_clock;
     // 1. read and check everything before the results file is created
+    dda::refuse_overwrite(out_path, {blk_path, ctl_path});
     const dda::Scene scene = dda::read_blk(blk_path);
     const dda::RunControl rc = dda::read_run_control(ctl_path);
     dda::validate_scene_for_run(scene, rc, blk_path);
@@ -101,11 +103,15 @@ int main(int argc, char** argv) {
     try {
       while (!sim.finished() && strict_failure.empty()) {
         if (g_interrupted) {
+          // Before its first step the run has nothing to keep: an earlier file of that name stays.
+          if (!out.published())
+            throw dda::InputError("interrupted before the first step; " + out_path + " was left as it was");
           status = "interrupted";
           break;
         }
         const dda::StepReport r = sim.step();
         out.step(r);
+        out.publish();  // the run has started well: from now on the results file is this run's
         report_warnings();
         const bool last = sim.finished();
         if (frame_due(rc, sim, next_time)) write_frame(last);
@@ -124,11 +130,20 @@ int main(int argc, char** argv) {
           tty_progress_line = true;
         }
       }
-    } catch (const std::exception& e) {
+    } catch (const dda::InputError& e) {
       if (tty_progress) std::cerr << "\n";
+      if (!out.published()) throw;  // the interruption above
       out.finish(sim, std::string("failed: ") + e.what(),
                  std::chrono::duration<double>(Clock::now() - t0).count());
       throw;
+    } catch (const std::exception& e) {
+      // Inputs were checked before the run: a failure now (the solver meeting a matrix that is
+      // not positive definite, say) is a numerical breakdown, reported as an internal error.
+      if (tty_progress) std::cerr << "\n";
+      const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
+                               std::to_string(sim.time()) + " s): " + e.what();
+      out.finish(sim, "failed: " + what, std::chrono::duration<double>(Clock::now() - t0).count());
+      throw dda::InternalError(what + "; " + out_path + " holds the run up to there (status failed)");
     }
     const bool interrupted = status == "interrupted";
     if (!interrupted) {

@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-sidecar", no_sidecar, "do not write the grid sidecar");
   app.add_flag("-q,--quiet", quiet, "no notes on stderr");
   return dda::run_tool(app, argc, argv, [&] {
+    if (sidecar.empty() && output != "-") sidecar = dda::grid_sidecar_path(output);
+    if (no_sidecar) sidecar.clear();
+    dda::refuse_overwrite(output, {input});
+    dda::refuse_overwrite(sidecar, {input});
     if (!crop.empty()) ropt.crop = std::array<double, 4>{crop[0], crop[1], crop[2], crop[3]};
     std::vector<std::string> notes;
     auto print_notes = [&] {
@@ -65,8 +69,6 @@ int main(int argc, char** argv) {
                                      : dda::OriginMode::Centre;
     dda::ObtFromDem obt = dda::obt_from_raster(raster, oopt);
     raster = dda::Raster{};  // free the raster before writing
-    if (sidecar.empty() && output != "-") sidecar = dda::grid_sidecar_path(output);
-    if (no_sidecar) sidecar.clear();
     std::unique_ptr<dda::AtomicOutput> side;
     if (!sidecar.empty()) {
       dda::GridSidecar s;

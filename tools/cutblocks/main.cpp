@@ -70,8 +70,15 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "basic", "full"}));
   app.add_option("--stats", stats_path, "also write the block statistics as JSON to this file");
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
+  bool in_place = false;
+  app.add_flag("--in-place", in_place, "write the result over the input BLK (without it, -o naming the input is refused)");
   return dda::run_tool(app, argc, argv, [&] {
     const auto t0 = std::chrono::steady_clock::now();
+    if (!in_place) dda::refuse_overwrite(out, {in});
+    else if (out != "-" && out != in) throw dda::InputError("--in-place writes the input; do not give -o as well");
+    if (in_place) out = in;
+    dda::refuse_overwrite(out, {joint_file, opt.slip_raster, source_vector});
+    dda::refuse_overwrite(stats_path, {in, joint_file, opt.slip_raster, source_vector});
     opt.check = check == "full" ? dda::MassCutOptions::Check::Full
                 : check == "basic" ? dda::MassCutOptions::Check::Basic : dda::MassCutOptions::Check::Auto;
     if (rect.empty() == source_vector.empty())

@@ -1,7 +1,9 @@
 // dda-post: turns a dda-run results file into files to look at (docs/post-outputs.md).
+#include <filesystem>
 #include <iostream>
 
 #include "post/post_process.h"
+#include "util/atomic_file.h"
 #include "util/tool_main.h"
 
 int main(int argc, char** argv) {
@@ -24,7 +26,17 @@ int main(int argc, char** argv) {
   return dda::run_tool(app, argc, argv, [&] {
     opt.vtk = !no_vtk;
     opt.png = !no_png;
-    const dda::PostReport rep = dda::post_process(opt);
+    dda::refuse_overwrite(opt.outdir, {opt.results, opt.scene});
+    // A failure (a corrupt results file, a full disk) leaves no partial output folder behind.
+    std::error_code ec;
+    const bool existed = std::filesystem::exists(opt.outdir, ec);
+    dda::PostReport rep;
+    try {
+      rep = dda::post_process(opt);
+    } catch (...) {
+      if (!existed) std::filesystem::remove_all(opt.outdir, ec);
+      throw;
+    }
     for (const std::string& w : rep.warnings) std::cerr << "dda-post: warning: " << w << "\n";
     if (!quiet) std::cerr << "dda-post: wrote " << rep.written.size() << " files into " << opt.outdir << "\n";
   });

@@ -8,6 +8,8 @@
 #include "io/blk.h"
 #include "io/obj_blocks.h"
 #include "io/option_values.h"
+#include "io/grid_sidecar.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/tool_main.h"
 
@@ -71,6 +73,8 @@ int main(int argc, char** argv) {
   app.add_flag("--no-merge", no_merge, "keep the blocks' triangles (default: merge coplanar neighbours into polygons)");
 
   return dda::run_tool(app, argc, argv, [&] {
+    dda::refuse_overwrite(output, {o.terrain_path, o.blocks_path, o.grid_path,
+                                   no_sidecar || o.terrain_path == "-" ? std::string() : dda::grid_sidecar_path(o.terrain_path)});
     o.auto_sidecar = !no_sidecar;
     o.merge_coplanar = !no_merge;
     o.build_terrain_shape = false;  // write_blk needs grid, z and base_z only

@@ -125,6 +125,15 @@ void read_header(const json& j, Results& r) {
     bi.centroid = fixed_at<3>(b, "centroid", w);
     bi.vertices = points(member(b, "vertices", w), w + ".vertices");
     if (bi.vertices.size() < 4) throw Bad(w + ".vertices: a block needs at least 4 vertices");
+    Vec3 lo = bi.vertices[0], hi = lo;
+    for (const Vec3& v : bi.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    const double box = (hi - lo).prod();
+    if (bi.volume > box * (1 + 1e-9) + 1e-300)
+      throw Bad(w + ".volume: " + std::to_string(bi.volume) + " m3 is more than the box around the block's vertices (" +
+                std::to_string(box) + " m3)");
     const json& faces = array_at(b, "faces", w);
     if (faces.size() < 4) throw Bad(w + ".faces: a block needs at least 4 faces");
     const long long nv = static_cast<long long>(bi.vertices.size());

@@ -89,6 +89,7 @@ TEST_CASE("the results reader refuses corrupt values with file:line", "[hostile]
   CHECK(header([](json& j) { j["blocks"][0]["faces"][1][0] = nullptr; }).find("null") != std::string::npos);
   CHECK(header([](json& j) { j["blocks"][0]["material"] = 1e308; }).find("whole number") != std::string::npos);
   CHECK(header([](json& j) { j["blocks"][0]["volume"] = -1; }).find("> 0") != std::string::npos);
+  CHECK(header([](json& j) { j["blocks"][0]["volume"] = 1e308; }).find(f + "1: blocks[0].volume") == 0);
   CHECK(header([](json& j) { j["blocks"][0]["vertices"][0][2] = nullptr; }).find("null") != std::string::npos);
   CHECK(header([](json& j) { j["terrain"]["ncols"] = 2147483647; }).find("too large") != std::string::npos);
   CHECK(header([](json& j) { j["terrain"]["ncols"] = -3; }).find("out of range") != std::string::npos);

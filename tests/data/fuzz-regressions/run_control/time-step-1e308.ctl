@@ -1,0 +1,2 @@
+time_step 1e308
+steps 10

@@ -386,6 +386,8 @@ Mesh import_with_assimp(const std::string& data, const std::string& name, const 
 Mesh read_mesh(const std::string& path, const MeshReadOptions& opt) {
   const bool is_stdin = path == "-";
   const std::string name = is_stdin ? "<stdin>" : path;
+  if (struct stat st {}; !is_stdin && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory, not a mesh file");
   std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : (is_stdin ? "obj" : extension_of(path));
   const bool native = opt.reader == MeshReaderKind::Native ||
                       (opt.reader == MeshReaderKind::Auto && ext == "obj");

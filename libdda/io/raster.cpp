@@ -387,6 +387,8 @@ std::string crs_to_wkt(const std::string& user_input) {
 }
 
 Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory, not a raster file");
   gdal_init();
   GdalErrors errs;
   auto note = [&](const std::string& s) {

@@ -180,5 +180,7 @@ TEST_CASE("a directory as input is refused naming it", "[hostile]") {
   CHECK(input_error_of([&] { read_run_control(d.string()); }).find(d.string()) == 0);
   CHECK(input_error_of([&] { read_mesh(d.string()); }).find(d.string()) == 0);
   CHECK(input_error_of([&] { read_grid_sidecar(d.string()); }).find(d.string()) == 0);
+  CHECK(input_error_of([&] { read_mesh((d / ".").string()); }).find("is a directory") != std::string::npos);
+  CHECK(input_error_of([&] { read_raster(d.string(), {}, nullptr); }) == d.string() + ": is a directory, not a raster file");
   fs::remove_all(d);
 }

@@ -289,10 +289,13 @@ class Parser {
       if (k < 0) break;
       const double v = one_number();
       if (k == 0) {
+        // Upper bounds of what can run: beyond them the block matrices overflow (issue 11).
         if (!(v > 0)) fail("density must be > 0 kg/m^3 (got " + num(v) + ")");
+        if (v > 1e6) fail("density must be <= 1e6 kg/m^3 (got " + num(v) + ")");
         m.density = v;
       } else if (k == 1) {
         if (!(v > 0)) fail("youngs_modulus must be > 0 Pa (got " + num(v) + ")");
+        if (v > 1e15) fail("youngs_modulus must be <= 1e15 Pa (got " + num(v) + ")");
         m.youngs_modulus = v;
       } else {
         if (!(v > -1 && v < 0.5)) fail("poisson_ratio must be in (-1, 0.5) (got " + num(v) + ")");
@@ -318,6 +321,7 @@ class Parser {
         c.friction_angle_deg = v;
       } else {
         if (v < 0) fail(keys.names[static_cast<size_t>(k)] + " must be >= 0 (got " + num(v) + ")");
+        if (v > 1e20) fail(keys.names[static_cast<size_t>(k)] + " must be <= 1e20 (got " + num(v) + ")");
         (k == 1 ? c.cohesion : k == 2 ? c.normal_stiffness : c.shear_stiffness) = v;
       }
     }

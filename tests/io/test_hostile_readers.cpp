@@ -137,6 +137,13 @@ TEST_CASE("the BLK reader checks a terrain grid against the bytes left and refus
   CHECK(t.size() < 300);
 }
 
+TEST_CASE("BLK material values past what can run are refused with their line", "[hostile]") {
+  const std::string m = "landslide-dda-blk 1\nmaterial rock\n density 2500\n youngs_modulus 1e308\n poisson_ratio 0.3\nend\n";
+  CHECK(input_error_of([&] { parse_blk(m, "s.blk"); }).find("s.blk:4: youngs_modulus must be <= 1e15 Pa") == 0);
+  const std::string d = "landslide-dda-blk 1\nmaterial rock\n density 1e300\n youngs_modulus 1e9\n poisson_ratio 0.3\nend\n";
+  CHECK(input_error_of([&] { parse_blk(d, "s.blk"); }).find("s.blk:3: density") == 0);
+}
+
 TEST_CASE("run control: NUL bytes, overlong tokens and values that cannot run", "[hostile]") {
   CHECK(input_error_of([&] { parse_run_control("steps 10\n" + std::string(1 << 20, '\0'), "r.ctl"); })
             .find("r.ctl:2: NUL byte") == 0);

@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "io/results_reader.h"
 #include "util/atomic_file.h"
 #include "../tool_test_util.h"
 
@@ -135,5 +136,25 @@ TEST_CASE("dda-post on a corrupt results file: file:line, exit 1, no output fold
   CHECK(r.exit_code == 1);
   CHECK(r.err.find((d / "bad.ddr").string() + ":1: blocks[0].faces[3][2]") != std::string::npos);
   CHECK_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("dda-run: a numerical breakdown is an internal error (exit 3) and the results say failed", "[tools][hostile]") {
+  const fs::path d = temp_dir("breakdown");
+  const std::string src = std::string(DDA_SOURCE_DIR) + "/samples/paper-simple/";
+  REQUIRE(tool("asc2obj", src + "dem.asc " + (d / "t.obj").string() + " -q", d).exit_code == 0);
+  // Heavy blocks of no stiffness on springs of 1e20 N/m, steps of 10 s: CHOLMOD meets a matrix
+  // that is not positive definite in the first step.
+  REQUIRE(tool("obj2blk", (d / "t.obj").string() + " --blocks " + src + "blocks.obj --default-material 1e6,1e-300,0.3 " +
+                              "--normal-stiffness 1e20 -o " + (d / "s.blk").string(), d).exit_code == 0);
+  std::ofstream(d / "r.ctl") << "time_step 10\nsteps 4\noff_terrain continue\nsettle off\n";
+  std::ofstream(d / "old.ddr") << "an earlier run\n";
+  const Run r = tool("dda-run", (d / "s.blk").string() + " " + (d / "r.ctl").string() + " -q -o " + (d / "old.ddr").string(), d);
+  CHECK(r.exit_code == 3);
+  CHECK(r.err.find("dda-run: internal error: numerical breakdown in step 1") != std::string::npos);
+  CHECK(r.err.find("not positive definite") != std::string::npos);
+  const dda::Results res = dda::read_results((d / "old.ddr").string());
+  CHECK(res.complete);
+  CHECK(res.status.find("failed: numerical breakdown in step 1") == 0);
   fs::remove_all(d);
 }

@@ -37,6 +37,17 @@ bool frame_due(const dda::RunControl& rc, const dda::Simulation& sim, double& ne
   return rc.output_interval > 0 && sim.steps_done() % rc.output_interval == 0;
 }
 
+// A step that leaves a block's state non-finite has broken down numerically (the engine does not
+// check every value each step); the run must not go on writing null frames as if complete.
+void check_finite_state(const dda::Simulation& sim) {
+  for (size_t i = 0; i < sim.blocks().size(); ++i) {
+    const dda::BlockState& b = sim.blocks()[i];
+    if (!b.last_step.allFinite() || !b.velocity.allFinite() || !b.stress.allFinite() || !b.mass.centroid.allFinite())
+      throw std::runtime_error("block " + sim.scene().blocks[i].name +
+                               ": displacement, velocity or stress is not a finite number");
+  }
+}
+
 std::string fmt_seconds(double s) {
   char buf[32];
   if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
@@ -110,6 +121,7 @@ int main(int argc, char** argv) {
           break;
         }
         const dda::StepReport r = sim.step();
+        check_finite_state(sim);
         out.step(r);
         out.publish();  // the run has started well: from now on the results file is this run's
         report_warnings();

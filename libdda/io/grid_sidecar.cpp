@@ -61,7 +61,8 @@ GridSidecar parse_grid_sidecar(const std::string& text, const std::string& name)
   try {
     j = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw InputError(name + ": not valid JSON (" + e.what() + ")");
+    // nlohmann quotes the whole token it last read: keep the message short.
+    throw InputError(name + ": not valid JSON (" + excerpt(e.what(), 160) + ")");
   }
   if (!j.is_object()) throw InputError(name + ": not a JSON object");
   auto fmt = j.find("format");

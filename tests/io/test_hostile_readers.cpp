@@ -108,6 +108,11 @@ TEST_CASE("obj2blk refuses a dda-grid header that claims more cells than the fil
   o.terrain_path = (d / "t.obj").string();
   o.grid_path = (d / "g.json").string();
   CHECK_FALSE(input_error_of([&] { obj_to_scene(o); }).empty());
+  // A JSON error quotes a short excerpt of the token, not the whole of it.
+  const std::string long_token = input_error_of(
+      [&] { parse_grid_sidecar("{\"format\":\"" + std::string(1000000, 'a'), "g.json"); });
+  CHECK(long_token.find("g.json: not valid JSON") == 0);
+  CHECK(long_token.size() < 300);
   fs::remove_all(d);
 }
 

@@ -12,6 +12,16 @@ option(DDA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(DDA_BUILD_TESTS "Build the Catch2 test suite" ON)
 
 add_compile_options(-Wall -Wextra -pedantic)
+option(DDA_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; ASan + UBSan + coverage)" OFF)
+if(DDA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DDA_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++); see scripts/fuzz.sh")
+  endif()
+  # Everything is instrumented for coverage; only the harnesses link libFuzzer's main.
+  add_compile_options(-O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(DDA_SANITIZE)
   # -O1 keeps the sanitized test run short; the checks are the same.
   add_compile_options(-O1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -31,6 +41,10 @@ add_subdirectory(tools)
 option(DDA_BUILD_BENCH "Build the benchmark programs in bench/" ON)
 if(DDA_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
+endif()
+
+if(DDA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(DDA_BUILD_TESTS)

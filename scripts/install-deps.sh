@@ -5,15 +5,18 @@
 #   bash scripts/install-deps.sh --with-tools  # also the tools users open our outputs with
 #                                              # (Blender, VTK's Python reader, QGIS), for the
 #                                              # tests labelled "slow" that drive them
+#   bash scripts/install-deps.sh --with-fuzz   # also clang + libFuzzer for scripts/fuzz.sh
 set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
       libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib time bc)
 TOOL_PKGS=(blender python3-vtk9 python3-qgis xvfb xauth)
+FUZZ_PKGS=(clang libclang-rt-dev)  # libclang-rt-dev: libFuzzer and the sanitizer runtimes of clang
 for a in "$@"; do
   case "$a" in
     --with-tools) PKGS+=("${TOOL_PKGS[@]}") ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    --with-fuzz) PKGS+=("${FUZZ_PKGS[@]}") ;;
+    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$a' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -14,3 +14,9 @@ cmake --build build-asan -j"$(nproc)"
 # twin covers the same code here.
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" -E "real DEM: OBT window" \
   --output-on-failure -j"$(nproc)"
+# Optional: a short run of every fuzz harness (docs/fuzzing.md), e.g. DDA_FUZZ_SECONDS=20.
+if [ -n "${DDA_FUZZ_SECONDS:-}" ]; then
+  echo "== fuzz harnesses, ${DDA_FUZZ_SECONDS} s each =="
+  bash scripts/install-deps.sh --with-fuzz
+  bash scripts/fuzz.sh --seconds "$DDA_FUZZ_SECONDS"  # exit 1 on a crash
+fi

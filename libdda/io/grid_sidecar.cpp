@@ -60,7 +60,7 @@ GridSidecar parse_grid_sidecar(const std::string& text, const std::string& name)
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for 2e2222 (found by fuzz_sidecar)
     // nlohmann quotes the whole token it last read: keep the message short.
     throw InputError(name + ": not valid JSON (" + excerpt(e.what(), 160) + ")");
   }

@@ -20,6 +20,7 @@
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/number_format.h"
+#include "util/text_check.h"
 
 namespace dda {
 namespace {
@@ -52,7 +53,7 @@ void split(std::string_view s, Tokens& out) {
   }
 }
 
-std::string q(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string q(std::string_view s) { return excerpt(s); }
 std::string num(double v) { return format_double(v); }
 
 // Every keyword the format knows; a data line that starts with one of these means a count ran short.
@@ -72,6 +73,7 @@ class Parser {
   Parser(const std::string& text, const std::string& name) : text_(text), name_(name) {}
 
   Scene run() {
+    check_no_nul(text_, name_);
     read_magic();
     while (next()) {
       const std::string_view kw = tok_[0];
@@ -287,10 +289,13 @@ class Parser {
       if (k < 0) break;
       const double v = one_number();
       if (k == 0) {
+        // Upper bounds of what can run: beyond them the block matrices overflow (issue 11).
         if (!(v > 0)) fail("density must be > 0 kg/m^3 (got " + num(v) + ")");
+        if (v > 1e6) fail("density must be <= 1e6 kg/m^3 (got " + num(v) + ")");
         m.density = v;
       } else if (k == 1) {
         if (!(v > 0)) fail("youngs_modulus must be > 0 Pa (got " + num(v) + ")");
+        if (v > 1e15) fail("youngs_modulus must be <= 1e15 Pa (got " + num(v) + ")");
         m.youngs_modulus = v;
       } else {
         if (!(v > -1 && v < 0.5)) fail("poisson_ratio must be in (-1, 0.5) (got " + num(v) + ")");
@@ -316,6 +321,7 @@ class Parser {
         c.friction_angle_deg = v;
       } else {
         if (v < 0) fail(keys.names[static_cast<size_t>(k)] + " must be >= 0 (got " + num(v) + ")");
+        if (v > 1e20) fail(keys.names[static_cast<size_t>(k)] + " must be <= 1e20 (got " + num(v) + ")");
         (k == 1 ? c.cohesion : k == 2 ? c.normal_stiffness : c.shear_stiffness) = v;
       }
     }
@@ -429,6 +435,13 @@ class Parser {
         if (!keys.lines[1]) fail("'elevations' before 'grid' in " + sec);
         if (tok_.size() != 1) fail("'elevations' takes no values (the columns follow, one per line)");
         const size_t per = static_cast<size_t>(g.nrows) + 1;
+        // Each elevation takes at least two bytes ("0 "): a grid larger than the rest of the
+        // file is a lie of the grid line, refused before the allocation.
+        if (g.vertex_count() > static_cast<long long>(text_.size() - std::min(pos_, text_.size())) / 2 + 1)
+          fail_at(keys.lines[1], "grid of " + std::to_string(g.ncols) + " x " + std::to_string(g.nrows) +
+                                     " cells needs " + std::to_string(g.vertex_count()) +
+                                     " elevations but the rest of the file is only " +
+                                     std::to_string(text_.size() - std::min(pos_, text_.size())) + " bytes");
         t.z.resize(static_cast<size_t>(g.vertex_count()));
         data_lines(g.ncols + 1, "elevation columns (ncols + 1)", line_, [&](long long c) {
           if (tok_.size() != per)
@@ -615,7 +628,11 @@ void write_blk(const Scene& sc, std::ostream& out) {
 
 void write_blk_file(const Scene& scene, const std::string& path) {
   AtomicOutput out(path);
-  write_blk(scene, out.stream());
+  try {
+    write_blk(scene, out.stream());
+  } catch (const InputError&) {  // the stream failed: name the file
+    throw InputError(path + ": write failed (disk full?)");
+  }
   out.commit();
 }
 

@@ -22,6 +22,7 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/text_check.h"
 
 namespace dda {
 
@@ -148,7 +149,19 @@ std::string Mesh::describe_face(const MeshObject& o, int f) const {
   return s;
 }
 
+// OBJ statements that carry nothing we use; any other keyword is an error (garbage is not skipped).
+bool ignored_obj_statement(std::string_view k) {
+  static const char* const kw[] = {"vt", "vn", "vp", "s", "mtllib", "l", "p", "cstype", "deg", "bmat", "step",
+                                   "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con",
+                                   "mg", "lod", "usemap", "maplib", "shadow_obj", "trace_obj", "ctech", "stech",
+                                   "bevel", "c_interp", "d_interp", "vc", "call", "csh"};
+  for (const char* w : kw)
+    if (k == w) return true;
+  return false;
+}
+
 Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
+  check_no_nul(text, name);
   Mesh mesh;
   mesh.source = name;
   mesh.y_up = y_up;
@@ -256,6 +269,8 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
       start_object(rest(), false);
     } else if (key == "usemtl") {
       current_material = rest();
+    } else if (!ignored_obj_statement(key)) {
+      throw input_error(name, line, "unknown OBJ statement " + excerpt(key) + " (not a Wavefront OBJ line)");
     }
     // vt, vn, vp, s, mtllib, l, p, curves: not geometry we use.
   }
@@ -371,6 +386,8 @@ Mesh import_with_assimp(const std::string& data, const std::string& name, const 
 Mesh read_mesh(const std::string& path, const MeshReadOptions& opt) {
   const bool is_stdin = path == "-";
   const std::string name = is_stdin ? "<stdin>" : path;
+  if (struct stat st {}; !is_stdin && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory, not a mesh file");
   std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : (is_stdin ? "obj" : extension_of(path));
   const bool native = opt.reader == MeshReaderKind::Native ||
                       (opt.reader == MeshReaderKind::Auto && ext == "obj");

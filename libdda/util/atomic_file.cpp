@@ -112,8 +112,8 @@ AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
     forget_temporary(slot_);
     throw InputError(path + ": cannot create output file (check the directory exists and is writable)");
   }
-  static thread_local char buffer[1 << 20];
-  file_.rdbuf()->pubsetbuf(buffer, sizeof buffer);
+  buffer_.resize(1 << 20);
+  file_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
 }
 
 AtomicOutput::~AtomicOutput() {

@@ -26,6 +26,7 @@ class AtomicOutput {
 
  private:
   std::string path_, tmp_;
+  std::vector<char> buffer_;  // the stream's 1 MiB buffer; declared first so it outlives file_
   std::ofstream file_;
   bool to_stdout_ = false, direct_ = false, committed_ = false;
   int slot_ = -1;  // in the signal-cleanup table

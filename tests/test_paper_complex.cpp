@@ -1,6 +1,9 @@
 // [slow][validation] The paper's complex example (samples/paper-complex, section 5.2, Table 2),
 // all 132,000 steps through the pipeline (Makefile.pipeline: asc2obj, obj2blk, cutblocks, dda-run,
 // dda-post): what the issue asks of it, as checks on the results. About a minute in Release.
+#include <gdal.h>
+#include <ogr_api.h>
+
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -69,6 +72,40 @@ TEST_CASE("paper-complex: 36 blocks run 26.4 s down the slope to its foot, no bl
   double peak = 0;
   for (const ResultsFrame& fr : r.frames) peak = std::max(peak, fr.energy.kinetic);
   CHECK(r.frames.back().energy.kinetic < 1e-3 * peak);
+
+  // dda-post's rasters as GDAL reads them: the DEM's grid (samples/paper-complex/dem.asc: 53 x 32
+  // pixels of 12.5 m, west edge 1756193.75, south edge 5916103.75) split 4 x 4 (the blocks are one
+  // DEM cell wide), the DEM's CRS, and the deposit's volume that of the blocks within 0.5 %.
+  GDALAllRegister();
+  GDALDatasetH ds = GDALOpen((out / "post" / "raster" / "deposit_thickness.tif").c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  double gt[6];
+  GDALGetGeoTransform(ds, gt);
+  CHECK(gt[0] == Approx(1756193.75).epsilon(1e-12));
+  CHECK(gt[3] == Approx(5916103.75 + 32 * 12.5).epsilon(1e-12));
+  CHECK(gt[1] == 12.5 / 4);
+  CHECK(gt[5] == -12.5 / 4);
+  CHECK(GDALGetRasterXSize(ds) == 53 * 4);
+  CHECK(GDALGetRasterYSize(ds) == 32 * 4);
+  CHECK(std::string(GDALGetProjectionRef(ds)).find("New Zealand Transverse Mercator") != std::string::npos);
+  std::vector<double> z(static_cast<size_t>(53 * 4) * 32 * 4);
+  GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+  REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, 53 * 4, 32 * 4, z.data(), 53 * 4, 32 * 4, GDT_Float64, 0, 0) == CE_None);
+  GDALClose(ds);
+  double volume = 0, blocks = 0;
+  for (double t : z) volume += t * gt[1] * gt[1];
+  for (const ResultsBlockInfo& b : r.blocks) blocks += b.volume;
+  INFO("raster volume " << volume << " m3, blocks " << blocks << " m3");
+  CHECK(std::abs(volume / blocks - 1) < 0.005);
+  // the GeoPackage: one trajectory per block, in the CRS
+  GDALDatasetH v = GDALOpenEx((out / "post" / "vector" / "landslide.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr,
+                              nullptr);
+  REQUIRE(v);
+  OGRLayerH traj = GDALDatasetGetLayerByName(v, "trajectories");
+  REQUIRE(traj);
+  CHECK(OGR_L_GetFeatureCount(traj, TRUE) == 36);
+  REQUIRE(OGR_L_GetSpatialRef(traj));
+  GDALClose(v);
 }
 
 TEST_CASE("paper-complex at twice Table 2's time step: the same run-out, no block 1 % deep",

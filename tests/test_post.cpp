@@ -1,6 +1,8 @@
 // dda-post: a hand-written results file (the JSON lines ResultsWriter writes) of two boxes on a
 // flat terrain; one is translated by a known vector, the other stays. [post]
 #include <gdal.h>
+#include <ogr_api.h>
+#include <ogr_srs_api.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -39,8 +41,9 @@ json jv(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 const dda::Polyhedron kA = box({2, 2, 0}, {6, 6, 1});          // 4 x 4 x 1, moves by kT
 const dda::Polyhedron kB = box({11.5, 1.5, 0}, {13.5, 3.5, 2});  // 2 x 2 x 2, stays
 
-/// Writes the results file; `with_end` false = an interrupted run; `corrupt` puts a bad line inside.
-void write_results(const std::string& path, bool with_end = true, bool corrupt = false) {
+/// Writes the results file; `with_end` false = an interrupted run; `corrupt` puts a bad line inside;
+/// `spin`: B turns about its vertical axis at this rate (rad/s) in frames 1-9, without moving.
+void write_results(const std::string& path, bool with_end = true, bool corrupt = false, double spin = 0) {
   std::ofstream out(path);
   json h;
   h["type"] = "header";
@@ -84,7 +87,7 @@ void write_results(const std::string& path, bool with_end = true, bool corrupt =
       const Vec3 v = (b == 0 && k > 0 && k < 10) ? Vec3(kT / 1.0) : Vec3::Zero();
       json jb = {{"D", std::vector<double>(12, 0.0)},
                  {"centroid", jv(dda::mass_properties(p).centroid + shift)},
-                 {"velocity", {v.x(), v.y(), v.z(), 0, 0, 0, 0, 0, 0, 0, 0, 0}},
+                 {"velocity", {v.x(), v.y(), v.z(), 0, 0, b == 1 && k > 0 && k < 10 ? spin : 0, 0, 0, 0, 0, 0, 0}},
                  {"rotation", {0, 0, 0}},
                  {"stress", {-1000.0 * b, 0, 0, 0, 0, 0}}};
       if (k % 2 == 0) {  // odd frames carry no vertices: rebuilt by dda-post
@@ -169,7 +172,7 @@ struct Band {
   double gt[6] = {0};
   std::vector<double> z;
   double nodata = 0;
-  std::string wkt;
+  std::string wkt, description, unit;
   double at_model(double x, double y) const {  // pixel containing model (x, y)
     const int c = static_cast<int>(std::floor((x + kOrigin.x() - gt[0]) / gt[1]));
     const int r = static_cast<int>(std::floor((y + kOrigin.y() - gt[3]) / gt[5]));
@@ -188,6 +191,8 @@ Band read_tif(const std::string& path) {
   b.wkt = GDALGetProjectionRef(ds);
   GDALRasterBandH band = GDALGetRasterBand(ds, 1);
   b.nodata = GDALGetRasterNoDataValue(band, nullptr);
+  b.description = GDALGetDescription(band);
+  b.unit = GDALGetRasterUnitType(band);
   b.z.resize(static_cast<size_t>(b.w) * b.h);
   REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, b.w, b.h, b.z.data(), b.w, b.h, GDT_Float64, 0, 0) == CE_None);
   GDALClose(ds);
@@ -275,7 +280,7 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     std::string header, first;
     std::getline(in, header);
     std::getline(in, first);
-    CHECK(header == "time,frame,block,x,y,z,dx,dy,dz,displacement,horizontal_displacement,speed");
+    CHECK(header == "time_s,frame,block,x_m,y_m,z_m,dx_m,dy_m,dz_m,displacement_m,horizontal_displacement_m,speed_m_s");
     CHECK(first == "0,0,A,500004,4000004,100.5,0,0,0,0,0,0");
   }
   SECTION("summary") {
@@ -304,37 +309,134 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     CHECK(o["deposit_raster"]["volume_above_terrain"].get<double>() == Approx(16 + 8));
   }
   SECTION("rasters") {
+    // B is 2 m wide, 2 DEM cells: each DEM pixel is split into 2 x 2 for it to span 4 pixels
     const Band t = read_tif(out + "/raster/deposit_thickness.tif");
-    CHECK(t.w == 21);
-    CHECK(t.h == 21);
+    CHECK(t.w == 42);
+    CHECK(t.h == 42);
     CHECK(t.gt[0] == Approx(500000 - 0.5));
+    CHECK(t.gt[1] == 0.5);
     CHECK(t.gt[3] == Approx(4000000 + 20.5));
+    CHECK(t.gt[5] == -0.5);
     CHECK(t.wkt.find("UTM zone 33N") != std::string::npos);
+    CHECK(t.unit == "m");
+    CHECK(t.description.find("deposit thickness") != std::string::npos);
+    CHECK(t.nodata == -9999);
     // block A ended on [6.5, 10.5] x [8.5, 12.5], 1 m thick; B on [11.5, 13.5] x [1.5, 3.5], 2 m
     CHECK(t.at_model(8, 10) == Approx(1));
-    CHECK(t.at_model(7, 9) == Approx(1));
-    CHECK(t.at_model(10, 12) == Approx(1));
-    CHECK(t.at_model(6, 10) == 0);
+    CHECK(t.at_model(6.6, 8.6) == Approx(1));
+    CHECK(t.at_model(10.4, 12.4) == Approx(1));
+    CHECK(t.at_model(6.4, 10) == 0);
     CHECK(t.at_model(12, 2) == Approx(2));
     CHECK(t.at_model(4, 4) == 0);  // where A started
     long covered = 0;
-    for (double z : t.z) covered += z > 0;
-    CHECK(covered == 16 + 4);
-    const Band v = read_tif(out + "/raster/max_speed.tif");
+    double volume = 0;
+    for (double z : t.z) {
+      covered += z > 0;
+      volume += z * 0.25;
+    }
+    CHECK(covered == 64 + 16);
+    CHECK(volume == Approx(16 + 8).epsilon(1e-9));
+
+    const Band v = read_tif(out + "/raster/peak_speed.tif");
+    CHECK(v.unit == "m/s");
     CHECK(v.at_model(6.25, 7.25) == Approx(kT.norm()));
     CHECK(v.at_model(18, 18) == v.nodata);
-    CHECK(v.at_model(12.6, 2.6) != v.nodata);  // B's centroid: speed 0
-    CHECK(v.at_model(12.6, 2.6) == 0);
+    CHECK(v.at_model(12.6, 2.6) == 0);  // B stays
+    // frames every step: the peak speed is the largest speed of the per-step record
+    double vmax = 0;
+    for (double z : v.z) vmax = std::max(vmax, z);
+    CHECK(vmax == Approx(kT.norm()).epsilon(1e-12));
+
+    const Band h = read_tif(out + "/raster/peak_thickness.tif");
+    CHECK(h.at_model(6.25, 7.25) == Approx(1));
+    CHECK(h.at_model(12, 2) == Approx(2));
+    CHECK(h.at_model(18, 18) == 0);
+    const Band p = read_tif(out + "/raster/peak_pressure.tif");
+    CHECK(p.unit == "Pa");
+    CHECK(p.at_model(6.25, 7.25) == Approx(0.5 * 2000 * kT.squaredNorm()));
+    const Band e = read_tif(out + "/raster/peak_kinetic_energy.tif");
+    CHECK(e.unit == "J/m2");
+    CHECK(e.at_model(6.25, 7.25) == Approx(0.5 * 2000 * 1.0 * kT.squaredNorm()));  // 1 m thick
+    const Band a = read_tif(out + "/raster/arrival_time.tif");
+    CHECK(a.unit == "s");
+    CHECK(a.at_model(3, 3) == 0);
+    CHECK(a.at_model(10.25, 12.25) == Approx(1.0));  // A reaches its last corner in the last frame
+    CHECK(a.at_model(18, 18) == a.nodata);
+    const Band re = read_tif(out + "/raster/reach.tif");
+    CHECK(re.at_model(3, 3) == 1);
+    CHECK(re.at_model(8, 10) == 1);
+    CHECK(re.at_model(18, 18) == 0);
   }
-  SECTION("png") {
+  SECTION("GeoPackage vectors: CRS, layers, features") {
     GDALAllRegister();
-    GDALDatasetH ds = GDALOpen((out + "/png/plan.png").c_str(), GA_ReadOnly);
+    GDALDatasetH ds = GDALOpenEx((out + "/vector/landslide.gpkg").c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr,
+                                 nullptr, nullptr);
     REQUIRE(ds);
-    CHECK(GDALGetRasterXSize(ds) == 800);
-    CHECK(GDALGetRasterYSize(ds) == 800 + 64);
-    CHECK(GDALGetRasterCount(ds) == 3);
+    auto layer = [&](const char* name) {
+      OGRLayerH l = GDALDatasetGetLayerByName(ds, name);
+      REQUIRE(l);
+      OGRSpatialReferenceH srs = OGR_L_GetSpatialRef(l);
+      REQUIRE(srs);
+      CHECK(std::string(OSRGetAttrValue(srs, "PROJCS", 0)).find("UTM zone 33N") != std::string::npos);
+      return l;
+    };
+    OGRLayerH traj = layer("trajectories");
+    CHECK(OGR_L_GetFeatureCount(traj, TRUE) == 2);
+    CHECK(OGR_GT_HasM(OGR_L_GetGeomType(traj)));
+    CHECK(OGR_GT_HasZ(OGR_L_GetGeomType(traj)));
+    OGRFeatureH f = OGR_L_GetNextFeature(traj);
+    OGRGeometryH g = OGR_F_GetGeometryRef(f);
+    CHECK(OGR_G_GetPointCount(g) == kFrames);
+    CHECK(OGR_G_GetM(g, 10) == Approx(1.0));  // M = time
+    CHECK(OGR_G_GetX(g, 10) == Approx(500000 + 4 + 4.5));
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "max_speed_m_s")) == Approx(kT.norm()));
+    OGR_F_Destroy(f);
+    CHECK(OGR_L_GetFeatureCount(layer("trajectory_points"), TRUE) == 2 * kFrames);
+    CHECK(OGR_L_GetFeatureCount(layer("start_footprints"), TRUE) == 2);
+    OGRLayerH fin = layer("final_footprints");
+    CHECK(OGR_L_GetFeatureCount(fin, TRUE) == 2);
+    f = OGR_L_GetNextFeature(fin);
+    CHECK(OGR_G_Area(OGR_F_GetGeometryRef(f)) == Approx(16));
+    OGR_F_Destroy(f);
+    OGRLayerH dep = layer("deposit_outline");
+    CHECK(OGR_L_GetFeatureCount(dep, TRUE) == 1);
+    f = OGR_L_GetNextFeature(dep);
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "area_m2")) == Approx(16 + 4));
+    OGR_F_Destroy(f);
+    OGRLayerH run = layer("runout_line");
+    CHECK(OGR_L_GetFeatureCount(run, TRUE) == 2);
+    f = OGR_L_GetNextFeature(run);
+    CHECK(std::string(OGR_F_GetFieldAsString(f, OGR_F_GetFieldIndex(f, "kind"))) == "centre_of_mass");
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "H_over_L")) == Approx(0).margin(1e-12));  // flat
+    OGR_F_Destroy(f);
     GDALClose(ds);
   }
+  SECTION("summary.txt") {
+    const std::string txt = slurp(out + "/summary.txt");
+    INFO(txt);
+    CHECK(txt.find("blocks: 2, volume 24.0 m3") != std::string::npos);
+    CHECK(txt.find("max speed: 7.91 m/s") != std::string::npos);
+    CHECK(txt.find("deposit: area 20 m2, max thickness 2.00 m") != std::string::npos);
+    CHECK(txt.find("warnings: 1") != std::string::npos);
+  }
+}
+
+TEST_CASE("post: peak speed of a spinning block from its rigid motion, not its centroid", "[post]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk", out = dir / "out";
+  write_results(res, true, false, 1.0);
+  write_scene(blk);
+  dda::PostOptions opt;
+  opt.results = res;
+  opt.outdir = out;
+  opt.scene = blk;
+  opt.vtk = opt.png = false;
+  dda::post_process(opt);
+  const Band v = read_tif(out + "/raster/peak_speed.tif");
+  // B (centre 12.5, 2.5) turns at 1 rad/s: speed = distance from the axis; the pixel [13, 13.5] x
+  // [3, 3.5] is sampled at 3 x 3 points, the farthest 11/12 m from the axis along x and y
+  CHECK(v.at_model(13.25, 3.25) == Approx(std::hypot(11.0 / 12, 11.0 / 12)).epsilon(1e-9));
+  CHECK(v.at_model(12.6, 2.6) == Approx(std::hypot(5.0 / 12, 5.0 / 12)).epsilon(1e-9));
 }
 
 TEST_CASE("post: dda-post binary", "[post]") {
@@ -343,11 +445,14 @@ TEST_CASE("post: dda-post binary", "[post]") {
   write_results(res);
   write_scene(blk);
   SECTION("complete run, every 3rd frame, map coordinates") {
-    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' --every 3 --map-coords", dir);
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' --every 3 --map-coords --no-png", dir);
     INFO(r.err);
     CHECK(r.code == 0);
     for (const char* f : {"vtk/blocks.pvd", "vtk/terrain.vtp", "csv/blocks.csv", "csv/energy.csv", "csv/steps.csv",
-                          "summary.json", "raster/deposit_thickness.tif", "raster/max_speed.tif", "png/plan.png"})
+                          "summary.json", "raster/deposit_thickness.tif", "raster/peak_speed.tif",
+                          "raster/peak_thickness.tif", "raster/peak_pressure.tif", "raster/peak_kinetic_energy.tif",
+                          "raster/arrival_time.tif", "raster/reach.tif", "raster/terrain.tif",
+                          "vector/landslide.gpkg", "summary.txt"})
       CHECK(exists(dir / "o/" + f));
     CHECK(exists(dir / "o/vtk/frame_000009.vtp"));
     CHECK(exists(dir / "o/vtk/frame_000010.vtp"));  // the last frame always
@@ -358,18 +463,33 @@ TEST_CASE("post: dda-post binary", "[post]") {
     CHECK(v.xyz[0] == 500002);
     CHECK(v.xyz[1] == 4000002);
   }
+  SECTION("--cell-size: an exact subdivision of the DEM cell, or refused") {
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o5" + "' --scene '" + blk +
+                          "' --cell-size 0.25 --no-vtk --no-png", dir);
+    INFO(r.err);
+    CHECK(r.code == 0);
+    const Band t = read_tif(dir / "o5/raster/deposit_thickness.tif");
+    CHECK(t.w == 84);
+    CHECK(t.gt[1] == 0.25);
+    const Run bad = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o6" + "' --scene '" + blk +
+                            "' --cell-size 0.3", dir);
+    CHECK(bad.code == 1);
+    CHECK(bad.err.find("does not divide the DEM cell") != std::string::npos);
+    CHECK_FALSE(exists(dir / "o6/summary.json"));
+  }
   SECTION("no scene, no vtk") {
-    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o2" + "' --no-vtk", dir);
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o2" + "' --no-vtk --no-png", dir);
     CHECK(r.code == 0);
     CHECK(exists(dir / "o2/summary.json"));
-    CHECK(exists(dir / "o2/png/plan.png"));
+    CHECK_FALSE(exists(dir / "o2/png"));
+    CHECK(exists(dir / "o2/vector/landslide.gpkg"));
     CHECK_FALSE(exists(dir / "o2/vtk"));
     CHECK_FALSE(exists(dir / "o2/raster"));
   }
   SECTION("interrupted run: warning, status interrupted") {
     const std::string cut = dir / "cut.ddr";
     write_results(cut, false);
-    const Run r = run(bin("dda-post") + " '" + cut + "' -o '" + dir / "o3" + "'", dir);
+    const Run r = run(bin("dda-post") + " '" + cut + "' -o '" + dir / "o3" + "' --no-png", dir);
     CHECK(r.code == 0);
     CHECK(r.err.find("warning: " + cut + ": no end line") != std::string::npos);
     const json s = json::parse(slurp(dir / "o3/summary.json"));
@@ -379,7 +499,7 @@ TEST_CASE("post: dda-post binary", "[post]") {
   SECTION("corrupt results: exit 1, one line naming the file") {
     const std::string bad = dir / "bad.ddr";
     write_results(bad, true, true);
-    const Run r = run(bin("dda-post") + " '" + bad + "' -o '" + dir / "o4" + "'", dir);
+    const Run r = run(bin("dda-post") + " '" + bad + "' -o '" + dir / "o4" + "' --no-png", dir);
     CHECK(r.code == 1);
     CHECK(r.err.find("dda-post: error: " + bad + ":") == 0);
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
@@ -388,4 +508,27 @@ TEST_CASE("post: dda-post binary", "[post]") {
     const Run r = run(bin("dda-post") + " '" + res + "'", dir);
     CHECK(r.code == 2);
   }
+}
+
+TEST_CASE("post: pictures with matplotlib (needs /usr/bin/python3 with python3-matplotlib, -gdal, -pil)",
+          "[post][slow]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk +
+                        "' --no-vtk --png-size 900 --site 'Test site'", dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("pictures failed") == std::string::npos);
+  GDALAllRegister();
+  for (const char* f : {"plan", "deposit_thickness", "peak_thickness", "peak_speed", "peak_pressure",
+                        "peak_kinetic_energy", "arrival_time", "reach", "timeseries", "profile"}) {
+    INFO(f);
+    GDALDatasetH ds = GDALOpen((dir / "o/png/" + f + ".png").c_str(), GA_ReadOnly);
+    REQUIRE(ds);
+    CHECK(GDALGetRasterXSize(ds) >= 600);
+    GDALClose(ds);
+  }
+  CHECK(exists(dir / "o/png/animation.gif"));
 }

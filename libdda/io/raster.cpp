@@ -614,6 +614,8 @@ void write_raster(const Raster& r, const std::string& path, const std::string& d
   if (!r.crs_wkt.empty()) GDALSetProjection(m.get(), r.crs_wkt.c_str());
   GDALRasterBandH b = GDALGetRasterBand(m.get(), 1);
   GDALSetRasterNoDataValue(b, nodata);
+  if (!r.description.empty()) GDALSetDescription(b, r.description.c_str());
+  if (!r.unit.empty()) GDALSetRasterUnitType(b, r.unit.c_str());
   std::vector<double> z = r.z;
   for (double& v : z)
     if (!std::isfinite(v)) v = nodata;

@@ -31,6 +31,8 @@ struct Raster {
   double cell_size = 0;         ///< square cell size (map units, metres)
   std::vector<double> z;        ///< ncols * nrows, all finite after read_raster
   std::string crs_wkt;          ///< one-line WKT, empty if the input had no CRS
+  std::string description;      ///< band description written by write_raster (optional)
+  std::string unit;             ///< band unit written by write_raster (optional), e.g. "m"
 
   double at(int row, int col) const { return z[static_cast<size_t>(row) * ncols + col]; }
   double centre_x(int col) const { return x_left + (col + 0.5) * cell_size; }

@@ -1,4 +1,5 @@
 // Block geometry for post-processing: shapes at a frame, vertical thickness, plan outlines.
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -18,16 +19,16 @@ std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t
   return out;
 }
 
-double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces,
-                          double x, double y, double zmin) {
+std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3>& vertices,
+                                                         const std::vector<std::vector<int>>& faces, double x,
+                                                         double y) {
   // A vertical line exactly through a vertex or an edge would be counted twice or not at all;
   // shift it by a tiny amount that no model geometry is aligned with.
   x += 1.1e-7 * (1 + std::abs(x));
   y += 0.7e-7 * (1 + std::abs(y));
-  // Each triangle of a fan (signed, so non-convex planar faces work) crossed by the line at height
-  // z contributes +max(z, zmin) if it faces up (the line leaves the solid) and -max(z, zmin) if it
-  // faces down: the sum is the inside length above zmin.
-  double sum = 0;
+  // Each triangle of a fan (signed, so non-convex planar faces work) crossed by the line is a
+  // crossing at height z: into the solid where it faces down, out of it where it faces up.
+  std::vector<std::pair<double, int>> cross;  // (z, +1 in / -1 out)
   for (const auto& face : faces) {
     if (face.size() < 3) continue;
     const Vec3& a = vertices[static_cast<size_t>(face[0])];
@@ -41,11 +42,26 @@ double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<s
       const double wc = (a.x() - x) * (b.y() - y) - (b.x() - x) * (a.y() - y);
       const bool inside = area > 0 ? (wa >= 0 && wb >= 0 && wc >= 0) : (wa <= 0 && wb <= 0 && wc <= 0);
       if (!inside) continue;
-      const double z = (wa * a.z() + wb * b.z() + wc * c.z()) / area;
-      sum += (area > 0 ? 1.0 : -1.0) * std::max(z, zmin);
+      cross.emplace_back((wa * a.z() + wb * b.z() + wc * c.z()) / area, area > 0 ? -1 : +1);
     }
   }
-  return std::max(sum, 0.0);
+  std::sort(cross.begin(), cross.end());
+  std::vector<std::pair<double, double>> out;
+  int depth = 0;
+  double lo = 0;
+  for (const auto& [z, s] : cross) {
+    if (depth == 0 && depth + s > 0) lo = z;
+    if (depth > 0 && depth + s == 0) out.emplace_back(lo, z);
+    depth += s;
+  }
+  return out;
+}
+
+double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces,
+                          double x, double y, double zmin) {
+  double sum = 0;
+  for (const auto& [lo, hi] : vertical_intervals(vertices, faces, x, y)) sum += std::max(0.0, hi - std::max(lo, zmin));
+  return sum;
 }
 
 std::vector<std::pair<int, int>> footprint_edges(const std::vector<Vec3>& vertices,

@@ -1,5 +1,6 @@
 #pragma once
 // Internal pieces of post_process (libdda/post only).
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -22,16 +23,32 @@ void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel
                const Vec3& terrain_origin, bool map_coords, const std::string& dir, PostReport& rep);
 
 struct Deposit {
-  double max_thickness = 0, volume = 0, cell_size = 0;
+  double max_thickness = 0, volume = 0, cell_size = 0, blocks_volume = 0;
   long cells_covered = 0;
+  int split = 1;  // raster pixels per DEM pixel side
 };
-/// raster/deposit_thickness.tif and raster/max_speed.tif on the DEM grid (pixel centres = OBT
-/// top vertices), map coordinates.
-Deposit write_rasters(const Results& r, const Tracks& t, const Terrain& terrain, const Vec3& origin,
-                      const std::string& crs_wkt, const std::string& dir, PostReport& rep);
 
-/// png/plan.png: hillshade (if terrain), start and final footprints, centroid paths, legend.
-void write_plan_png(const Results& r, const Tracks& t, const Terrain* terrain, int max_size, const std::string& path,
-                    PostReport& rep);
+/// Raster pixels per DEM pixel side: DEM cell / cell_size when cell_size > 0 (must be a whole
+/// number, else InputError naming `what`), else enough for the smallest block (plan size) to span
+/// 4 pixels, at most 16.
+int raster_split(const Results& r, const ObtGrid& g, double cell_size, const std::string& what);
+
+/// raster/*.tif (peak_rasters.cpp): the DEM's pixels (centres = OBT top vertices) split into
+/// split x split, map coordinates: deposit_thickness, peak_thickness, peak_speed, peak_pressure,
+/// peak_kinetic_energy, arrival_time, reach.
+Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& origin, const std::string& crs_wkt,
+                      int split, const std::string& dir, PostReport& rep);
+
+/// png/ (plots.cpp): runs opt.python opt.plot_script on the output directory; a failure (no
+/// interpreter, no matplotlib) is a warning naming the cause.
+void run_plots(const PostOptions& opt, PostReport& rep);
+
+/// vector/landslide.gpkg (gis_vectors.cpp): layers trajectories, trajectory_points,
+/// start_footprints, final_footprints, deposit_outline, runout_line; map coordinates in crs_wkt.
+void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
+                   PostReport& rep);
+
+/// summary.txt (summary_text.cpp): a few lines for a person, from summary.json's content.
+std::string summary_text(const nlohmann::ordered_json& summary);
 
 }  // namespace dda::post

@@ -1,4 +1,4 @@
-// dda-post: results file -> VTK animation, CSV tables, summary.json, GeoTIFF rasters, plan PNG.
+// dda-post: results file -> VTK animation, CSV tables, summaries, GeoTIFF rasters, GeoPackage, pictures.
 #include "post/post_process.h"
 
 #include <algorithm>
@@ -9,7 +9,6 @@
 
 #include "io/blk.h"
 #include "io/raster.h"
-#include "post/canvas.h"
 #include "post/post_internal.h"
 #include "sim/overlap.h"
 #include "util/atomic_file.h"
@@ -70,7 +69,7 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     const std::string p = dir + "/blocks.csv";
     AtomicOutput out(p);
     std::ostream& s = out.stream();
-    s << "time,frame,block,x,y,z,dx,dy,dz,displacement,horizontal_displacement,speed\n";
+    s << "time_s,frame,block,x_m,y_m,z_m,dx_m,dy_m,dz_m,displacement_m,horizontal_displacement_m,speed_m_s\n";
     for (size_t f : sel)
       for (size_t b = 0; b < r.blocks.size(); ++b) {
         const Vec3 c = t.centroid[b][f], d = c - r.blocks[b].centroid;
@@ -86,7 +85,7 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     const std::string p = dir + "/energy.csv";
     AtomicOutput out(p);
     std::ostream& s = out.stream();
-    s << "time,frame,kinetic,potential,elastic,contact,friction,damping,integration,total\n";
+    s << "time_s,frame,kinetic_J,potential_J,elastic_J,contact_J,friction_J,damping_J,integration_J,total_J\n";
     for (const ResultsFrame& f : r.frames) {
       const ResultsEnergy& e = f.energy;
       s << num(f.time) << ',' << f.frame << ',' << num(e.kinetic) << ',' << num(e.potential) << ',' << num(e.elastic)
@@ -99,7 +98,7 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     const std::string p = dir + "/steps.csv";
     AtomicOutput out(p);
     std::ostream& s = out.stream();
-    s << "step,time,dt,open_close,cuts,forced,max_penetration,max_displacement,open,locked,sliding\n";
+    s << "step,time_s,dt_s,open_close,cuts,forced,max_penetration_m,max_displacement_ratio,open,locked,sliding\n";
     for (const ResultsStep& st : r.steps)
       s << st.step << ',' << num(st.time) << ',' << num(st.dt) << ',' << st.open_close << ',' << st.cuts << ','
         << (st.forced ? 1 : 0) << ',' << num(st.max_penetration) << ',' << num(st.max_displacement) << ',' << st.open
@@ -149,6 +148,29 @@ json max_overlap(const Results& r, const Terrain* terrain, std::vector<std::stri
           {"step", best_step},
           {"frames_checked", frames},
           {"terrain_checked", terrain != nullptr}};
+}
+
+/// Map position of the named block's centroid in the frame at `time` (model coordinates).
+Vec3 position_at(const Results& r, const post::Tracks& t, const std::string& block, double time) {
+  for (size_t b = 0; b < r.blocks.size(); ++b)
+    if (r.blocks[b].name == block)
+      for (size_t f = 0; f < r.frames.size(); ++f)
+        if (r.frames[f].time == time) return t.centroid[b][f];
+  return Vec3::Constant(std::nan(""));
+}
+
+/// The time of the first frame from which on every block's centroid is slower than the rest
+/// speed; null if the last frame is still moving.
+json time_to_rest(const Results& r, const post::Tracks& t) {
+  const double rest = 0.05;  // m/s
+  json out = {{"value", nullptr}, {"rest_speed", rest}};
+  for (size_t f = r.frames.size(); f-- > 0;) {
+    bool moving = false;
+    for (size_t b = 0; b < r.blocks.size(); ++b) moving = moving || t.speed[b][f] >= rest;
+    if (moving) break;
+    out["value"] = r.frames[f].time;
+  }
+  return out;
 }
 
 json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, const post::Deposit* dep,
@@ -216,7 +238,9 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
   json ov;
   if (nb) {
     ov["run_out"] = {{"value", best_runout}, {"block", runout_block}};
-    ov["max_speed"] = {{"value", best_speed}, {"block", speed_block}, {"time", best_speed_time}};
+    ov["max_speed"] = {{"value", best_speed}, {"block", speed_block}, {"time", best_speed_time},
+                       {"position", jvec(position_at(r, t, speed_block, best_speed_time) + o)}};
+    ov["time_to_rest"] = time_to_rest(r, t);
     ov["max_vertical_drop"] = {{"value", best_drop}, {"block", drop_block}};
     if (mass_total > 0) {
       com0 /= mass_total;
@@ -265,11 +289,34 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
   }
   if (dep) {
     ov["deposit_raster"] = {{"max_thickness", dep->max_thickness}, {"volume_above_terrain", dep->volume},
-                            {"cells_covered", dep->cells_covered}, {"cell_size", dep->cell_size}};
+                            {"blocks_volume", dep->blocks_volume},
+                            {"volume_ratio", dep->blocks_volume > 0 ? json(dep->volume / dep->blocks_volume) : json(nullptr)},
+                            {"cells_covered", dep->cells_covered}, {"cell_size", dep->cell_size},
+                            {"pixels_per_dem_cell", dep->split}};
   }
   s["overall"] = ov;
   s["blocks"] = blocks;
   return s;
+}
+
+/// summary.json and summary.txt, with the warnings so far.
+void write_summaries(json& s, const std::vector<std::string>& warnings, const std::string& outdir,
+                     std::vector<std::string>& written) {
+  s["warnings"] = warnings;
+  {
+    const std::string p = outdir + "/summary.json";
+    AtomicOutput out(p);
+    out.stream() << s.dump(2) << '\n';
+    out.commit();
+    if (std::find(written.begin(), written.end(), p) == written.end()) written.push_back(p);
+  }
+  {
+    const std::string p = outdir + "/summary.txt";
+    AtomicOutput out(p);
+    out.stream() << post::summary_text(s);
+    out.commit();
+    if (std::find(written.begin(), written.end(), p) == written.end()) written.push_back(p);
+  }
 }
 
 }  // namespace
@@ -304,6 +351,8 @@ PostReport post_process(const PostOptions& opt) {
                              "; the results' origin is used for the blocks");
   }
   const Terrain* terrain = scene && scene->terrain ? &*scene->terrain : nullptr;
+  // checked before anything is written
+  const int split = terrain ? post::raster_split(r, terrain->grid, opt.cell_size, opt.scene) : 1;
 
   make_dir(opt.outdir);
   const post::Tracks tracks = post::compute_tracks(r);
@@ -323,21 +372,21 @@ PostReport post_process(const PostOptions& opt) {
     make_dir(opt.outdir + "/raster");
     std::string wkt = scene->geo.crs_wkt.empty() ? r.crs_wkt : scene->geo.crs_wkt;
     if (wkt.empty()) rep.warnings.push_back(opt.scene + ": no CRS: the GeoTIFFs have no coordinate system");
-    dep = post::write_rasters(r, tracks, *terrain, scene->geo.origin, wkt, opt.outdir + "/raster", rep);
+    dep = post::write_rasters(r, *terrain, scene->geo.origin, wkt, split, opt.outdir + "/raster", rep);
   }
-  if (opt.png) {
-    make_dir(opt.outdir + "/png");
-    post::write_plan_png(r, tracks, terrain, opt.png_max_size, opt.outdir + "/png/plan.png", rep);
+  {
+    make_dir(opt.outdir + "/vector");
+    const std::string wkt = scene && !scene->geo.crs_wkt.empty() ? scene->geo.crs_wkt : r.crs_wkt;
+    post::write_vectors(r, tracks, wkt, opt.outdir + "/vector/landslide.gpkg", rep);
   }
 
-  {
-    const std::string p = opt.outdir + "/summary.json";
-    json s = summarize(opt, r, tracks, dep ? &*dep : nullptr, terrain, rep.warnings);
-    s["warnings"] = rep.warnings;
-    AtomicOutput out(p);
-    out.stream() << s.dump(2) << '\n';
-    out.commit();
-    rep.written.push_back(p);
+  json s = summarize(opt, r, tracks, dep ? &*dep : nullptr, terrain, rep.warnings);
+  write_summaries(s, rep.warnings, opt.outdir, rep.written);
+  if (opt.png && !opt.plot_script.empty()) {
+    // the pictures read the files above; a failure is a warning added to the summaries
+    const size_t before = rep.warnings.size();
+    post::run_plots(opt, rep);
+    if (rep.warnings.size() != before) write_summaries(s, rep.warnings, opt.outdir, rep.written);
   }
   return rep;
 }

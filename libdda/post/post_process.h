@@ -1,7 +1,8 @@
 #pragma once
 // Post-processing of a dda-run results file (docs/results-format.md) into files a person can open:
 // ParaView animations (VTK XML PolyData + a .pvd collection), CSV tables, a JSON summary, and
-// with the scene: GeoTIFF rasters of deposit thickness and maximum speed and a plan-view PNG.
+// with the scene: peak-intensity GeoTIFF rasters (thickness, speed, pressure, energy, arrival,
+// reach) and a plan-view PNG.
 // The outputs are described in docs/post-outputs.md.
 #include <string>
 #include <vector>
@@ -18,8 +19,12 @@ struct PostOptions {
   int every = 1;              ///< VTK frames and blocks.csv rows: every Nth frame (the last always)
   bool vtk = true;            ///< write vtk/
   bool map_coords = false;    ///< VTK points in map coordinates (origin added) instead of model
-  bool png = true;            ///< write png/plan.png
-  int png_max_size = 1600;    ///< longest side of plan.png in pixels
+  bool png = true;            ///< write the pictures of png/ (needs plot_script)
+  int png_max_size = 1600;    ///< width of the map pictures in pixels
+  std::string plot_script;    ///< dda_plots.py (matplotlib); empty: no pictures
+  std::string python = "/usr/bin/python3";  ///< the interpreter with python3-matplotlib and python3-gdal
+  std::string site;           ///< site name in the pictures' titles (empty: the results' folder name)
+  double cell_size = 0;       ///< raster cell (m), must divide the DEM cell; 0: automatic (raster_split)
 };
 
 struct PostReport {
@@ -38,6 +43,12 @@ PostReport post_process(const PostOptions& options);
 /// rebuilt rigidly from the start vertices: x = c(t) + R(rotation(t)) (x0 - c0). The small strain
 /// part of the motion is not in the results and is left out of a rebuilt shape.
 std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t block);
+
+/// Inside intervals (z_low, z_high), ascending, of the closed polyhedron on the vertical line
+/// through (x, y).
+std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3>& vertices,
+                                                         const std::vector<std::vector<int>>& faces, double x,
+                                                         double y);
 
 /// Thickness of material of the closed polyhedron (vertices, faces) on the vertical line through
 /// (x, y), counted only above z = zmin: the total length of the inside intervals above zmin.

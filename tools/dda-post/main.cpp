@@ -1,4 +1,5 @@
 // dda-post: turns a dda-run results file into files to look at (docs/post-outputs.md).
+#include <filesystem>
 #include <iostream>
 
 #include "post/post_process.h"
@@ -6,7 +7,8 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"dda-post: post-process a dda-run results file into ParaView files (vtk/), CSV tables (csv/),\n"
-               "summary.json, and with --scene GeoTIFF rasters (raster/) and a plan-view picture (png/plan.png).",
+               "summary.json and summary.txt, GeoPackage vectors (vector/), and with --scene peak-intensity\n"
+               "GeoTIFF rasters (raster/); pictures (png/) with matplotlib.",
                "dda-post"};
   dda::PostOptions opt;
   bool no_vtk = false, no_png = false, quiet = false;
@@ -16,14 +18,23 @@ int main(int argc, char** argv) {
   app.add_option("--every", opt.every, "VTK frames and blocks.csv rows: every Nth frame (the last always)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_flag("--no-vtk", no_vtk, "do not write vtk/");
-  app.add_flag("--no-png", no_png, "do not write png/plan.png");
+  app.add_flag("--no-png", no_png, "no pictures (png/)");
+  app.add_option("--site", opt.site, "site name in the pictures' titles (default: the results file's folder)");
   app.add_flag("--map-coords", opt.map_coords, "VTK points in map coordinates (origin added; see the precision note)");
-  app.add_option("--png-size", opt.png_max_size, "longest side of the map in plan.png (pixels)")
+  app.add_option("--png-size", opt.png_max_size, "width of the map pictures (pixels)")
       ->check(CLI::Range(64, 20000))->capture_default_str();
+  app.add_option("--cell-size", opt.cell_size,
+                 "raster cell size (m), dividing the DEM cell exactly (default: the DEM cell, finer for blocks "
+                 "smaller than 4 cells)")
+      ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", quiet, "no summary line on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     opt.vtk = !no_vtk;
     opt.png = !no_png;
+    // the plotting script is installed beside this executable
+    std::error_code ec;
+    const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    opt.plot_script = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / "dda_plots.py";
     const dda::PostReport rep = dda::post_process(opt);
     for (const std::string& w : rep.warnings) std::cerr << "dda-post: warning: " << w << "\n";
     if (!quiet) std::cerr << "dda-post: wrote " << rep.written.size() << " files into " << opt.outdir << "\n";

@@ -25,6 +25,7 @@ find_package(assimp REQUIRED)
 find_package(CHOLMOD REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_subdirectory(libdda)
 add_subdirectory(tools)

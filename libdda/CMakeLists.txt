@@ -2,6 +2,6 @@
 file(GLOB_RECURSE LIBDDA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(dda SHARED ${LIBDDA_SOURCES})
 target_include_directories(dda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dda PUBLIC Eigen3::Eigen PRIVATE GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD)
+target_link_libraries(dda PUBLIC Eigen3::Eigen PRIVATE GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD ZLIB::ZLIB)
 target_compile_definitions(dda PUBLIC DDA_VERSION="${PROJECT_VERSION}")
 set_target_properties(dda PROPERTIES OUTPUT_NAME dda)

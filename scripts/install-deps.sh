@@ -9,7 +9,7 @@ set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
       libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib python3-pil
-      time bc)
+      zlib1g-dev time bc)
 TOOL_PKGS=(blender python3-vtk9 python3-qgis xvfb xauth)
 for a in "$@"; do
   case "$a" in

@@ -4,7 +4,7 @@ find_package(Catch2 REQUIRED)
 include(Catch)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(dda_tests ${TEST_SOURCES})
-target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohmann_json GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD)
+target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohmann_json GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD ZLIB::ZLIB)
 target_compile_definitions(dda_tests PRIVATE
   DDA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DDA_BIN_DIR="${CMAKE_BINARY_DIR}/bin")

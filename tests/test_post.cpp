@@ -1,11 +1,15 @@
 // dda-post: a hand-written results file (the JSON lines ResultsWriter writes) of two boxes on a
 // flat terrain; one is translated by a known vector, the other stays. [post]
+#include <cpl_vsi.h>
 #include <gdal.h>
+#include <zlib.h>
 #include <ogr_api.h>
 #include <ogr_srs_api.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -130,33 +134,51 @@ struct Vtp {
   std::vector<double> xyz;
 };
 
-/// Minimal VTK XML PolyData reader (ASCII): the Piece counts, the Points and the Polys/Lines arrays.
+/// Minimal VTK XML PolyData reader (binary, appended raw, zlib): the Piece counts, and the
+/// Points and Polys/Lines arrays decoded.
 Vtp read_vtp(const std::string& text) {
   Vtp v;
   std::smatch m;
-  if (std::regex_search(text, m, std::regex("NumberOfPoints=\"(\\d+)\""))) v.points = std::stol(m[1]);
-  if (std::regex_search(text, m, std::regex("NumberOfPolys=\"(\\d+)\""))) v.polys = std::stol(m[1]);
-  if (std::regex_search(text, m, std::regex("NumberOfLines=\"(\\d+)\""))) v.lines = std::stol(m[1]);
-  auto array_text = [&](const std::string& after, const std::string& name) {
-    const size_t a = text.find(after);
-    if (a == std::string::npos) return std::string();
-    const size_t b = text.find("Name=\"" + name + "\"", a);
-    if (b == std::string::npos) return std::string();
-    const size_t c = text.find('>', b) + 1, d = text.find("</DataArray>", c);
-    return text.substr(c, d - c);
+  const std::string xml = text.substr(0, text.find("<AppendedData"));
+  if (std::regex_search(xml, m, std::regex("NumberOfPoints=\"(\\d+)\""))) v.points = std::stol(m[1]);
+  if (std::regex_search(xml, m, std::regex("NumberOfPolys=\"(\\d+)\""))) v.polys = std::stol(m[1]);
+  if (std::regex_search(xml, m, std::regex("NumberOfLines=\"(\\d+)\""))) v.lines = std::stol(m[1]);
+  REQUIRE(xml.find("compressor=\"vtkZLibDataCompressor\"") != std::string::npos);
+  const size_t data = text.find('_', text.find("<AppendedData")) + 1;
+  auto array = [&](const std::string& after, const std::string& name) {
+    std::vector<double> out;
+    const size_t a = xml.find(after);
+    if (a == std::string::npos) return out;
+    const size_t b = xml.find("Name=\"" + name + "\"", a);
+    if (b == std::string::npos) return out;
+    const std::string tag = xml.substr(xml.rfind('<', b), xml.find('>', b) - xml.rfind('<', b));
+    std::smatch t, o;
+    REQUIRE(std::regex_search(tag, t, std::regex("type=\"(\\w+)\"")));
+    REQUIRE(std::regex_search(tag, o, std::regex("offset=\"(\\d+)\"")));
+    const char* p = text.data() + data + std::stoul(o[1]);
+    uint64_t h[3];
+    std::memcpy(h, p, sizeof h);
+    if (h[0] == 0) return out;
+    REQUIRE(h[0] == 1);
+    uint64_t csize;
+    std::memcpy(&csize, p + 24, 8);
+    std::string raw(h[1], '\0');
+    uLongf n = h[1];
+    REQUIRE(uncompress(reinterpret_cast<Bytef*>(&raw[0]), &n, reinterpret_cast<const Bytef*>(p + 32), csize) == Z_OK);
+    REQUIRE(n == h[1]);
+    const std::string type = t[1];
+    const size_t width = type == "Int32" ? 4 : 8;
+    for (size_t k = 0; k + width <= raw.size(); k += width) {
+      if (type == "Int32") { int32_t i; std::memcpy(&i, &raw[k], 4); out.push_back(i); }
+      else if (type == "Int64") { int64_t i; std::memcpy(&i, &raw[k], 8); out.push_back(static_cast<double>(i)); }
+      else { double d; std::memcpy(&d, &raw[k], 8); out.push_back(d); }
+    }
+    return out;
   };
-  auto count = [](const std::string& s) {
-    std::istringstream in(s);
-    long n = 0;
-    std::string w;
-    while (in >> w) ++n;
-    return n;
-  };
-  const bool lines = text.find("<Lines>") != std::string::npos;
-  v.conn = count(array_text(lines ? "<Lines>" : "<Polys>", "connectivity"));
-  v.offsets = count(array_text(lines ? "<Lines>" : "<Polys>", "offsets"));
-  std::istringstream in(array_text("<Points>", "Points"));
-  for (double x; in >> x;) v.xyz.push_back(x);
+  const bool lines = xml.find("<Lines>") != std::string::npos;
+  v.conn = static_cast<long>(array(lines ? "<Lines>" : "<Polys>", "connectivity").size());
+  v.offsets = static_cast<long>(array(lines ? "<Lines>" : "<Polys>", "offsets").size());
+  v.xyz = array("<Points>", "Points");
   return v;
 }
 
@@ -411,6 +433,27 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     OGR_F_Destroy(f);
     GDALClose(ds);
   }
+  SECTION("QGIS project: a zip with the project XML; every layer's file exists") {
+    // {} around the archive: GDAL tells zips by their extension and does not know .qgz
+    const std::string qgs = "/vsizip/{" + out + "/landslide.qgz}/landslide.qgs";
+    VSILFILE* f = VSIFOpenL(qgs.c_str(), "rb");
+    REQUIRE(f);
+    std::string xml;
+    char buf[4096];
+    for (size_t n; (n = VSIFReadL(buf, 1, sizeof buf, f)) > 0;) xml.append(buf, n);
+    VSIFCloseL(f);
+    CHECK(xml.find("<qgis ") != std::string::npos);
+    CHECK(xml.find("UTM zone 33N") != std::string::npos);
+    CHECK(xml.find("type=\"hillshade\"") != std::string::npos);
+    CHECK(xml.find("singlebandpseudocolor") != std::string::npos);
+    long layers = 0;
+    const std::regex ds("<datasource>\\./([^<|]+)");
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), ds); it != std::sregex_iterator(); ++it, ++layers) {
+      INFO((*it)[1]);
+      CHECK(exists(out + "/" + (*it)[1].str()));
+    }
+    CHECK(layers == 5 + 7 + 1);
+  }
   SECTION("summary.txt") {
     const std::string txt = slurp(out + "/summary.txt");
     INFO(txt);
@@ -531,4 +574,61 @@ TEST_CASE("post: pictures with matplotlib (needs /usr/bin/python3 with python3-m
     GDALClose(ds);
   }
   CHECK(exists(dir / "o/png/animation.gif"));
+}
+
+/// dda-post on the fixture (with the scene) into dir/o with extra options; REQUIREs success.
+void post_fixture(const TempDir& dir, const std::string& options) {
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' " + options, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+}
+
+/// Runs a Python script with /usr/bin/python3 (the Debian modules) and `args`; its stdout.
+std::string python_stdout(const TempDir& dir, const std::string& code, const std::string& args) {
+  {
+    std::ofstream py(dir / "script.py");
+    py << code;
+  }
+  const Run p = run("/usr/bin/python3 '" + dir / "script.py" + "' " + args + " > '" + dir / "stdout.txt" + "'", dir);
+  INFO(p.err);
+  REQUIRE(p.code == 0);
+  return slurp(dir / "stdout.txt");
+}
+
+TEST_CASE("post: VTK's own reader opens the frames, terrain and paths (needs python3-vtk9)", "[post][slow]") {
+  TempDir dir;
+  post_fixture(dir, "--no-png");
+  const std::string out = python_stdout(dir,
+                                        "import sys, vtk\n"
+                                        "for name in sys.argv[1:]:\n"
+                                        "    rd = vtk.vtkXMLPolyDataReader()\n"
+                                        "    rd.SetFileName(name)\n"
+                                        "    rd.Update()\n"
+                                        "    o = rd.GetOutput()\n"
+                                        "    print(o.GetNumberOfPoints(), o.GetNumberOfCells())\n",
+                                        "'" + dir / "o/vtk/frame_000010.vtp" + "' '" + dir / "o/vtk/terrain.vtp" +
+                                            "' '" + dir / "o/vtk/trajectories.vtp" + "'");
+  CHECK(out == "16 12\n441 800\n22 2\n");
+}
+
+TEST_CASE("post: QGIS opens the project and every layer is valid (needs python3-qgis)", "[post][slow]") {
+  TempDir dir;
+  post_fixture(dir, "--no-png --no-vtk");
+  const std::string out = python_stdout(dir,
+                                        "import os, sys\n"
+                                        "os.environ.setdefault('QT_QPA_PLATFORM', 'offscreen')\n"
+                                        "from qgis.core import QgsApplication, QgsProject\n"
+                                        "app = QgsApplication([], False)\n"
+                                        "app.initQgis()\n"
+                                        "p = QgsProject.instance()\n"
+                                        "if not p.read(sys.argv[1]): sys.exit('cannot read ' + sys.argv[1])\n"
+                                        "layers = list(p.mapLayers().values())\n"
+                                        "bad = [l.name() for l in layers if not l.isValid()]\n"
+                                        "print(len(layers), len(bad), p.crs().isValid())\n"
+                                        "app.exitQgis()\n",
+                                        "'" + dir / "o/landslide.qgz" + "'");
+  CHECK(out == "13 0 True\n");
 }

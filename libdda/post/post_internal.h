@@ -48,6 +48,11 @@ void run_plots(const PostOptions& opt, PostReport& rep);
 void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
                    PostReport& rep);
 
+/// landslide.qgz (qgis_project.cpp) in outdir: the GeoPackage layers and, with_rasters, the peak
+/// maps with colour ramps over the terrain hillshade, by paths relative to the project.
+void write_qgis_project(const std::string& outdir, const std::string& site, const std::string& wkt,
+                        bool with_rasters, PostReport& rep);
+
 /// summary.txt (summary_text.cpp): a few lines for a person, from summary.json's content.
 std::string summary_text(const nlohmann::ordered_json& summary);
 

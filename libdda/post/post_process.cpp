@@ -378,6 +378,9 @@ PostReport post_process(const PostOptions& opt) {
     make_dir(opt.outdir + "/vector");
     const std::string wkt = scene && !scene->geo.crs_wkt.empty() ? scene->geo.crs_wkt : r.crs_wkt;
     post::write_vectors(r, tracks, wkt, opt.outdir + "/vector/landslide.gpkg", rep);
+    const std::string site =
+        opt.site.empty() ? fs::absolute(opt.results).parent_path().filename().string() : opt.site;
+    post::write_qgis_project(opt.outdir, site, wkt, terrain != nullptr, rep);
   }
 
   json s = summarize(opt, r, tracks, dep ? &*dep : nullptr, terrain, rep.warnings);

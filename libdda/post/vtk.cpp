@@ -1,16 +1,26 @@
-// VTK XML PolyData (.vtp, ASCII) frames, a .pvd time collection, centroid paths and the terrain.
+// VTK XML PolyData (.vtp, binary: appended raw data, each array zlib-compressed) frames, a .pvd
+// time collection, centroid paths, the terrain, and a ParaView state file.
+#include <zlib.h>
+
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 
 #include "post/post_internal.h"
 #include "util/atomic_file.h"
+#include "util/error.h"
 #include "util/number_format.h"
+
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "the VTK writer stores the host's bytes as LittleEndian"
+#endif
 
 namespace dda::post {
 namespace {
 
 struct Array {
-  std::string name, type;  // type Float64 / Int32
+  std::string name, type;  // type Float64 / Int32 / Int64
   int components = 1;
   std::vector<double> values;
 };
@@ -22,54 +32,87 @@ struct Poly {
   std::vector<Array> cell_data, point_data;
 };
 
-void write_array(std::ostream& s, const Array& a) {
-  s << "        <DataArray type=\"" << a.type << "\" Name=\"" << a.name << "\" NumberOfComponents=\"" << a.components
-    << "\" format=\"ascii\">\n          ";
-  std::string buf;
-  for (size_t k = 0; k < a.values.size(); ++k) {
-    buf.clear();
-    if (a.type == "Int32") append_int(buf, static_cast<long long>(a.values[k]));
-    else append_double(buf, a.values[k]);
-    s << buf << ((k + 1) % 12 == 0 ? "\n          " : " ");
+/// The values as the bytes of their VTK type.
+std::string raw_bytes(const Array& a) {
+  std::string out;
+  for (double v : a.values) {
+    char b[8];
+    size_t n = 8;
+    if (a.type == "Int32") {
+      const int32_t i = static_cast<int32_t>(v);
+      std::memcpy(b, &i, n = 4);
+    } else if (a.type == "Int64") {
+      const int64_t i = static_cast<int64_t>(v);
+      std::memcpy(b, &i, n);
+    } else {
+      std::memcpy(b, &v, n);
+    }
+    out.append(b, n);
   }
-  s << "\n        </DataArray>\n";
+  return out;
+}
+
+/// One appended array as vtkZLibDataCompressor writes it: a UInt64 header [number of blocks,
+/// block size, size of the last block, compressed size of each block], then the blocks. One
+/// block per array (an array of a few MB compresses as well in one piece).
+std::string compressed(const std::string& raw, const std::string& path) {
+  std::vector<uint64_t> header;
+  std::string body;
+  if (raw.empty()) {
+    header = {0, 0, 0};
+  } else {
+    uLongf n = compressBound(raw.size());
+    body.resize(n);
+    if (compress2(reinterpret_cast<Bytef*>(&body[0]), &n, reinterpret_cast<const Bytef*>(raw.data()), raw.size(),
+                  Z_DEFAULT_COMPRESSION) != Z_OK)
+      throw InputError(path + ": zlib compression failed");
+    body.resize(n);
+    header = {1, raw.size(), raw.size(), n};
+  }
+  return std::string(reinterpret_cast<const char*>(header.data()), header.size() * 8) + body;
+}
+
+/// Writes the DataArray tag of `a` (appended at the current end of `blob`) and appends its data.
+void add_array(std::ostream& s, const Array& a, std::string& blob, const std::string& path) {
+  s << "        <DataArray type=\"" << a.type << "\" Name=\"" << a.name << "\" NumberOfComponents=\"" << a.components
+    << "\" format=\"appended\" offset=\"" << blob.size() << "\"/>\n";
+  blob += compressed(raw_bytes(a), path);
 }
 
 void write_vtp(const std::string& path, const Poly& p, PostReport& rep) {
   AtomicOutput out(path);
   std::ostream& s = out.stream();
-  size_t nconn = 0;
-  for (const auto& c : p.cells) nconn += c.size();
+  std::string blob;
   s << "<?xml version=\"1.0\"?>\n"
-       "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+       "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\" "
+       "compressor=\"vtkZLibDataCompressor\">\n"
        "  <PolyData>\n"
     << "    <Piece NumberOfPoints=\"" << p.points.size() << "\" NumberOfVerts=\"0\" NumberOfLines=\""
     << (p.lines ? p.cells.size() : 0) << "\" NumberOfStrips=\"0\" NumberOfPolys=\"" << (p.lines ? 0 : p.cells.size())
     << "\">\n";
   s << "      <PointData>\n";
-  for (const Array& a : p.point_data) write_array(s, a);
+  for (const Array& a : p.point_data) add_array(s, a, blob, path);
   s << "      </PointData>\n      <CellData>\n";
-  for (const Array& a : p.cell_data) write_array(s, a);
+  for (const Array& a : p.cell_data) add_array(s, a, blob, path);
   s << "      </CellData>\n      <Points>\n";
   Array pts{"Points", "Float64", 3, {}};
   pts.values.reserve(p.points.size() * 3);
   for (const Vec3& v : p.points) pts.values.insert(pts.values.end(), {v.x(), v.y(), v.z()});
-  write_array(s, pts);
+  add_array(s, pts, blob, path);
   const char* section = p.lines ? "Lines" : "Polys";
   s << "      </Points>\n      <" << section << ">\n";
-  s << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n          ";
-  size_t k = 0;
-  for (const auto& c : p.cells)
-    for (long i : c) s << i << (++k % 16 == 0 ? "\n          " : " ");
-  s << "\n        </DataArray>\n        <DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n          ";
+  Array conn{"connectivity", "Int64", 1, {}}, offsets{"offsets", "Int64", 1, {}};
   size_t off = 0;
-  k = 0;
   for (const auto& c : p.cells) {
+    for (long i : c) conn.values.push_back(static_cast<double>(i));
     off += c.size();
-    s << off << (++k % 16 == 0 ? "\n          " : " ");
+    offsets.values.push_back(static_cast<double>(off));
   }
-  s << "\n        </DataArray>\n      </" << section << ">\n    </Piece>\n  </PolyData>\n</VTKFile>\n";
-  (void)nconn;
+  add_array(s, conn, blob, path);
+  add_array(s, offsets, blob, path);
+  s << "      </" << section << ">\n    </Piece>\n  </PolyData>\n  <AppendedData encoding=\"raw\">\n   _";
+  s.write(blob.data(), static_cast<std::streamsize>(blob.size()));
+  s << "\n  </AppendedData>\n</VTKFile>\n";
   out.commit();
   rep.written.push_back(path);
 }

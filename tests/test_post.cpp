@@ -632,3 +632,46 @@ TEST_CASE("post: QGIS opens the project and every layer is valid (needs python3-
                                         "'" + dir / "o/landslide.qgz" + "'");
   CHECK(out == "13 0 True\n");
 }
+
+/// Band 1 of a GeoTIFF, NODATA as NaN.
+std::vector<double> tif_values(const std::string& path) {
+  const Band b = read_tif(path);
+  std::vector<double> z = b.z;
+  for (double& v : z)
+    if (v == b.nodata) v = std::nan("");
+  return z;
+}
+
+TEST_CASE("post: peaks from paper-simple's frames (every 20 steps) against a frame every step", "[post][slow]") {
+  const std::string out = std::string(DDA_BIN_DIR) + "/../validation/paper-simple-peaks";
+  std::system(("rm -rf '" + out + "'").c_str());
+  const std::string make = "make -s -C " + std::string(DDA_SOURCE_DIR) +
+                           " -f Makefile.pipeline SITE=samples/paper-simple BIN=" + DDA_BIN_DIR + " OUT=" + out +
+                           " > /dev/null 2>&1";
+  REQUIRE(std::system(make.c_str()) == 0);
+  const std::string every = "sed 's/^output_interval .*/output_interval 1/' " + std::string(DDA_SOURCE_DIR) +
+                            "/samples/paper-simple/run.ctl > " + out + "/every.ctl && " + DDA_BIN_DIR + "/dda-run " +
+                            out + "/site.blk " + out + "/every.ctl -o " + out + "/every.ddr -q 2>/dev/null && " +
+                            DDA_BIN_DIR + "/dda-post " + out + "/every.ddr -o " + out + "/every --scene " + out +
+                            "/site.blk --no-png --no-vtk -q 2>/dev/null";
+  REQUIRE(std::system(every.c_str()) == 0);
+  // the documented tolerances (docs/post-outputs.md): the largest peak within 3 %, the pixels
+  // reached the same, arrival times within a frame interval (0.01 s)
+  for (const char* name : {"peak_speed", "peak_pressure", "peak_kinetic_energy", "peak_thickness"}) {
+    INFO(name);
+    const std::vector<double> a = tif_values(out + "/every/raster/" + name + ".tif");
+    const std::vector<double> b = tif_values(out + "/post/raster/" + name + ".tif");
+    double ma = 0, mb = 0;
+    for (double v : a) ma = std::max(ma, std::isnan(v) ? 0 : v);
+    for (double v : b) mb = std::max(mb, std::isnan(v) ? 0 : v);
+    CHECK(mb == Approx(ma).epsilon(0.03));
+    CHECK(mb <= ma * (1 + 1e-12));  // the frames are a subset of the steps
+  }
+  const std::vector<double> ra = tif_values(out + "/every/raster/reach.tif"), rb = tif_values(out + "/post/raster/reach.tif");
+  CHECK(ra == rb);
+  const std::vector<double> ta = tif_values(out + "/every/raster/arrival_time.tif");
+  const std::vector<double> tb = tif_values(out + "/post/raster/arrival_time.tif");
+  REQUIRE(ta.size() == tb.size());
+  for (size_t i = 0; i < ta.size(); ++i)
+    if (!std::isnan(ta[i]) && !std::isnan(tb[i])) CHECK(std::abs(ta[i] - tb[i]) <= 0.01 + 1e-9);
+}

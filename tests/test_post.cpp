@@ -1,9 +1,15 @@
 // dda-post: a hand-written results file (the JSON lines ResultsWriter writes) of two boxes on a
 // flat terrain; one is translated by a known vector, the other stays. [post]
+#include <cpl_vsi.h>
 #include <gdal.h>
+#include <zlib.h>
+#include <ogr_api.h>
+#include <ogr_srs_api.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
@@ -39,8 +45,9 @@ json jv(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 const dda::Polyhedron kA = box({2, 2, 0}, {6, 6, 1});          // 4 x 4 x 1, moves by kT
 const dda::Polyhedron kB = box({11.5, 1.5, 0}, {13.5, 3.5, 2});  // 2 x 2 x 2, stays
 
-/// Writes the results file; `with_end` false = an interrupted run; `corrupt` puts a bad line inside.
-void write_results(const std::string& path, bool with_end = true, bool corrupt = false) {
+/// Writes the results file; `with_end` false = an interrupted run; `corrupt` puts a bad line inside;
+/// `spin`: B turns about its vertical axis at this rate (rad/s) in frames 1-9, without moving.
+void write_results(const std::string& path, bool with_end = true, bool corrupt = false, double spin = 0) {
   std::ofstream out(path);
   json h;
   h["type"] = "header";
@@ -84,7 +91,7 @@ void write_results(const std::string& path, bool with_end = true, bool corrupt =
       const Vec3 v = (b == 0 && k > 0 && k < 10) ? Vec3(kT / 1.0) : Vec3::Zero();
       json jb = {{"D", std::vector<double>(12, 0.0)},
                  {"centroid", jv(dda::mass_properties(p).centroid + shift)},
-                 {"velocity", {v.x(), v.y(), v.z(), 0, 0, 0, 0, 0, 0, 0, 0, 0}},
+                 {"velocity", {v.x(), v.y(), v.z(), 0, 0, b == 1 && k > 0 && k < 10 ? spin : 0, 0, 0, 0, 0, 0, 0}},
                  {"rotation", {0, 0, 0}},
                  {"stress", {-1000.0 * b, 0, 0, 0, 0, 0}}};
       if (k % 2 == 0) {  // odd frames carry no vertices: rebuilt by dda-post
@@ -127,33 +134,51 @@ struct Vtp {
   std::vector<double> xyz;
 };
 
-/// Minimal VTK XML PolyData reader (ASCII): the Piece counts, the Points and the Polys/Lines arrays.
+/// Minimal VTK XML PolyData reader (binary, appended raw, zlib): the Piece counts, and the
+/// Points and Polys/Lines arrays decoded.
 Vtp read_vtp(const std::string& text) {
   Vtp v;
   std::smatch m;
-  if (std::regex_search(text, m, std::regex("NumberOfPoints=\"(\\d+)\""))) v.points = std::stol(m[1]);
-  if (std::regex_search(text, m, std::regex("NumberOfPolys=\"(\\d+)\""))) v.polys = std::stol(m[1]);
-  if (std::regex_search(text, m, std::regex("NumberOfLines=\"(\\d+)\""))) v.lines = std::stol(m[1]);
-  auto array_text = [&](const std::string& after, const std::string& name) {
-    const size_t a = text.find(after);
-    if (a == std::string::npos) return std::string();
-    const size_t b = text.find("Name=\"" + name + "\"", a);
-    if (b == std::string::npos) return std::string();
-    const size_t c = text.find('>', b) + 1, d = text.find("</DataArray>", c);
-    return text.substr(c, d - c);
+  const std::string xml = text.substr(0, text.find("<AppendedData"));
+  if (std::regex_search(xml, m, std::regex("NumberOfPoints=\"(\\d+)\""))) v.points = std::stol(m[1]);
+  if (std::regex_search(xml, m, std::regex("NumberOfPolys=\"(\\d+)\""))) v.polys = std::stol(m[1]);
+  if (std::regex_search(xml, m, std::regex("NumberOfLines=\"(\\d+)\""))) v.lines = std::stol(m[1]);
+  REQUIRE(xml.find("compressor=\"vtkZLibDataCompressor\"") != std::string::npos);
+  const size_t data = text.find('_', text.find("<AppendedData")) + 1;
+  auto array = [&](const std::string& after, const std::string& name) {
+    std::vector<double> out;
+    const size_t a = xml.find(after);
+    if (a == std::string::npos) return out;
+    const size_t b = xml.find("Name=\"" + name + "\"", a);
+    if (b == std::string::npos) return out;
+    const std::string tag = xml.substr(xml.rfind('<', b), xml.find('>', b) - xml.rfind('<', b));
+    std::smatch t, o;
+    REQUIRE(std::regex_search(tag, t, std::regex("type=\"(\\w+)\"")));
+    REQUIRE(std::regex_search(tag, o, std::regex("offset=\"(\\d+)\"")));
+    const char* p = text.data() + data + std::stoul(o[1]);
+    uint64_t h[3];
+    std::memcpy(h, p, sizeof h);
+    if (h[0] == 0) return out;
+    REQUIRE(h[0] == 1);
+    uint64_t csize;
+    std::memcpy(&csize, p + 24, 8);
+    std::string raw(h[1], '\0');
+    uLongf n = h[1];
+    REQUIRE(uncompress(reinterpret_cast<Bytef*>(&raw[0]), &n, reinterpret_cast<const Bytef*>(p + 32), csize) == Z_OK);
+    REQUIRE(n == h[1]);
+    const std::string type = t[1];
+    const size_t width = type == "Int32" ? 4 : 8;
+    for (size_t k = 0; k + width <= raw.size(); k += width) {
+      if (type == "Int32") { int32_t i; std::memcpy(&i, &raw[k], 4); out.push_back(i); }
+      else if (type == "Int64") { int64_t i; std::memcpy(&i, &raw[k], 8); out.push_back(static_cast<double>(i)); }
+      else { double d; std::memcpy(&d, &raw[k], 8); out.push_back(d); }
+    }
+    return out;
   };
-  auto count = [](const std::string& s) {
-    std::istringstream in(s);
-    long n = 0;
-    std::string w;
-    while (in >> w) ++n;
-    return n;
-  };
-  const bool lines = text.find("<Lines>") != std::string::npos;
-  v.conn = count(array_text(lines ? "<Lines>" : "<Polys>", "connectivity"));
-  v.offsets = count(array_text(lines ? "<Lines>" : "<Polys>", "offsets"));
-  std::istringstream in(array_text("<Points>", "Points"));
-  for (double x; in >> x;) v.xyz.push_back(x);
+  const bool lines = xml.find("<Lines>") != std::string::npos;
+  v.conn = static_cast<long>(array(lines ? "<Lines>" : "<Polys>", "connectivity").size());
+  v.offsets = static_cast<long>(array(lines ? "<Lines>" : "<Polys>", "offsets").size());
+  v.xyz = array("<Points>", "Points");
   return v;
 }
 
@@ -169,7 +194,7 @@ struct Band {
   double gt[6] = {0};
   std::vector<double> z;
   double nodata = 0;
-  std::string wkt;
+  std::string wkt, description, unit;
   double at_model(double x, double y) const {  // pixel containing model (x, y)
     const int c = static_cast<int>(std::floor((x + kOrigin.x() - gt[0]) / gt[1]));
     const int r = static_cast<int>(std::floor((y + kOrigin.y() - gt[3]) / gt[5]));
@@ -188,6 +213,8 @@ Band read_tif(const std::string& path) {
   b.wkt = GDALGetProjectionRef(ds);
   GDALRasterBandH band = GDALGetRasterBand(ds, 1);
   b.nodata = GDALGetRasterNoDataValue(band, nullptr);
+  b.description = GDALGetDescription(band);
+  b.unit = GDALGetRasterUnitType(band);
   b.z.resize(static_cast<size_t>(b.w) * b.h);
   REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, b.w, b.h, b.z.data(), b.w, b.h, GDT_Float64, 0, 0) == CE_None);
   GDALClose(ds);
@@ -275,7 +302,7 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     std::string header, first;
     std::getline(in, header);
     std::getline(in, first);
-    CHECK(header == "time,frame,block,x,y,z,dx,dy,dz,displacement,horizontal_displacement,speed");
+    CHECK(header == "time_s,frame,block,x_m,y_m,z_m,dx_m,dy_m,dz_m,displacement_m,horizontal_displacement_m,speed_m_s");
     CHECK(first == "0,0,A,500004,4000004,100.5,0,0,0,0,0,0");
   }
   SECTION("summary") {
@@ -304,37 +331,155 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     CHECK(o["deposit_raster"]["volume_above_terrain"].get<double>() == Approx(16 + 8));
   }
   SECTION("rasters") {
+    // B is 2 m wide, 2 DEM cells: each DEM pixel is split into 2 x 2 for it to span 4 pixels
     const Band t = read_tif(out + "/raster/deposit_thickness.tif");
-    CHECK(t.w == 21);
-    CHECK(t.h == 21);
+    CHECK(t.w == 42);
+    CHECK(t.h == 42);
     CHECK(t.gt[0] == Approx(500000 - 0.5));
+    CHECK(t.gt[1] == 0.5);
     CHECK(t.gt[3] == Approx(4000000 + 20.5));
+    CHECK(t.gt[5] == -0.5);
     CHECK(t.wkt.find("UTM zone 33N") != std::string::npos);
+    CHECK(t.unit == "m");
+    CHECK(t.description.find("deposit thickness") != std::string::npos);
+    CHECK(t.nodata == -9999);
     // block A ended on [6.5, 10.5] x [8.5, 12.5], 1 m thick; B on [11.5, 13.5] x [1.5, 3.5], 2 m
     CHECK(t.at_model(8, 10) == Approx(1));
-    CHECK(t.at_model(7, 9) == Approx(1));
-    CHECK(t.at_model(10, 12) == Approx(1));
-    CHECK(t.at_model(6, 10) == 0);
+    CHECK(t.at_model(6.6, 8.6) == Approx(1));
+    CHECK(t.at_model(10.4, 12.4) == Approx(1));
+    CHECK(t.at_model(6.4, 10) == 0);
     CHECK(t.at_model(12, 2) == Approx(2));
     CHECK(t.at_model(4, 4) == 0);  // where A started
     long covered = 0;
-    for (double z : t.z) covered += z > 0;
-    CHECK(covered == 16 + 4);
-    const Band v = read_tif(out + "/raster/max_speed.tif");
+    double volume = 0;
+    for (double z : t.z) {
+      covered += z > 0;
+      volume += z * 0.25;
+    }
+    CHECK(covered == 64 + 16);
+    CHECK(volume == Approx(16 + 8).epsilon(1e-9));
+
+    const Band v = read_tif(out + "/raster/peak_speed.tif");
+    CHECK(v.unit == "m/s");
     CHECK(v.at_model(6.25, 7.25) == Approx(kT.norm()));
     CHECK(v.at_model(18, 18) == v.nodata);
-    CHECK(v.at_model(12.6, 2.6) != v.nodata);  // B's centroid: speed 0
-    CHECK(v.at_model(12.6, 2.6) == 0);
+    CHECK(v.at_model(12.6, 2.6) == 0);  // B stays
+    // frames every step: the peak speed is the largest speed of the per-step record
+    double vmax = 0;
+    for (double z : v.z) vmax = std::max(vmax, z);
+    CHECK(vmax == Approx(kT.norm()).epsilon(1e-12));
+
+    const Band h = read_tif(out + "/raster/peak_thickness.tif");
+    CHECK(h.at_model(6.25, 7.25) == Approx(1));
+    CHECK(h.at_model(12, 2) == Approx(2));
+    CHECK(h.at_model(18, 18) == 0);
+    const Band p = read_tif(out + "/raster/peak_pressure.tif");
+    CHECK(p.unit == "Pa");
+    CHECK(p.at_model(6.25, 7.25) == Approx(0.5 * 2000 * kT.squaredNorm()));
+    const Band e = read_tif(out + "/raster/peak_kinetic_energy.tif");
+    CHECK(e.unit == "J/m2");
+    CHECK(e.at_model(6.25, 7.25) == Approx(0.5 * 2000 * 1.0 * kT.squaredNorm()));  // 1 m thick
+    const Band a = read_tif(out + "/raster/arrival_time.tif");
+    CHECK(a.unit == "s");
+    CHECK(a.at_model(3, 3) == 0);
+    CHECK(a.at_model(10.25, 12.25) == Approx(1.0));  // A reaches its last corner in the last frame
+    CHECK(a.at_model(18, 18) == a.nodata);
+    const Band re = read_tif(out + "/raster/reach.tif");
+    CHECK(re.at_model(3, 3) == 1);
+    CHECK(re.at_model(8, 10) == 1);
+    CHECK(re.at_model(18, 18) == 0);
   }
-  SECTION("png") {
+  SECTION("GeoPackage vectors: CRS, layers, features") {
     GDALAllRegister();
-    GDALDatasetH ds = GDALOpen((out + "/png/plan.png").c_str(), GA_ReadOnly);
+    GDALDatasetH ds = GDALOpenEx((out + "/vector/landslide.gpkg").c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr,
+                                 nullptr, nullptr);
     REQUIRE(ds);
-    CHECK(GDALGetRasterXSize(ds) == 800);
-    CHECK(GDALGetRasterYSize(ds) == 800 + 64);
-    CHECK(GDALGetRasterCount(ds) == 3);
+    auto layer = [&](const char* name) {
+      OGRLayerH l = GDALDatasetGetLayerByName(ds, name);
+      REQUIRE(l);
+      OGRSpatialReferenceH srs = OGR_L_GetSpatialRef(l);
+      REQUIRE(srs);
+      CHECK(std::string(OSRGetAttrValue(srs, "PROJCS", 0)).find("UTM zone 33N") != std::string::npos);
+      return l;
+    };
+    OGRLayerH traj = layer("trajectories");
+    CHECK(OGR_L_GetFeatureCount(traj, TRUE) == 2);
+    CHECK(OGR_GT_HasM(OGR_L_GetGeomType(traj)));
+    CHECK(OGR_GT_HasZ(OGR_L_GetGeomType(traj)));
+    OGRFeatureH f = OGR_L_GetNextFeature(traj);
+    OGRGeometryH g = OGR_F_GetGeometryRef(f);
+    CHECK(OGR_G_GetPointCount(g) == kFrames);
+    CHECK(OGR_G_GetM(g, 10) == Approx(1.0));  // M = time
+    CHECK(OGR_G_GetX(g, 10) == Approx(500000 + 4 + 4.5));
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "max_speed_m_s")) == Approx(kT.norm()));
+    OGR_F_Destroy(f);
+    CHECK(OGR_L_GetFeatureCount(layer("trajectory_points"), TRUE) == 2 * kFrames);
+    CHECK(OGR_L_GetFeatureCount(layer("start_footprints"), TRUE) == 2);
+    OGRLayerH fin = layer("final_footprints");
+    CHECK(OGR_L_GetFeatureCount(fin, TRUE) == 2);
+    f = OGR_L_GetNextFeature(fin);
+    CHECK(OGR_G_Area(OGR_F_GetGeometryRef(f)) == Approx(16));
+    OGR_F_Destroy(f);
+    OGRLayerH dep = layer("deposit_outline");
+    CHECK(OGR_L_GetFeatureCount(dep, TRUE) == 1);
+    f = OGR_L_GetNextFeature(dep);
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "area_m2")) == Approx(16 + 4));
+    OGR_F_Destroy(f);
+    OGRLayerH run = layer("runout_line");
+    CHECK(OGR_L_GetFeatureCount(run, TRUE) == 2);
+    f = OGR_L_GetNextFeature(run);
+    CHECK(std::string(OGR_F_GetFieldAsString(f, OGR_F_GetFieldIndex(f, "kind"))) == "centre_of_mass");
+    CHECK(OGR_F_GetFieldAsDouble(f, OGR_F_GetFieldIndex(f, "H_over_L")) == Approx(0).margin(1e-12));  // flat
+    OGR_F_Destroy(f);
     GDALClose(ds);
   }
+  SECTION("QGIS project: a zip with the project XML; every layer's file exists") {
+    // {} around the archive: GDAL tells zips by their extension and does not know .qgz
+    const std::string qgs = "/vsizip/{" + out + "/landslide.qgz}/landslide.qgs";
+    VSILFILE* f = VSIFOpenL(qgs.c_str(), "rb");
+    REQUIRE(f);
+    std::string xml;
+    char buf[4096];
+    for (size_t n; (n = VSIFReadL(buf, 1, sizeof buf, f)) > 0;) xml.append(buf, n);
+    VSIFCloseL(f);
+    CHECK(xml.find("<qgis ") != std::string::npos);
+    CHECK(xml.find("UTM zone 33N") != std::string::npos);
+    CHECK(xml.find("type=\"hillshade\"") != std::string::npos);
+    CHECK(xml.find("singlebandpseudocolor") != std::string::npos);
+    long layers = 0;
+    const std::regex ds("<datasource>\\./([^<|]+)");
+    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), ds); it != std::sregex_iterator(); ++it, ++layers) {
+      INFO((*it)[1]);
+      CHECK(exists(out + "/" + (*it)[1].str()));
+    }
+    CHECK(layers == 5 + 7 + 1);
+  }
+  SECTION("summary.txt") {
+    const std::string txt = slurp(out + "/summary.txt");
+    INFO(txt);
+    CHECK(txt.find("blocks: 2, volume 24.0 m3") != std::string::npos);
+    CHECK(txt.find("max speed: 7.91 m/s") != std::string::npos);
+    CHECK(txt.find("deposit: area 20 m2, max thickness 2.00 m") != std::string::npos);
+    CHECK(txt.find("warnings: 1") != std::string::npos);
+  }
+}
+
+TEST_CASE("post: peak speed of a spinning block from its rigid motion, not its centroid", "[post]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk", out = dir / "out";
+  write_results(res, true, false, 1.0);
+  write_scene(blk);
+  dda::PostOptions opt;
+  opt.results = res;
+  opt.outdir = out;
+  opt.scene = blk;
+  opt.vtk = opt.png = false;
+  dda::post_process(opt);
+  const Band v = read_tif(out + "/raster/peak_speed.tif");
+  // B (centre 12.5, 2.5) turns at 1 rad/s: speed = distance from the axis; the pixel [13, 13.5] x
+  // [3, 3.5] is sampled at 3 x 3 points, the farthest 11/12 m from the axis along x and y
+  CHECK(v.at_model(13.25, 3.25) == Approx(std::hypot(11.0 / 12, 11.0 / 12)).epsilon(1e-9));
+  CHECK(v.at_model(12.6, 2.6) == Approx(std::hypot(5.0 / 12, 5.0 / 12)).epsilon(1e-9));
 }
 
 TEST_CASE("post: dda-post binary", "[post]") {
@@ -343,11 +488,14 @@ TEST_CASE("post: dda-post binary", "[post]") {
   write_results(res);
   write_scene(blk);
   SECTION("complete run, every 3rd frame, map coordinates") {
-    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' --every 3 --map-coords", dir);
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' --every 3 --map-coords --no-png", dir);
     INFO(r.err);
     CHECK(r.code == 0);
     for (const char* f : {"vtk/blocks.pvd", "vtk/terrain.vtp", "csv/blocks.csv", "csv/energy.csv", "csv/steps.csv",
-                          "summary.json", "raster/deposit_thickness.tif", "raster/max_speed.tif", "png/plan.png"})
+                          "summary.json", "raster/deposit_thickness.tif", "raster/peak_speed.tif",
+                          "raster/peak_thickness.tif", "raster/peak_pressure.tif", "raster/peak_kinetic_energy.tif",
+                          "raster/arrival_time.tif", "raster/reach.tif", "raster/terrain.tif",
+                          "vector/landslide.gpkg", "summary.txt"})
       CHECK(exists(dir / "o/" + f));
     CHECK(exists(dir / "o/vtk/frame_000009.vtp"));
     CHECK(exists(dir / "o/vtk/frame_000010.vtp"));  // the last frame always
@@ -358,18 +506,33 @@ TEST_CASE("post: dda-post binary", "[post]") {
     CHECK(v.xyz[0] == 500002);
     CHECK(v.xyz[1] == 4000002);
   }
+  SECTION("--cell-size: an exact subdivision of the DEM cell, or refused") {
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o5" + "' --scene '" + blk +
+                          "' --cell-size 0.25 --no-vtk --no-png", dir);
+    INFO(r.err);
+    CHECK(r.code == 0);
+    const Band t = read_tif(dir / "o5/raster/deposit_thickness.tif");
+    CHECK(t.w == 84);
+    CHECK(t.gt[1] == 0.25);
+    const Run bad = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o6" + "' --scene '" + blk +
+                            "' --cell-size 0.3", dir);
+    CHECK(bad.code == 1);
+    CHECK(bad.err.find("does not divide the DEM cell") != std::string::npos);
+    CHECK_FALSE(exists(dir / "o6/summary.json"));
+  }
   SECTION("no scene, no vtk") {
-    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o2" + "' --no-vtk", dir);
+    const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o2" + "' --no-vtk --no-png", dir);
     CHECK(r.code == 0);
     CHECK(exists(dir / "o2/summary.json"));
-    CHECK(exists(dir / "o2/png/plan.png"));
+    CHECK_FALSE(exists(dir / "o2/png"));
+    CHECK(exists(dir / "o2/vector/landslide.gpkg"));
     CHECK_FALSE(exists(dir / "o2/vtk"));
     CHECK_FALSE(exists(dir / "o2/raster"));
   }
   SECTION("interrupted run: warning, status interrupted") {
     const std::string cut = dir / "cut.ddr";
     write_results(cut, false);
-    const Run r = run(bin("dda-post") + " '" + cut + "' -o '" + dir / "o3" + "'", dir);
+    const Run r = run(bin("dda-post") + " '" + cut + "' -o '" + dir / "o3" + "' --no-png", dir);
     CHECK(r.code == 0);
     CHECK(r.err.find("warning: " + cut + ": no end line") != std::string::npos);
     const json s = json::parse(slurp(dir / "o3/summary.json"));
@@ -379,7 +542,7 @@ TEST_CASE("post: dda-post binary", "[post]") {
   SECTION("corrupt results: exit 1, one line naming the file") {
     const std::string bad = dir / "bad.ddr";
     write_results(bad, true, true);
-    const Run r = run(bin("dda-post") + " '" + bad + "' -o '" + dir / "o4" + "'", dir);
+    const Run r = run(bin("dda-post") + " '" + bad + "' -o '" + dir / "o4" + "' --no-png", dir);
     CHECK(r.code == 1);
     CHECK(r.err.find("dda-post: error: " + bad + ":") == 0);
     CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
@@ -388,4 +551,127 @@ TEST_CASE("post: dda-post binary", "[post]") {
     const Run r = run(bin("dda-post") + " '" + res + "'", dir);
     CHECK(r.code == 2);
   }
+}
+
+TEST_CASE("post: pictures with matplotlib (needs /usr/bin/python3 with python3-matplotlib, -gdal, -pil)",
+          "[post][slow]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk +
+                        "' --no-vtk --png-size 900 --site 'Test site'", dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  CHECK(r.err.find("pictures failed") == std::string::npos);
+  GDALAllRegister();
+  for (const char* f : {"plan", "deposit_thickness", "peak_thickness", "peak_speed", "peak_pressure",
+                        "peak_kinetic_energy", "arrival_time", "reach", "timeseries", "profile"}) {
+    INFO(f);
+    GDALDatasetH ds = GDALOpen((dir / "o/png/" + f + ".png").c_str(), GA_ReadOnly);
+    REQUIRE(ds);
+    CHECK(GDALGetRasterXSize(ds) >= 600);
+    GDALClose(ds);
+  }
+  CHECK(exists(dir / "o/png/animation.gif"));
+}
+
+/// dda-post on the fixture (with the scene) into dir/o with extra options; REQUIREs success.
+void post_fixture(const TempDir& dir, const std::string& options) {
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  const Run r = run(bin("dda-post") + " '" + res + "' -o '" + dir / "o" + "' --scene '" + blk + "' " + options, dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+}
+
+/// Runs a Python script with /usr/bin/python3 (the Debian modules) and `args`; its stdout.
+std::string python_stdout(const TempDir& dir, const std::string& code, const std::string& args) {
+  {
+    std::ofstream py(dir / "script.py");
+    py << code;
+  }
+  const Run p = run("/usr/bin/python3 '" + dir / "script.py" + "' " + args + " > '" + dir / "stdout.txt" + "'", dir);
+  INFO(p.err);
+  REQUIRE(p.code == 0);
+  return slurp(dir / "stdout.txt");
+}
+
+TEST_CASE("post: VTK's own reader opens the frames, terrain and paths (needs python3-vtk9)", "[post][slow]") {
+  TempDir dir;
+  post_fixture(dir, "--no-png");
+  const std::string out = python_stdout(dir,
+                                        "import sys, vtk\n"
+                                        "for name in sys.argv[1:]:\n"
+                                        "    rd = vtk.vtkXMLPolyDataReader()\n"
+                                        "    rd.SetFileName(name)\n"
+                                        "    rd.Update()\n"
+                                        "    o = rd.GetOutput()\n"
+                                        "    print(o.GetNumberOfPoints(), o.GetNumberOfCells())\n",
+                                        "'" + dir / "o/vtk/frame_000010.vtp" + "' '" + dir / "o/vtk/terrain.vtp" +
+                                            "' '" + dir / "o/vtk/trajectories.vtp" + "'");
+  CHECK(out == "16 12\n441 800\n22 2\n");
+}
+
+TEST_CASE("post: QGIS opens the project and every layer is valid (needs python3-qgis)", "[post][slow]") {
+  TempDir dir;
+  post_fixture(dir, "--no-png --no-vtk");
+  const std::string out = python_stdout(dir,
+                                        "import os, sys\n"
+                                        "os.environ.setdefault('QT_QPA_PLATFORM', 'offscreen')\n"
+                                        "from qgis.core import QgsApplication, QgsProject\n"
+                                        "app = QgsApplication([], False)\n"
+                                        "app.initQgis()\n"
+                                        "p = QgsProject.instance()\n"
+                                        "if not p.read(sys.argv[1]): sys.exit('cannot read ' + sys.argv[1])\n"
+                                        "layers = list(p.mapLayers().values())\n"
+                                        "bad = [l.name() for l in layers if not l.isValid()]\n"
+                                        "print(len(layers), len(bad), p.crs().isValid())\n"
+                                        "app.exitQgis()\n",
+                                        "'" + dir / "o/landslide.qgz" + "'");
+  CHECK(out == "13 0 True\n");
+}
+
+/// Band 1 of a GeoTIFF, NODATA as NaN.
+std::vector<double> tif_values(const std::string& path) {
+  const Band b = read_tif(path);
+  std::vector<double> z = b.z;
+  for (double& v : z)
+    if (v == b.nodata) v = std::nan("");
+  return z;
+}
+
+TEST_CASE("post: peaks from paper-simple's frames (every 20 steps) against a frame every step", "[post][slow]") {
+  const std::string out = std::string(DDA_BIN_DIR) + "/../validation/paper-simple-peaks";
+  std::system(("rm -rf '" + out + "'").c_str());
+  const std::string make = "make -s -C " + std::string(DDA_SOURCE_DIR) +
+                           " -f Makefile.pipeline SITE=samples/paper-simple BIN=" + DDA_BIN_DIR + " OUT=" + out +
+                           " > /dev/null 2>&1";
+  REQUIRE(std::system(make.c_str()) == 0);
+  const std::string every = "sed 's/^output_interval .*/output_interval 1/' " + std::string(DDA_SOURCE_DIR) +
+                            "/samples/paper-simple/run.ctl > " + out + "/every.ctl && " + DDA_BIN_DIR + "/dda-run " +
+                            out + "/site.blk " + out + "/every.ctl -o " + out + "/every.ddr -q 2>/dev/null && " +
+                            DDA_BIN_DIR + "/dda-post " + out + "/every.ddr -o " + out + "/every --scene " + out +
+                            "/site.blk --no-png --no-vtk -q 2>/dev/null";
+  REQUIRE(std::system(every.c_str()) == 0);
+  // the documented tolerances (docs/post-outputs.md): the largest peak within 3 %, the pixels
+  // reached the same, arrival times within a frame interval (0.01 s)
+  for (const char* name : {"peak_speed", "peak_pressure", "peak_kinetic_energy", "peak_thickness"}) {
+    INFO(name);
+    const std::vector<double> a = tif_values(out + "/every/raster/" + name + ".tif");
+    const std::vector<double> b = tif_values(out + "/post/raster/" + name + ".tif");
+    double ma = 0, mb = 0;
+    for (double v : a) ma = std::max(ma, std::isnan(v) ? 0 : v);
+    for (double v : b) mb = std::max(mb, std::isnan(v) ? 0 : v);
+    CHECK(mb == Approx(ma).epsilon(0.03));
+    CHECK(mb <= ma * (1 + 1e-12));  // the frames are a subset of the steps
+  }
+  const std::vector<double> ra = tif_values(out + "/every/raster/reach.tif"), rb = tif_values(out + "/post/raster/reach.tif");
+  CHECK(ra == rb);
+  const std::vector<double> ta = tif_values(out + "/every/raster/arrival_time.tif");
+  const std::vector<double> tb = tif_values(out + "/post/raster/arrival_time.tif");
+  REQUIRE(ta.size() == tb.size());
+  for (size_t i = 0; i < ta.size(); ++i)
+    if (!std::isnan(ta[i]) && !std::isnan(tb[i])) CHECK(std::abs(ta[i] - tb[i]) <= 0.01 + 1e-9);
 }

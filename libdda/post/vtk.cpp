@@ -80,7 +80,7 @@ void add_array(std::ostream& s, const Array& a, std::string& blob, const std::st
 }
 
 void write_vtp(const std::string& path, const Poly& p, PostReport& rep) {
-  AtomicOutput out(path);
+  AtomicOutput out(path, StaleTemporaries::Keep);  // write_vtk swept the folder once
   std::ostream& s = out.stream();
   std::string blob;
   s << "<?xml version=\"1.0\"?>\n"
@@ -126,6 +126,7 @@ double von_mises(const Vec6& s) {  // Voigt [sx sy sz tyz tzx txy]
 
 void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const Terrain* terrain,
                const Vec3& terrain_origin, bool map_coords, const std::string& dir, PostReport& rep) {
+  remove_stale_temporaries_in(dir);
   const Vec3 shift = map_coords ? r.origin : Vec3::Zero();
   const size_t nb = r.blocks.size();
   bool rebuilt_note = false;

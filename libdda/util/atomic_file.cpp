@@ -68,17 +68,21 @@ void install_temporary_cleanup() {
 
 std::string temporary_path(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
 
-void remove_stale_temporaries(const std::string& path) {
+namespace {
+
+// Removes the files of `dir` named "<name>.tmp.<pid>" (name starting with `prefix`, if given) whose
+// process no longer exists.
+void sweep_stale(const std::filesystem::path& dir, const std::string& prefix) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string prefix = target.filename().string() + ".tmp.";
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string pid_text = name.substr(prefix.size());
+    const size_t tmp = name.rfind(".tmp.");
+    if (tmp == std::string::npos || tmp + 5 >= name.size()) continue;
+    const std::string pid_text = name.substr(tmp + 5);
     if (!all_digits(pid_text) || pid_text.size() > 9) continue;
+    if (!prefix.empty() && tmp + 5 != prefix.size()) continue;  // "<path>.tmp.<pid>" exactly
     const long pid = std::stol(pid_text);
     if (pid == static_cast<long>(::getpid())) continue;
     // kill(pid, 0) fails with ESRCH only if no such process exists (EPERM: it exists, not ours).
@@ -89,7 +93,17 @@ void remove_stale_temporaries(const std::string& path) {
   }
 }
 
-AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
+}  // namespace
+
+void remove_stale_temporaries(const std::string& path) {
+  const std::filesystem::path target(path);
+  sweep_stale(target.has_parent_path() ? target.parent_path() : std::filesystem::path("."),
+              target.filename().string() + ".tmp.");
+}
+
+void remove_stale_temporaries_in(const std::string& dir) { sweep_stale(dir, ""); }
+
+AtomicOutput::AtomicOutput(const std::string& path, StaleTemporaries stale) : path_(path) {
   if (path == "-") {
     to_stdout_ = true;
     return;
@@ -104,7 +118,7 @@ AtomicOutput::AtomicOutput(const std::string& path) : path_(path) {
     if (!file_) throw InputError(path + ": cannot open output for writing");
     return;
   }
-  remove_stale_temporaries(path);
+  if (stale == StaleTemporaries::Remove) remove_stale_temporaries(path);
   tmp_ = temporary_path(path);
   slot_ = remember_temporary(tmp_);
   file_.open(tmp_, std::ios::binary | std::ios::trunc);

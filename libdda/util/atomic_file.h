@@ -12,9 +12,14 @@
 
 namespace dda {
 
+/// Whether opening an output first removes stale temporaries of it (remove_stale_temporaries).
+/// A writer of thousands of files in one folder sweeps the folder once instead
+/// (remove_stale_temporaries_in) and opens each with Keep: one listing per file is quadratic.
+enum class StaleTemporaries { Remove, Keep };
+
 class AtomicOutput {
  public:
-  explicit AtomicOutput(const std::string& path);
+  explicit AtomicOutput(const std::string& path, StaleTemporaries stale = StaleTemporaries::Remove);
   ~AtomicOutput();  // removes the temporary unless commit() was called
   AtomicOutput(const AtomicOutput&) = delete;
   AtomicOutput& operator=(const AtomicOutput&) = delete;
@@ -45,6 +50,8 @@ std::string temporary_path(const std::string& path);
 
 /// Removes "<path>.tmp.<pid>" files beside `path` whose process no longer exists.
 void remove_stale_temporaries(const std::string& path);
+/// Removes every "<name>.tmp.<pid>" file in `dir` whose process no longer exists.
+void remove_stale_temporaries_in(const std::string& dir);
 
 /// Registers a temporary for removal on SIGINT/SIGTERM; returns a slot for forget_temporary
 /// (-1 if the table is full: then it is only removed by the destructor or the next run).

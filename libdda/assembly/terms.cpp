@@ -29,6 +29,15 @@ Mat6 elastic_matrix(double youngs_modulus, double poisson_ratio) {
 }
 
 // 3.5: rho int T^T T dV; the first moments vanish about the centroid, so only V and S enter.
+Mat3 rotational_inertia(double density, const Mat3& S) {
+  const double Sxx = S(0, 0), Syy = S(1, 1), Szz = S(2, 2);
+  const double Sxy = 0.5 * (S(0, 1) + S(1, 0)), Syz = 0.5 * (S(1, 2) + S(2, 1)),
+               Szx = 0.5 * (S(2, 0) + S(0, 2));
+  Mat3 Ss;
+  Ss << Sxx, Sxy, Szx, Sxy, Syy, Syz, Szx, Syz, Szz;
+  return density * Mat3((Sxx + Syy + Szz) * Mat3::Identity() - Ss);
+}
+
 Mat12 mass_matrix(double density, double volume, const Mat3& S) {
   const double Sxx = S(0, 0), Syy = S(1, 1), Szz = S(2, 2);
   // symmetric parts of the off-diagonals, so a slightly unsymmetric S still gives a symmetric M
@@ -36,9 +45,7 @@ Mat12 mass_matrix(double density, double volume, const Mat3& S) {
                Szx = 0.5 * (S(2, 0) + S(0, 2));
   Mat12 M = Mat12::Zero();
   M.block<3, 3>(0, 0) = volume * Mat3::Identity();  // translation
-  Mat3 Ss;
-  Ss << Sxx, Sxy, Szx, Sxy, Syy, Syz, Szx, Syz, Szz;
-  M.block<3, 3>(3, 3) = (Sxx + Syy + Szz) * Mat3::Identity() - Ss;  // rotational inertia tensor
+  M.block<3, 3>(3, 3) = rotational_inertia(1.0, S);
   auto set = [&M](int i, int j, double v) { M(i, j) = v; M(j, i) = v; };
   // rotation-strain
   set(3, 7, -Syz); set(3, 8, Syz);  set(3, 9, (Syy - Szz) / 2);  set(3, 10, Sxy / 2);            set(3, 11, -Szx / 2);

@@ -23,6 +23,8 @@ Mat6 elastic_matrix(double youngs_modulus, double poisson_ratio);
 
 /// M = rho int T^T T dV from the volume and second moments about the centroid (3.5).
 Mat12 mass_matrix(double density, double volume, const Mat3& second_moments);
+/// M's rotation block: the inertia tensor about the centroid, rho (tr(S) I - S), S symmetrised.
+Mat3 rotational_inertia(double density, const Mat3& second_moments);
 
 void add_elastic(Mat12& K, double volume, const Mat6& E);                   // 3.1
 void add_initial_stress(Vec12& F, double volume, const Vec6& stress);       // 3.2

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sim/simulation.h"  // block_box_size
+
 namespace dda {
 namespace {
 
@@ -16,14 +18,7 @@ std::string g(double v) {
 
 double mass(const BlockState& b) { return b.density * b.mass.volume; }
 
-double size(const BlockState& b) {
-  Vec3 lo = b.shape.vertices[0], hi = lo;
-  for (const Vec3& v : b.shape.vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  return (hi - lo).maxCoeff();
-}
+double size(const BlockState& b) { return block_box_size(b.shape); }
 
 RunWarning warning(const std::string& code, const std::string& message, long step, double time, int block = -1) {
   RunWarning w;

@@ -19,6 +19,17 @@ double block_box_size(const Polyhedron& shape) {
   return (hi - lo).maxCoeff();
 }
 
+namespace {
+
+// How often `reason` occurs in a step's comma-separated cut reasons.
+int count_cuts(const std::string& reasons, const std::string& reason) {
+  int n = 0;
+  for (size_t k = reasons.find(reason); k != std::string::npos; k = reasons.find(reason, k + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
 double characteristic_block_size(const Scene& scene) {
   double L = 0;
   for (const Block& b : scene.blocks) L = std::max(L, block_box_size(b.shape));
@@ -133,7 +144,7 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
 void Simulation::settle() {
   if (!rc_.settle || blocks_.empty()) return;
   StageClock clock;
-  records_ = matcher_(records_, detect_now(), params_.band_ratio * params_.contact_tolerance);
+  records_ = matcher_(records_, detect_now(), smallest_band(params_));
   std::vector<char> supported(blocks_.size(), 0);
   for (const ContactRecord& c : records_) {
     if (c.history.state == ContactState::Open) continue;
@@ -179,7 +190,7 @@ void Simulation::settle() {
         settle_.max_move = std::max(settle_.max_move, reach_[b]);
         if (moved[b] > tol) done = false;
       }
-      records_ = matcher_(records_, detect_now(), params_.band_ratio * params_.contact_tolerance);
+      records_ = matcher_(records_, detect_now(), smallest_band(params_));
       project_shear_history(records_);
       if (done) return;
     }
@@ -291,7 +302,7 @@ StepReport Simulation::step() {
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if
   // touching. Blocks taken out of the run (off_terrain remove) touch nothing.
   drop_removed(geometry);
-  records_ = matcher_(records_, geometry, params_.band_ratio * params_.contact_tolerance);
+  records_ = matcher_(records_, geometry, smallest_band(params_));
   project_shear_history(records_);
   // Stage 2b: every contact starts the step in the state it ended the last one; contacts that
   // were open choose their spring from their approach speed.
@@ -357,11 +368,8 @@ StepReport Simulation::step() {
   facts.dt = dt;
   facts.time_step = dt_control_.max();
   facts.forced = rep.forced;
-  for (size_t k = rep.cut_reasons.find("displacement"); k != std::string::npos;
-       k = rep.cut_reasons.find("displacement", k + 1))
-    ++facts.displacement_cuts;
-  for (size_t k = rep.cut_reasons.find("open-close"); k != std::string::npos; k = rep.cut_reasons.find("open-close", k + 1))
-    ++facts.open_close_cuts;
+  facts.displacement_cuts = count_cuts(rep.cut_reasons, "displacement");
+  facts.open_close_cuts = count_cuts(rep.cut_reasons, "open-close");
   facts.energies = energies();
   std::vector<int> left;
   for (RunWarning& w : step_checks(scene_, blocks_, facts, checks_, left)) warnings_.push_back(std::move(w));

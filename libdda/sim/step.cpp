@@ -87,7 +87,7 @@ FrictionLaw friction_law(const StepParams& p) {
   law.stick = p.stick;
   // Cones near zero (no friction, no load) are compared with the force of a shear spring
   // stretched by the open/close band: far below anything that moves a block.
-  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(p.band_ratio * p.contact_tolerance, 1e-12);
+  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(smallest_band(p), 1e-12);
   return law;
 }
 
@@ -359,9 +359,7 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
   // torque this keeps L exactly and the kinetic energy to second order (docs/departures.md).
   // Translation and strain rates are kept as solved; the strain rates' share of L is left out
   // (in a small block they alternate in sign from step to step).
-  auto inertia = [](const BlockState& b) {  // about the centroid: M's rotation block (assembly/terms.h)
-    return Mat3(mass_matrix(b.density, b.mass.volume, b.mass.second_moments).block<3, 3>(3, 3));
-  };
+  auto inertia = [](const BlockState& b) { return rotational_inertia(b.density, b.mass.second_moments); };
   Eigen::VectorXd Dm = D;
   std::vector<Vec3> momentum(blocks.size());
   std::vector<Vec12> v1(blocks.size());

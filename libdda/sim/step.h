@@ -47,6 +47,8 @@ inline double contact_ctl(const ContactRecord& c, const StepParams& p) {
   return c.geom.ctl > 0 ? c.geom.ctl : p.contact_tolerance;
 }
 inline double contact_band(const ContactRecord& c, const StepParams& p) { return p.band_ratio * contact_ctl(c, p); }
+/// The band of the smallest tolerance: what new records are matched with (contact/records.h).
+inline double smallest_band(const StepParams& p) { return p.band_ratio * p.contact_tolerance; }
 inline double penetration_limit(const ContactRecord& c, const StepParams& p) {
   return p.max_penetration_ratio * contact_ctl(c, p);
 }

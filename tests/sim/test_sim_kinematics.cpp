@@ -78,10 +78,7 @@ TEST_CASE("a free block spun 10 turns about a skewed axis keeps volume, edge len
   const double V0 = blocks[0].mass.volume;
   const std::vector<double> L0 = edge_lengths(blocks[0].shape);
   const Vec3 c0 = blocks[0].mass.centroid;
-  auto inertia = [](const BlockState& b) {
-    const Mat3 S = b.density * b.mass.second_moments;
-    return Mat3(S.trace() * Mat3::Identity() - 0.5 * (S + S.transpose()));
-  };
+  auto inertia = [](const BlockState& b) { return rotational_inertia(b.density, b.mass.second_moments); };
   const Vec3 Lw0 = inertia(blocks[0]) * blocks[0].velocity.segment<3>(3);
   const double K0 = 0.5 * blocks[0].velocity.segment<3>(3).dot(Lw0);
   double worst_L = 0, worst_K = 0, kmin = 1e9, kmax = 0;

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "model/scene.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 namespace bench {
 

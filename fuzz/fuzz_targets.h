@@ -16,7 +16,7 @@
 #include "io/blk.h"
 #include "io/grid_sidecar.h"
 #include "io/mesh_reader.h"
-#include "io/obj_blocks.h"
+#include "terrain/obj_blocks.h"
 #include "io/raster.h"
 #include "io/results_reader.h"
 #include "io/run_control.h"

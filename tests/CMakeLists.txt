@@ -37,3 +37,12 @@ add_test(NAME "verification: every case at the defaults"
   COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/verification/suite.py --quick --bin ${CMAKE_BINARY_DIR}/bin
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties("verification: every case at the defaults" PROPERTIES LABELS "verification;nosan" TIMEOUT 900)
+
+# The architecture's rules, checked over the sources (no build needed): libdda's folders include
+# each other only downwards (README "Layout"), and every code name the docs cite exists.
+add_test(NAME "structure: libdda folders include only downwards"
+  COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME "structure: names cited in docs exist in the code"
+  COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_doc_names.py ${PROJECT_SOURCE_DIR})
+set_tests_properties("structure: libdda folders include only downwards" "structure: names cited in docs exist in the code"
+  PROPERTIES LABELS "structure;nosan")

@@ -4,7 +4,7 @@
 #include <functional>
 
 #include "model/scene.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 namespace dda::testing {
 

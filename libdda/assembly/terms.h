@@ -5,15 +5,9 @@
 #include <Eigen/Dense>
 
 #include "geom/polyhedron.h"
+#include "model/dofs.h"
 
 namespace dda {
-
-using Mat12 = Eigen::Matrix<double, 12, 12>;
-using Vec12 = Eigen::Matrix<double, 12, 1>;
-using Mat3x12 = Eigen::Matrix<double, 3, 12>;
-using Row12 = Eigen::Matrix<double, 1, 12>;
-using Mat6 = Eigen::Matrix<double, 6, 6>;
-using Vec6 = Eigen::Matrix<double, 6, 1>;  // Voigt [s_x s_y s_z t_yz t_zx t_xy], tension positive
 
 /// T_i(x) of formulation 1.1: the displacement at `point` of a block with centroid `centroid`.
 Mat3x12 displacement_matrix(const Vec3& point, const Vec3& centroid);

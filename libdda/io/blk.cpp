@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/number_format.h"

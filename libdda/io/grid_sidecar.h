@@ -10,7 +10,7 @@
 #include <string>
 
 #include "model/scene.h"
-#include "terrain/obt_grid.h"
+#include "model/obt_grid.h"
 
 namespace dda {
 

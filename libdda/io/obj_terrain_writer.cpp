@@ -125,7 +125,7 @@ void write_obt_obj(const Terrain& t, const GeoReference& geo, std::ostream& out,
   w.put(geo.crs_wkt.empty() ? std::string("# dda-crs\n") : "# dda-crs " + one_line(geo.crs_wkt) + "\n");
   w.put("o " + (t.name.empty() ? std::string("terrain") : t.name) + "\n");
 
-  // Vertices and faces exactly as build_obt_polyhedron lays them out (terrain/obt_block.cpp; the
+  // Vertices and faces exactly as build_obt_polyhedron lays them out (model/obt_block.cpp; the
   // tests compare the two), generated from the grid instead of a materialised Polyhedron: 8 M
   // small face vectors for a 2000 x 2000 DEM cost more time than the whole conversion.
   std::vector<std::string> xs(static_cast<size_t>(g.ncols) + 1), ys(static_cast<size_t>(g.nrows) + 1);

@@ -6,7 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
-#include "terrain/obt_grid.h"
+#include "model/obt_grid.h"
 #include "util/error.h"
 #include "util/text_check.h"
 
@@ -152,6 +152,7 @@ void read_header(const json& j, Results& r) {
   const json& t = member(j, "terrain", "");
   if (!t.is_null()) {
     r.has_terrain = true;
+    r.terrain_name = optional_string(t, "name", "terrain");
     ObtGrid g;
     g.x0 = r.terrain_x0 = number_at(t, "x0", "terrain");
     g.y0 = r.terrain_y0 = number_at(t, "y0", "terrain");
@@ -160,8 +161,24 @@ void read_header(const json& j, Results& r) {
     g.nrows = r.terrain_nrows = int_at(t, "nrows", "terrain", 1);
     if (const std::string why = grid_size_problem(g); !why.empty()) throw Bad("terrain: " + why);
   }
-  r.contact_tolerance = number_at(member(j, "settings", ""), "contact_tolerance", "settings");
-  if (r.contact_tolerance < 0) throw Bad("settings.contact_tolerance: must be >= 0");
+  const json& set = member(j, "settings", "");
+  ResultsSettings& rs = r.settings;
+  rs.contact_tolerance = number_at(set, "contact_tolerance", "settings");
+  if (rs.contact_tolerance < 0) throw Bad("settings.contact_tolerance: must be >= 0");
+  // The other settings are informative (dda-post does not compute with them); files written
+  // before a key existed lack it.
+  const auto optional_number = [&](const char* key, double& out) {
+    if (set.contains(key)) out = number_at(set, key, "settings");
+  };
+  optional_number("penalty", rs.penalty);
+  optional_number("shear_stiffness", rs.shear_stiffness);
+  optional_number("friction_angle_deg", rs.friction_angle_deg);
+  optional_number("cohesion", rs.cohesion);
+  optional_number("dynamic_ratio", rs.dynamic_ratio);
+  optional_number("max_penetration", rs.max_penetration);
+  optional_number("max_displacement", rs.max_displacement);
+  optional_number("block_size", rs.block_size);
+  if (set.contains("gravity")) rs.gravity = fixed_at<3>(set, "gravity", "settings");
 }
 
 ResultsStep read_step(const json& j) {
@@ -176,6 +193,7 @@ ResultsStep read_step(const json& j) {
     if (!j["forced"].is_boolean()) throw Bad("forced: expected true or false");
     st.forced = j["forced"].get<bool>();
   }
+  st.cut_reasons = optional_string(j, "cut_reasons", "");
   st.max_penetration = number_at(j, "max_penetration", "");
   st.max_displacement = number_at(j, "max_displacement", "");
   const json& c = member(j, "contacts", "");

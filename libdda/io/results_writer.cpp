@@ -1,6 +1,5 @@
 #include "io/results_writer.h"
 
-#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -19,14 +18,6 @@ json vec(const V& v) {
   json a = json::array();
   for (int k = 0; k < v.size(); ++k) a.push_back(v(k));
   return a;
-}
-
-const char* state_name(ContactState s) {
-  switch (s) {
-    case ContactState::Open: return "open";
-    case ContactState::Locked: return "locked";
-    default: return "sliding";
-  }
 }
 
 }  // namespace
@@ -86,61 +77,59 @@ void ResultsWriter::warning(const RunWarning& w) {
   line(j.dump(), true);
 }
 
-void ResultsWriter::header(const Simulation& sim, const std::string& scene_file, const std::string& control_file) {
-  const Scene& sc = sim.scene();
+void ResultsWriter::header(const ResultsHeader& hd) {
   json h;
   h["type"] = "header";
   h["format"] = "dda-results";
   h["version"] = 1;
   h["program"] = std::string("landslide-dda ") + DDA_VERSION;
-  h["scene_file"] = scene_file;
-  h["control_file"] = control_file;
-  h["origin"] = vec(sc.geo.origin);
-  h["crs_wkt"] = sc.geo.crs_wkt;
+  h["scene_file"] = hd.scene_file;
+  h["control_file"] = hd.control_file;
+  h["origin"] = vec(hd.origin);
+  h["crs_wkt"] = hd.crs_wkt;
   json blocks = json::array();
-  for (size_t i = 0; i < sc.blocks.size(); ++i) {
-    const BlockState& b = sim.blocks()[i];
+  for (const ResultsBlockInfo& b : hd.blocks) {
     json jb;
-    jb["name"] = sc.blocks[i].name;
-    jb["material"] = sc.blocks[i].material;
-    jb["volume"] = b.mass.volume;
-    jb["mass"] = b.density * b.mass.volume;
-    jb["centroid"] = vec(b.mass.centroid);
+    jb["name"] = b.name;
+    jb["material"] = b.material;
+    jb["volume"] = b.volume;
+    jb["mass"] = b.mass;
+    jb["centroid"] = vec(b.centroid);
     json verts = json::array();
-    for (const Vec3& v : b.shape.vertices) verts.push_back(vec(v));
+    for (const Vec3& v : b.vertices) verts.push_back(vec(v));
     jb["vertices"] = verts;
-    jb["faces"] = sc.blocks[i].shape.faces;
+    jb["faces"] = b.faces;
     blocks.push_back(jb);
   }
   h["blocks"] = blocks;
-  if (sc.terrain) {
-    const ObtGrid& g = sc.terrain->grid;
-    h["terrain"] = {{"name", sc.terrain->name}, {"x0", g.x0}, {"y0", g.y0}, {"cell_size", g.cell_size},
-                    {"ncols", g.ncols}, {"nrows", g.nrows}, {"triangles", g.triangle_count()}};
+  if (hd.has_terrain) {
+    h["terrain"] = {{"name", hd.terrain_name}, {"x0", hd.terrain_x0}, {"y0", hd.terrain_y0},
+                    {"cell_size", hd.terrain_cell_size}, {"ncols", hd.terrain_ncols}, {"nrows", hd.terrain_nrows},
+                    {"triangles", 2LL * hd.terrain_ncols * hd.terrain_nrows}};
   } else {
     h["terrain"] = nullptr;
   }
-  const StepParams& p = sim.params();
+  const ResultsSettings& p = hd.settings;
   h["settings"] = {{"penalty", p.penalty},
                    {"shear_stiffness", p.shear_stiffness},
-                   {"friction_angle_deg", sc.contact.friction_angle_deg},
+                   {"friction_angle_deg", p.friction_angle_deg},
                    {"cohesion", p.cohesion},
                    {"gravity", vec(p.gravity)},
                    {"dynamic_ratio", p.dynamic_ratio},
-                   {"contact_tolerance", sim.contact_tolerance()},
-                   {"max_penetration", p.max_penetration_ratio * sim.contact_tolerance()},
-                   {"max_displacement", *std::max_element(sim.displacement_limit().begin(), sim.displacement_limit().end())},
-                   {"block_size", sim.block_size()},
-                   {"block_contact_tolerance", sim.block_contact_tolerance()},
-                   {"block_displacement_limit", sim.displacement_limit()}};
-  h["run_control"] = format_run_control(sim.run_control());
+                   {"contact_tolerance", p.contact_tolerance},
+                   {"max_penetration", p.max_penetration},
+                   {"max_displacement", p.max_displacement},
+                   {"block_size", p.block_size},
+                   {"block_contact_tolerance", p.block_contact_tolerance},
+                   {"block_displacement_limit", p.block_displacement_limit}};
+  h["run_control"] = hd.run_control;
   json mp = json::array();
-  for (const auto& m : sc.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});
+  for (const ResultsMeasuredPoint& m : hd.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});
   h["measured_points"] = mp;
   line(h.dump(), true);
 }
 
-void ResultsWriter::step(const StepReport& r) {
+void ResultsWriter::step(const ResultsStep& r) {
   json s;
   s["type"] = "step";
   s["step"] = r.step;
@@ -156,58 +145,50 @@ void ResultsWriter::step(const StepReport& r) {
   line(s.dump(), false);
 }
 
-void ResultsWriter::frame(const Simulation& sim, long frame_number, bool with_vertices) {
+void ResultsWriter::frame(const ResultsFrame& fr) {
   json f;
   f["type"] = "frame";
-  f["frame"] = frame_number;
-  f["step"] = sim.steps_done();
-  f["time"] = sim.time();
+  f["frame"] = fr.frame;
+  f["step"] = fr.step;
+  f["time"] = fr.time;
   json blocks = json::array();
-  for (const BlockState& b : sim.blocks()) {
+  for (const ResultsBlockFrame& b : fr.blocks) {
     json jb;
-    jb["D"] = vec(b.last_step);
-    jb["centroid"] = vec(b.mass.centroid);
+    jb["D"] = vec(b.D);
+    jb["centroid"] = vec(b.centroid);
     jb["velocity"] = vec(b.velocity);
-    jb["rotation"] = vec(rotation_vector(b.rotation));
+    jb["rotation"] = vec(b.rotation);
     jb["stress"] = vec(b.stress);
-    if (with_vertices) {
+    if (!b.vertices.empty()) {
       json verts = json::array();
-      for (const Vec3& v : b.shape.vertices) verts.push_back(vec(v));
+      for (const Vec3& v : b.vertices) verts.push_back(vec(v));
       jb["vertices"] = verts;
     }
     blocks.push_back(jb);
   }
   f["blocks"] = blocks;
-  int counts[3] = {0, 0, 0};
-  double max_pen = 0;
-  for (const ContactRecord& c : sim.contacts()) {
-    ++counts[static_cast<int>(c.history.state)];
-    (void)state_name;
-    if (c.history.state != ContactState::Open) max_pen = std::max(max_pen, -c.geom.d0);
-  }
-  f["contacts"] = {{"open", counts[0]}, {"locked", counts[1]}, {"sliding", counts[2]}};
-  const Energies e = sim.energies();
+  f["contacts"] = {{"open", fr.open}, {"locked", fr.locked}, {"sliding", fr.sliding}};
+  const ResultsEnergy& e = fr.energy;
   f["energy"] = {{"kinetic", e.kinetic}, {"potential", e.potential}, {"elastic", e.elastic},
                  {"contact", e.contact}, {"friction", e.friction}, {"damping", e.damping},
-                 {"integration", e.integration}, {"total", e.total()}};
+                 {"integration", e.integration}, {"total", e.total}};
   json mp = json::array();
-  for (const TrackedPoint& m : sim.measured_points()) mp.push_back(vec(m.current));
+  for (const Vec3& m : fr.measured_points) mp.push_back(vec(m));
   f["measured_points"] = mp;
   line(f.dump(), true);
 }
 
-void ResultsWriter::finish(const Simulation& sim, const std::string& status, double wall_seconds) {
+void ResultsWriter::finish(const ResultsEnd& end) {
   json e;
   e["type"] = "end";
-  e["status"] = status;
-  e["steps"] = sim.steps_done();
-  e["time"] = sim.time();
-  e["wall_seconds"] = wall_seconds;
-  const StageTimes& t = sim.stage_times();
-  e["stage_seconds"] = {{"detect", t.detect}, {"match", t.match},   {"assemble", t.assemble},
-                        {"solve", t.solve},   {"states", t.states}, {"update", t.update}};
-  e["attempts"] = t.attempts;
-  e["open_close_iterations"] = t.iterations;
+  e["status"] = end.status;
+  e["steps"] = end.steps;
+  e["time"] = end.time;
+  e["wall_seconds"] = end.wall_seconds;
+  e["stage_seconds"] = {{"detect", end.detect}, {"match", end.match},   {"assemble", end.assemble},
+                        {"solve", end.solve},   {"states", end.states}, {"update", end.update}};
+  e["attempts"] = end.attempts;
+  e["open_close_iterations"] = end.open_close_iterations;
   line(e.dump(), true);
   publish();
 }

@@ -1,6 +1,7 @@
 #pragma once
 // Streams a run's results as JSON Lines (docs/results-format.md): a header, one "step" line per
-// accepted step, a "frame" line per output time, and an "end" line. Each frame is flushed, so an
+// accepted step, a "frame" line per output time, and an "end" line, each from its plain record
+// (io/results.h; sim/results_records.h makes them from a simulation). Each frame is flushed, so an
 // interrupted run keeps every frame written so far (the file is not written through AtomicOutput
 // on purpose; a missing "end" line marks an incomplete run).
 // An existing file of that name (the partial results of an earlier run, say) is not truncated at
@@ -9,8 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "sim/run_warning.h"
-#include "sim/simulation.h"
+#include "io/results.h"
 
 namespace dda {
 
@@ -26,14 +26,15 @@ class ResultsWriter {
   void publish();
   bool published() const { return tmp_.empty(); }
   /// Scene summary (blocks with faces and start vertices, terrain grid), run control, settings.
-  void header(const Simulation& sim, const std::string& scene_file, const std::string& control_file);
-  void step(const StepReport& r);
-  /// One output time; vertices of every block if `with_vertices`.
-  void frame(const Simulation& sim, long frame_number, bool with_vertices);
+  /// `h.version` and `program` are this writer's own.
+  void header(const ResultsHeader& h);
+  void step(const ResultsStep& s);
+  /// One output time; block vertices only where `blocks[].vertices` are given.
+  void frame(const ResultsFrame& f);
   /// A warning about the run (docs/results-format.md `warning`); flushed at once.
   void warning(const RunWarning& w);
-  /// Last line: status "complete", "interrupted" or "failed: ...", wall-clock seconds.
-  void finish(const Simulation& sim, const std::string& status, double wall_seconds);
+  /// Last line (status "complete", "interrupted" or "failed: ..."); publishes the file.
+  void finish(const ResultsEnd& e);
   const std::string& path() const { return path_; }
 
  private:

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "geom/polyhedron.h"
-#include "terrain/obt_grid.h"
+#include "model/obt_grid.h"
 
 namespace dda {
 
@@ -37,7 +37,7 @@ struct Block {
 
 /// The OBT: one fixed block. Top vertices on the grid with elevations z (vertex order of
 /// ObtGrid), side walls, flat base at base_z. `shape` is built from grid, z and base_z
-/// (terrain/obt_block.h) and is not stored separately in a BLK file.
+/// (model/obt_block.h) and is not stored separately in a BLK file.
 struct Terrain {
   std::string name = "terrain";
   int material = 0;

@@ -266,7 +266,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
     for (const ResultsStep& st : r.steps)
       if (st.max_penetration > pen) { pen = st.max_penetration; tpen = st.time; spen = st.step; }
     ov["max_penetration"] = {{"value", pen}, {"step", spen}, {"time", tpen},
-                             {"contact_tolerance", r.contact_tolerance}};
+                             {"contact_tolerance", r.settings.contact_tolerance}};
   }
   ov["max_overlap"] = max_overlap(r, terrain, warnings);
   if (nf >= 1) {

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "assembly/terms.h"  // elastic_matrix
+
 namespace dda {
 
 std::vector<BlockState> initial_block_states(const Scene& scene) {

@@ -4,7 +4,7 @@
 // (sim/step.h) reads it and writes a new one after each converged step.
 #include <vector>
 
-#include "assembly/terms.h"
+#include "model/dofs.h"
 #include "geom/polyhedron.h"
 #include "model/scene.h"
 

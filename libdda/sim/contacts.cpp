@@ -5,7 +5,7 @@
 
 #include "contact/detector.h"
 #include "contact/records.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 namespace dda {
 

@@ -23,7 +23,7 @@ std::vector<double> default_block_tolerances(const ContactDetector& det, const S
 /// Every block's CTL under the run control: its `contact_tolerance` for all, or the defaults.
 std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc);
 
-/// The terrain polyhedron from its grid and elevations (terrain/obt_block.h).
+/// The terrain polyhedron from its grid and elevations (model/obt_block.h).
 Polyhedron build_terrain_shape(const Terrain& t);
 
 /// libdda's contact detector (contact/detector.h) and record matcher (contact/records.h) over

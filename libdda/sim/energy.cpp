@@ -1,5 +1,7 @@
 #include "sim/energy.h"
 
+#include "assembly/terms.h"  // mass_matrix
+
 namespace dda {
 
 double kinetic_energy(const BlockState& b) {

@@ -1,7 +1,7 @@
 #pragma once
 // Stage "check the run" (issue: a run is right at the defaults, or it tells its user why not).
 // After every accepted step, and once at the start, the run looks at itself and raises warnings
-// (sim/run_warning.h) for what makes its results doubtful: forced steps, an energy balance that
+// (model/run_warning.h) for what makes its results doubtful: forced steps, an energy balance that
 // does not close, blocks that leave the terrain, a time step too large for the contact stiffness
 // or the displacement limit, blocks far smaller than the contact tolerance. Each kind is raised
 // once (with a count where it repeats); the state that remembers that is owned by the caller.
@@ -11,7 +11,7 @@
 #include "model/scene.h"
 #include "sim/block_state.h"
 #include "sim/energy.h"
-#include "sim/run_warning.h"
+#include "model/run_warning.h"
 
 namespace dda {
 

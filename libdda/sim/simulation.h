@@ -7,12 +7,12 @@
 #include <vector>
 
 #include "contact/contact.h"
-#include "io/run_control.h"
+#include "model/run_control.h"
 #include "model/scene.h"
 #include "sim/block_state.h"
 #include "sim/energy.h"
 #include "sim/run_checks.h"
-#include "sim/run_warning.h"
+#include "model/run_warning.h"
 #include "sim/stage_clock.h"
 #include "sim/step.h"
 #include "sim/time_step.h"

@@ -4,7 +4,7 @@
 // overlap each other or the terrain at the start.
 #include <string>
 
-#include "io/run_control.h"
+#include "model/run_control.h"
 #include "model/scene.h"
 #include "sim/overlap.h"  // deepest_overlap
 

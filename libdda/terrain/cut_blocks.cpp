@@ -8,7 +8,7 @@
 
 #include "cut/mass_cutter.h"
 #include "cut/slip_raster.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 
 namespace dda {
@@ -286,7 +286,7 @@ CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   // 4. The scar: lower the terrain under the source and rebuild its polyhedron.
   if (!o.on_top) {
     t.z = std::move(slip);
-    // The OBT's shape depends on z only through its top vertices (terrain/obt_block.h: top
+    // The OBT's shape depends on z only through its top vertices (model/obt_block.h: top
     // vertices first, in grid order): move them instead of rebuilding 2 faces per cell.
     if (t.shape.vertices.size() == static_cast<size_t>(g.vertex_count()) + 4 &&
         t.shape.faces.size() == static_cast<size_t>(g.triangle_count()) + 5 && g.first_top_vertex == 0) {

@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 
 namespace dda {

@@ -8,7 +8,7 @@
 
 #include "io/mesh_reader.h"
 #include "model/scene.h"
-#include "terrain/obt_grid.h"
+#include "model/obt_grid.h"
 
 namespace dda {
 

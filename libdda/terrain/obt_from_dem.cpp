@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 
 namespace dda {

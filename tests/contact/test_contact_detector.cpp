@@ -9,7 +9,7 @@
 
 #include "contact/detector.h"
 #include "contact/narrow_phase.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 using namespace dda;
 

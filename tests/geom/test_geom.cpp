@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "geom/polyhedron.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 using namespace dda;
 

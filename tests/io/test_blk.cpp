@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "io/blk.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 #include "util/number_format.h"
 

@@ -13,6 +13,7 @@
 #include "io/results_reader.h"
 #include "io/results_writer.h"
 #include "io/run_control.h"
+#include "sim/results_records.h"
 #include "sim/simulation.h"
 #include "util/error.h"
 #include "../sim_fixtures.h"
@@ -42,11 +43,11 @@ std::vector<std::string> valid_lines(const fs::path& path) {
   Simulation sim(s, rc);
   {
     ResultsWriter w(path.string());
-    w.header(sim, "s.blk", "r.ctl");
-    w.frame(sim, 0, true);
-    w.step(sim.step());
-    w.frame(sim, 1, true);
-    w.finish(sim, "complete", 0.1);
+    w.header(results_header(sim, "s.blk", "r.ctl"));
+    w.frame(results_frame(sim, 0, true));
+    w.step(results_step(sim.step()));
+    w.frame(results_frame(sim, 1, true));
+    w.finish(results_end(sim, "complete", 0.1));
   }
   std::ifstream in(path);
   std::vector<std::string> lines;
@@ -135,18 +136,18 @@ TEST_CASE("ResultsWriter leaves an existing file alone until publish()", "[hosti
   };
   {
     ResultsWriter w(p.string());
-    w.header(sim, "s.blk", "r.ctl");
-    w.frame(sim, 0, true);
+    w.header(results_header(sim, "s.blk", "r.ctl"));
+    w.frame(results_frame(sim, 0, true));
     CHECK(content() == "the results of an earlier run\n");
   }  // destroyed unpublished: the temporary goes, the old file stays
   CHECK(content() == "the results of an earlier run\n");
   CHECK(std::distance(fs::directory_iterator(d), fs::directory_iterator()) == 1);
   {
     ResultsWriter w(p.string());
-    w.header(sim, "s.blk", "r.ctl");
+    w.header(results_header(sim, "s.blk", "r.ctl"));
     w.publish();
-    w.frame(sim, 0, true);  // written into the published file
-    w.finish(sim, "complete", 0);
+    w.frame(results_frame(sim, 0, true));  // written into the published file
+    w.finish(results_end(sim, "complete", 0));
   }
   const Results r = read_results(p.string());
   CHECK(r.complete);

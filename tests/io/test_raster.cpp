@@ -8,7 +8,7 @@
 #include "io/obj_terrain_writer.h"
 #include "io/raster.h"
 #include "../raster_test_util.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "terrain/obt_from_dem.h"
 #include "util/error.h"
 

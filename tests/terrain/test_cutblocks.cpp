@@ -2,7 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "terrain/cut_blocks.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 
 using namespace dda;

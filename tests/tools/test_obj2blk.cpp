@@ -23,9 +23,9 @@
 #include "geom/polyhedron.h"
 #include "io/blk.h"
 #include "io/mesh_reader.h"
-#include "io/obj_blocks.h"
+#include "terrain/obj_blocks.h"
 #include "terrain/grid_recovery.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "util/error.h"
 
 using namespace dda;

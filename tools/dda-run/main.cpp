@@ -14,6 +14,7 @@
 #include "io/blk.h"
 #include "io/results_writer.h"
 #include "io/run_control.h"
+#include "sim/results_records.h"
 #include "sim/simulation.h"
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
@@ -81,11 +82,11 @@ int main(int argc, char** argv) {
 
     // 2. stream the results
     dda::ResultsWriter out(out_path);
-    out.header(sim, blk_path, ctl_path);
+    out.header(dda::results_header(sim, blk_path, ctl_path));
     long frame = 0, frames_with_vertices = 0;
     auto write_frame = [&](bool last) {
       const bool verts = last || frame == 0 || (rc.vertices_every > 0 && frame % rc.vertices_every == 0);
-      out.frame(sim, frame++, verts);
+      out.frame(dda::results_frame(sim, frame++, verts));
       frames_with_vertices += verts;
     };
     const bool tty_progress = !quiet;
@@ -122,7 +123,7 @@ int main(int argc, char** argv) {
         }
         const dda::StepReport r = sim.step();
         check_finite_state(sim);
-        out.step(r);
+        out.step(dda::results_step(r));
         out.publish();  // the run has started well: from now on the results file is this run's
         report_warnings();
         const bool last = sim.finished();
@@ -145,8 +146,8 @@ int main(int argc, char** argv) {
     } catch (const dda::InputError& e) {
       if (tty_progress) std::cerr << "\n";
       if (!out.published()) throw;  // the interruption above
-      out.finish(sim, std::string("failed: ") + e.what(),
-                 std::chrono::duration<double>(Clock::now() - t0).count());
+      out.finish(dda::results_end(sim, std::string("failed: ") + e.what(),
+                                  std::chrono::duration<double>(Clock::now() - t0).count()));
       throw;
     } catch (const std::exception& e) {
       // Inputs were checked before the run: a failure now (the solver meeting a matrix that is
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
       if (tty_progress) std::cerr << "\n";
       const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
                                std::to_string(sim.time()) + " s): " + e.what();
-      out.finish(sim, "failed: " + what, std::chrono::duration<double>(Clock::now() - t0).count());
+      out.finish(dda::results_end(sim, "failed: " + what, std::chrono::duration<double>(Clock::now() - t0).count()));
       throw dda::InternalError(what + "; " + out_path + " holds the run up to there (status failed)");
     }
     const bool interrupted = status == "interrupted";
@@ -167,7 +168,7 @@ int main(int argc, char** argv) {
       else if (!sim.stop_reason().empty()) status = "stopped: " + sim.stop_reason();
     }
     if (interrupted || !strict_failure.empty()) write_frame(true);
-    out.finish(sim, status, std::chrono::duration<double>(Clock::now() - t0).count());
+    out.finish(dda::results_end(sim, status, std::chrono::duration<double>(Clock::now() - t0).count()));
     if (tty_progress_line) std::cerr << "\n";
     if (!strict_failure.empty())
       throw dda::InputError("--strict: " + strict_failure + " (" + out_path + " holds the run up to there)");

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "io/blk.h"
-#include "io/obj_blocks.h"
+#include "terrain/obj_blocks.h"
 #include "io/option_values.h"
 #include "io/grid_sidecar.h"
 #include "util/atomic_file.h"

@@ -18,9 +18,9 @@
 #include "io/blk.h"
 #include "io/raster.h"
 #include "post/post_process.h"
-#include "raster_test_util.h"
+#include "../raster_test_util.h"
 #include "sim/block_state.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 using dda::Vec3;
 using json = nlohmann::json;

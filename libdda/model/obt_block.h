@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "geom/polyhedron.h"
-#include "terrain/obt_grid.h"
+#include "model/obt_grid.h"
 
 namespace dda {
 

@@ -1,4 +1,4 @@
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-#include "io/obj_blocks.h"
+#include "terrain/obj_blocks.h"
 
 #include <algorithm>
 #include <array>

@@ -17,7 +17,7 @@
 #include "io/raster.h"
 #include "../raster_test_util.h"
 #include "terrain/cut_blocks.h"
-#include "terrain/obt_block.h"
+#include "model/obt_block.h"
 #include "cut_check.h"
 #include "util/error.h"
 

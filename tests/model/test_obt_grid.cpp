@@ -2,8 +2,8 @@
 #include <catch2/catch.hpp>
 
 #include "geom/polyhedron.h"
-#include "terrain/obt_block.h"
-#include "terrain/obt_grid.h"
+#include "model/obt_block.h"
+#include "model/obt_grid.h"
 
 using namespace dda;
 

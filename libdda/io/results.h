@@ -1,0 +1,105 @@
+#pragma once
+// The records of a results file (docs/results-format.md), one struct per line type: what
+// ResultsWriter writes (io/results_writer.h) and read_results reads (io/results_reader.h).
+// Plain data; the run fills them from its state (sim/results_records.h).
+#include <string>
+#include <vector>
+
+#include "geom/polyhedron.h"
+#include "model/dofs.h"
+#include "model/run_warning.h"
+
+namespace dda {
+
+struct ResultsBlockInfo {
+  std::string name;
+  int material = 0;
+  double volume = 0, mass = 0;
+  Vec3 centroid = Vec3::Zero();          // at the start
+  std::vector<Vec3> vertices;            // at the start
+  std::vector<std::vector<int>> faces;
+};
+
+struct ResultsStep {
+  long step = 0;
+  double time = 0, dt = 0;
+  int open_close = 0, cuts = 0;
+  bool forced = false;
+  std::string cut_reasons;  // "open-close,penetration": one reason per cut, empty if cuts == 0
+  double max_penetration = 0, max_displacement = 0;
+  int open = 0, locked = 0, sliding = 0;
+};
+
+struct ResultsBlockFrame {
+  Vec12 D = Vec12::Zero(), velocity = Vec12::Zero();
+  Vec3 centroid = Vec3::Zero(), rotation = Vec3::Zero();  // rotation vector (axis * angle, rad)
+  Vec6 stress = Vec6::Zero();
+  std::vector<Vec3> vertices;  // empty if this frame has none
+};
+
+struct ResultsEnergy {
+  double kinetic = 0, potential = 0, elastic = 0, contact = 0, friction = 0, damping = 0, total = 0;
+  double integration = 0;  // absent in files written before it was added: 0
+};
+
+struct ResultsFrame {
+  long frame = 0, step = 0;
+  double time = 0;
+  std::vector<ResultsBlockFrame> blocks;
+  int open = 0, locked = 0, sliding = 0;
+  ResultsEnergy energy;
+  std::vector<Vec3> measured_points;
+  bool has_vertices() const { return !blocks.empty() && !blocks[0].vertices.empty(); }
+};
+
+/// A `warning` line (docs/results-format.md): what makes the run's results doubtful.
+using ResultsWarning = RunWarning;
+
+/// The header line's settings: the contact and step settings the run resolved.
+struct ResultsSettings {
+  double penalty = 0, shear_stiffness = 0, friction_angle_deg = 0, cohesion = 0;
+  Vec3 gravity = Vec3::Zero();
+  double dynamic_ratio = 1;
+  double contact_tolerance = 0, max_penetration = 0, max_displacement = 0, block_size = 0;
+  std::vector<double> block_contact_tolerance, block_displacement_limit;  // per block
+};
+
+struct ResultsMeasuredPoint {
+  int block = 0;
+  Vec3 position = Vec3::Zero();  // at the start
+};
+
+/// The header line: the scene at the start and how it is run.
+struct ResultsHeader {
+  int version = 0;
+  std::string scene_file, control_file, run_control, crs_wkt;
+  Vec3 origin = Vec3::Zero();
+  std::vector<ResultsBlockInfo> blocks;
+  bool has_terrain = false;
+  std::string terrain_name;
+  double terrain_x0 = 0, terrain_y0 = 0, terrain_cell_size = 0;
+  int terrain_ncols = 0, terrain_nrows = 0;
+  ResultsSettings settings;
+  std::vector<ResultsMeasuredPoint> measured_points;
+};
+
+/// The `end` line.
+struct ResultsEnd {
+  std::string status;  // "complete", "interrupted" or "failed: ..."
+  long steps = 0;
+  double time = 0, wall_seconds = 0;
+  double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;  // stage seconds
+  long attempts = 0, open_close_iterations = 0;
+};
+
+/// A whole results file as read: the header, then every line of the run.
+struct Results : ResultsHeader {
+  std::vector<ResultsStep> steps;
+  std::vector<ResultsFrame> frames;
+  std::vector<ResultsWarning> warnings;  // in the order they were raised
+  bool complete = false;     // the "end" line was read
+  std::string status;        // its status ("complete", "interrupted", ...), empty if missing
+  double wall_seconds = 0;
+};
+
+}  // namespace dda

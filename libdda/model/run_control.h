@@ -1,0 +1,47 @@
+#pragma once
+// Run control: how a simulation is run (time step, duration, gravity, contact and solver
+// settings, output). docs/run-control.md lists every key with its default. Defaults live in one
+// place: the member initialisers below. Parsed and written by io/run_control.h.
+#include "geom/polyhedron.h"
+
+namespace dda {
+
+enum class TimeStepRule { Fixed, Automatic };
+enum class SolverChoice { Cholmod, BlockJacobiCG };
+/// What the run does with a block that leaves the OBT's footprint or falls below its base.
+enum class OffTerrain { Stop, Remove, Continue };
+
+struct RunControl {
+  // time stepping
+  TimeStepRule time_step_rule = TimeStepRule::Fixed;
+  double time_step = 5e-4;              // s: the step (fixed) or the largest step (automatic)
+  double min_time_step = 0;             // s: give up below this; 0 = time_step * 1e-6
+  double max_displacement_ratio = 0.01; // largest vertex displacement per step / block size
+  double time_step_growth = 1.1;        // dt *= this per accepted step after a cut, up to time_step
+  double time_step_cut = 3;             // dt /= this when a step is redone
+  long steps = 0;                       // accepted steps to run (0 = use end_time)
+  double end_time = 0;                  // s, used when steps == 0
+  // physics
+  Vec3 gravity = Vec3(0, 0, -9.81);     // m/s^2
+  double dynamic_ratio = 1;             // k_d in [0, 1]: v0 of the next step = k_d v1
+  double strain_damping = 0.5;          // damping ratio of the blocks' deformation modes (sim/step.h)
+  double penalty = 0;                   // N/m: normal contact stiffness; 0 = the scene's
+  double shear_stiffness_ratio = 0;     // k_s / p; 0 = the scene's k_s (or k_s = p if it has none)
+  double fixed_point_penalty = 0;       // N/m; 0 = 10 * penalty
+  // contacts
+  int open_close_limit = 6;             // open-close iterations before the step is redone
+  double contact_tolerance = 0;         // m: detection distance CTL; 0 = derived from block size
+  double max_penetration_ratio = 0.3;   // largest penetration / contact_tolerance before a redo
+  bool impact_stiffness = true;         // stiffer springs for fast impacts (sim/step.h), or p for all
+  OffTerrain off_terrain = OffTerrain::Stop;  // a block leaving the terrain ends the run (sim/run_checks.h)
+  bool settle = true;                   // contacts touching at the start begin in equilibrium (Simulation::settle)
+  // solver
+  SolverChoice solver = SolverChoice::Cholmod;
+  double cg_tolerance = 1e-12;
+  // output
+  long output_interval = 100;           // steps between result frames (0 = only first and last)
+  double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval
+  int vertices_every = 1;               // write block vertices every n-th frame (0 = first and last only)
+};
+
+}  // namespace dda

@@ -10,40 +10,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <memory>
-#include <mutex>
 
 #include "util/error.h"
+#include "util/gdal.h"
 
 namespace dda {
 namespace {
-
-class ErrorCollector {  // GDAL's messages as the text of our errors, not on stderr
- public:
-  ErrorCollector() { CPLPushErrorHandlerEx(&ErrorCollector::handler, this); }
-  ~ErrorCollector() { CPLPopErrorHandler(); }
-  ErrorCollector(const ErrorCollector&) = delete;
-  ErrorCollector& operator=(const ErrorCollector&) = delete;
-  std::string last(const std::string& fallback = "unknown GDAL error") const { return last_.empty() ? fallback : last_; }
-
- private:
-  static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char* msg) {
-    auto* self = static_cast<ErrorCollector*>(CPLGetErrorHandlerUserData());
-    if (self && cls >= CE_Failure && msg) {
-      std::string m(msg);
-      std::replace(m.begin(), m.end(), '\n', ' ');
-      self->last_ = m;
-    }
-  }
-  std::string last_;
-};
-
-struct Closer {
-  void operator()(void* ds) const {
-    if (ds) GDALClose(static_cast<GDALDatasetH>(ds));
-  }
-};
-using Dataset = std::unique_ptr<void, Closer>;
 
 std::string num(double v, int decimals = 12) {
   char b[64];
@@ -69,16 +41,14 @@ std::string crs_name(const OGRSpatialReference& s) {
 RasterSample sample_raster_at_vertices(const std::string& path, const std::string& dem_wkt, const ObtGrid& g,
                                               const Vec3& origin, const VertexWindow& w, const std::string& resampling,
                                               std::vector<std::string>* notes) {
-  static std::once_flag once;
-  std::call_once(once, [] { GDALAllRegister(); });
-  ErrorCollector errs;
+  GdalErrors errs;
   if (resampling != "near" && resampling != "bilinear" && resampling != "cubic")
     throw InputError("--slip-resampling '" + resampling + "': expected near, bilinear or cubic");
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": no such file");
-  Dataset src(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  GdalDataset src = gdal_open(path, GDAL_OF_RASTER);
   if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
-  GDALDatasetH ds = src.get();
+  GDALDatasetH ds = GDALDataset::ToHandle(src.get());
   if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
   double gt[6];
   if (GDALGetGeoTransform(ds, gt) != CE_None) throw InputError(path + ": no georeferencing (position of the slip surface unknown)");
@@ -153,11 +123,11 @@ RasterSample sample_raster_at_vertices(const std::string& path, const std::strin
   if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
   GDALDatasetH in[1] = {ds};
   int usage_error = 0;
-  Dataset warped(GDALWarp("", nullptr, 1, in, wo, &usage_error));
+  GdalDataset warped(GDALDataset::FromHandle(GDALWarp("", nullptr, 1, in, wo, &usage_error)));
   GDALWarpAppOptionsFree(wo);
   if (!warped) throw InputError(path + ": cannot warp the slip surface onto the DEM's grid (" + errs.last() + ")");
   std::vector<double> z(static_cast<size_t>(nx) * ny);
-  if (GDALRasterIO(GDALGetRasterBand(warped.get(), 1), GF_Read, 0, 0, nx, ny, z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
+  if (GDALRasterIO(GDALRasterBand::ToHandle(warped->GetRasterBand(1)), GF_Read, 0, 0, nx, ny, z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
     throw InputError(path + ": cannot read the warped slip surface (" + errs.last() + ")");
   out.z.resize(z.size());
   for (int c = 0; c < nx; ++c)

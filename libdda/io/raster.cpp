@@ -646,29 +646,19 @@ void write_raster(const Raster& r, const std::string& path, const std::string& d
     if (!std::isfinite(v)) v = nodata;
   if (GDALRasterIO(b, GF_Write, 0, 0, r.ncols, r.nrows, z.data(), r.ncols, r.nrows, GDT_Float64, 0, 0) != CE_None)
     throw InputError(path + ": " + errs.last());
-  // GDAL writes sidecars (.prj, .aux.xml) next to the file, so write to a temporary name in the same
-  // directory with the same extension and rename the main file and its .prj.
-  const size_t dot = path.find_last_of('.');
-  const std::string ext = dot == std::string::npos ? "" : path.substr(dot);
-  const std::string stem = path.substr(0, dot == std::string::npos ? path.size() : dot);
-  const std::string tmp = stem + ".tmp" + std::to_string(::getpid()) + ext;
+  // GDAL writes sidecars (.prj, .aux.xml) next to the file and picks the driver by extension.
+  AtomicFiles files(path, {".prj"});
   char** co = nullptr;
   if (drv == "GTiff") co = CSLSetNameValue(co, "COMPRESS", "DEFLATE");
   if (drv == "AAIGrid") co = CSLSetNameValue(co, "SIGNIFICANT_DIGITS", "10");
-  Dataset o(GDALCreateCopy(d, tmp.c_str(), m.get(), FALSE, co, nullptr, nullptr));
+  Dataset o(GDALCreateCopy(d, files.temporary().c_str(), m.get(), FALSE, co, nullptr, nullptr));
   CSLDestroy(co);
   if (!o) {
-    GDALDeleteDataset(d, tmp.c_str());
+    GDALDeleteDataset(d, files.temporary().c_str());
     throw InputError(path + ": cannot write (" + errs.last() + ")");
   }
   o.reset();
-  const std::string tmp_prj = stem + ".tmp" + std::to_string(::getpid()) + ".prj";
-  if (file_exists(tmp_prj)) std::rename(tmp_prj.c_str(), (stem + ".prj").c_str());
-  std::remove((tmp + ".aux.xml").c_str());
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot rename the temporary onto the target");
-  }
+  files.commit();
 }
 
 }  // namespace dda

@@ -6,14 +6,14 @@
 #include <ogrsf_frmts.h>
 
 #include "util/error.h"
+#include "util/gdal.h"
 
 namespace dda {
 
 std::vector<Vec3> read_first_polygon(const std::string& path) {
-  GDALAllRegister();
-  std::unique_ptr<GDALDataset> ds(static_cast<GDALDataset*>(
-      GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
-  if (!ds) throw InputError(path + ": cannot open as an OGR vector file");
+  GdalErrors errs;
+  GdalDataset ds = gdal_open(path, GDAL_OF_VECTOR);
+  if (!ds) throw InputError(path + ": cannot open as an OGR vector file (" + errs.last() + ")");
   for (int li = 0; li < ds->GetLayerCount(); ++li) {
     OGRLayer* layer = ds->GetLayer(li);
     layer->ResetReading();

@@ -2,22 +2,18 @@
 // the run-out lines as GeoPackage layers in the scene's CRS, through GDAL/OGR.
 #include <gdal_priv.h>
 #include <ogrsf_frmts.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "post/post_internal.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/gdal.h"
 
 namespace dda::post {
 namespace {
-
-struct CloseDataset {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, CloseDataset>;
 
 struct Field {
   const char* name;
@@ -67,7 +63,7 @@ OGRGeometry* footprint(const std::vector<Vec3>& v, const std::vector<std::vector
 void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std::string& crs_wkt,
                   const std::string& tmp, const std::string& path) {
   {
-    DatasetPtr ds(drv.Create(tmp.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
+    GdalDataset ds(drv.Create(tmp.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
     if (!ds) throw InputError(path + ": cannot create (" + CPLGetLastErrorMsg() + ")");
     OGRSpatialReference srs;
     OGRSpatialReference* srs_ptr = nullptr;
@@ -160,22 +156,13 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
 
 void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
                    PostReport& rep) {
-  GDALAllRegister();
+  gdal_register();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GPKG");
   if (!drv) throw InputError(path + ": GDAL has no GeoPackage driver");
   if (!OGRGeometryFactory::haveGEOS()) throw InputError(path + ": GDAL is built without GEOS: cannot union footprints");
-  const std::string tmp = path.substr(0, path.size() - 5) + ".tmp" + std::to_string(::getpid()) + ".gpkg";
-  std::remove(tmp.c_str());
-  try {
-    write_layers(*drv, r, t, crs_wkt, tmp, path);
-  } catch (...) {
-    std::remove(tmp.c_str());
-    throw;
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot rename the temporary onto the target");
-  }
+  AtomicFiles files(path);
+  write_layers(*drv, r, t, crs_wkt, files.temporary(), path);
+  files.commit();
   rep.written.push_back(path);
 }
 

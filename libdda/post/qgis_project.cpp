@@ -9,7 +9,9 @@
 #include <sstream>
 
 #include "post/post_internal.h"
+#include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/gdal.h"
 
 namespace dda::post {
 namespace {
@@ -122,13 +124,11 @@ std::string project_xml(const std::string& site, const std::string& wkt, const s
 
 /// Largest value of band 1 of a GeoTIFF (NODATA ignored), 1 if it has none.
 double raster_max(const std::string& path) {
-  GDALDatasetH ds = GDALOpen(path.c_str(), GA_ReadOnly);
-  if (!ds) throw InputError(path + ": cannot reopen for the QGIS project");
+  GdalErrors errs;  // an all-NODATA band is not an error here
+  GdalDataset ds = gdal_open(path, GDAL_OF_RASTER);
+  if (!ds) throw InputError(path + ": cannot reopen for the QGIS project (" + errs.last() + ")");
   double mm[2] = {0, 1};
-  CPLPushErrorHandler(CPLQuietErrorHandler);
-  const CPLErr e = GDALComputeRasterMinMax(GDALGetRasterBand(ds, 1), FALSE, mm);
-  CPLPopErrorHandler();
-  GDALClose(ds);
+  const CPLErr e = GDALComputeRasterMinMax(GDALRasterBand::ToHandle(ds->GetRasterBand(1)), FALSE, mm);
   return e == CE_None && mm[1] > 0 ? mm[1] : 1;
 }
 
@@ -181,17 +181,14 @@ void write_qgis_project(const std::string& outdir, const std::string& site, cons
   }
   const std::string xml = project_xml(site, wkt, layers);
   const std::string path = outdir + "/landslide.qgz";
-  const std::string tmp = outdir + "/landslide.tmp" + std::to_string(::getpid()) + ".qgz";
-  std::remove(tmp.c_str());
-  void* zip = CPLCreateZip(tmp.c_str(), nullptr);
+  AtomicFiles files(path);
+  void* zip = CPLCreateZip(files.temporary().c_str(), nullptr);
   bool ok = zip && CPLCreateFileInZip(zip, "landslide.qgs", nullptr) == CE_None &&
             CPLWriteFileInZip(zip, xml.data(), static_cast<int>(xml.size())) == CE_None &&
             CPLCloseFileInZip(zip) == CE_None;
   if (zip) ok = CPLCloseZip(zip) == CE_None && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw InputError(path + ": cannot write the QGIS project");
-  }
+  if (!ok) throw InputError(path + ": cannot write the QGIS project");
+  files.commit();
   rep.written.push_back(path);
 }
 

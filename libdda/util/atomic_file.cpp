@@ -80,7 +80,9 @@ void sweep_stale(const std::filesystem::path& dir, const std::string& prefix) {
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
     const size_t tmp = name.rfind(".tmp.");
     if (tmp == std::string::npos || tmp + 5 >= name.size()) continue;
-    const std::string pid_text = name.substr(tmp + 5);
+    // "<name>.tmp.<pid>" or AtomicFiles' "<stem>.tmp.<pid><ext>"
+    const size_t pid_end = name.find('.', tmp + 5);
+    const std::string pid_text = name.substr(tmp + 5, pid_end == std::string::npos ? std::string::npos : pid_end - tmp - 5);
     if (!all_digits(pid_text) || pid_text.size() > 9) continue;
     if (!prefix.empty() && tmp + 5 != prefix.size()) continue;  // "<path>.tmp.<pid>" exactly
     const long pid = std::stol(pid_text);
@@ -199,6 +201,45 @@ void refuse_overwrite(const std::string& output, const std::vector<std::string>&
     if (fs::equivalent(fs::path(output), fs::path(in), ec) && !ec)
       throw InputError(output + ": output is the input file " + in + " (refusing to overwrite an input; choose another output)");
   }
+}
+
+AtomicFiles::AtomicFiles(const std::string& path, std::vector<std::string> sidecar_suffixes)
+    : path_(path), sidecars_(std::move(sidecar_suffixes)) {
+  const std::filesystem::path p(path);
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory (give a file name for the output)");
+  const std::string ext = p.extension().string();
+  stem_ = path.substr(0, path.size() - ext.size());
+  tmp_stem_ = stem_ + ".tmp." + std::to_string(::getpid());
+  tmp_ = tmp_stem_ + ext;
+  sweep_stale(p.has_parent_path() ? p.parent_path() : std::filesystem::path("."),
+              std::filesystem::path(stem_).filename().string() + ".tmp.");
+  std::remove(tmp_.c_str());
+  slots_.push_back(remember_temporary(tmp_));
+  for (const std::string& s : sidecars_) slots_.push_back(remember_temporary(tmp_stem_ + s));
+}
+
+AtomicFiles::~AtomicFiles() {
+  if (!committed_) {
+    std::remove(tmp_.c_str());
+    for (const std::string& s : sidecars_) std::remove((tmp_stem_ + s).c_str());
+  }
+  std::remove((tmp_ + ".aux.xml").c_str());  // GDAL's statistics sidecar of the temporary
+  for (int slot : slots_) forget_temporary(slot);
+}
+
+void AtomicFiles::commit() {
+  struct stat st;
+  if (::stat(tmp_.c_str(), &st) != 0) throw InputError(path_ + ": the writer left no file (" + tmp_ + ")");
+  for (const std::string& s : sidecars_) {
+    const std::string from = tmp_stem_ + s;
+    if (::stat(from.c_str(), &st) == 0 && std::rename(from.c_str(), (stem_ + s).c_str()) != 0)
+      throw InputError(stem_ + s + ": cannot rename the temporary " + from + " onto it");
+  }
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0)
+    throw InputError(path_ + ": cannot rename the temporary " + tmp_ + " onto it");
+  committed_ = true;
 }
 
 }  // namespace dda

@@ -37,6 +37,29 @@ class AtomicOutput {
   int slot_ = -1;  // in the signal-cleanup table
 };
 
+/// AtomicOutput for writers that create their files by name (GDAL's drivers pick the format by
+/// the extension and may write sidecars such as a .prj): they write to `temporary()`,
+/// "<stem>.tmp.<pid><ext>" beside the target, and commit() renames it and its sidecars
+/// ("<stem>.tmp.<pid><suffix>" for each suffix given, where they exist) onto the target's names.
+/// Until then the temporaries are removed on destruction, on SIGINT/SIGTERM, and, if a killed
+/// process left them, by the next writer of that path.
+class AtomicFiles {
+ public:
+  explicit AtomicFiles(const std::string& path, std::vector<std::string> sidecar_suffixes = {});
+  ~AtomicFiles();
+  AtomicFiles(const AtomicFiles&) = delete;
+  AtomicFiles& operator=(const AtomicFiles&) = delete;
+  const std::string& temporary() const { return tmp_; }
+  const std::string& path() const { return path_; }
+  void commit();
+
+ private:
+  std::string path_, tmp_, stem_, tmp_stem_;
+  std::vector<std::string> sidecars_;
+  std::vector<int> slots_;
+  bool committed_ = false;
+};
+
 /// Reads a whole file ("-" = standard input) into a string; throws InputError naming the file if
 /// it is unreadable or a directory.
 std::string read_all(const std::string& path);

@@ -13,7 +13,8 @@
 # true surface there lies between that level and the next, so the error there stays below h).
 # Pixels outside the convex hull of the contour vertices are NODATA (-9999).
 #
-# --attr: the elevation attribute; without it the Z coordinate of the vertices is used (DXF).
+# --attr: the elevation attribute; without it the Z coordinate of the vertices is used (DXF); 2-D
+#   lines without --attr are refused, listing the layer's attributes.
 # --cell-size: square cells (map units, metres), default 10. The grid's pixel edges are aligned to
 #   multiples of the cell size and cover the contours' extent (or --extent).
 # Exit codes: 0 ok, 1 bad input (one-line message naming the file), 2 usage. No output on error.
@@ -34,7 +35,9 @@ while [ $# -gt 0 ]; do
       sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
       exit 0 ;;
     --version) echo "$prog (landslide-dda) 0.1.0"; exit 0 ;;
-    --attr) [ $# -ge 2 ] || usage "--attr needs a value"; attr="$2"; shift 2 ;;
+    --attr) [ $# -ge 2 ] || usage "--attr needs a value"
+      case "$2" in -*) usage "--attr needs an attribute name, got '$2' (omit --attr for contours with Z coordinates)" ;; esac
+      attr="$2"; shift 2 ;;
     --cell-size) [ $# -ge 2 ] || usage "--cell-size needs a value"; cell="$2"; shift 2 ;;
     --layer) [ $# -ge 2 ] || usage "--layer needs a value"; layer="$2"; shift 2 ;;
     --extent) [ $# -ge 5 ] || usage "--extent needs 4 values"; extent="$2 $3 $4 $5"; shift 5 ;;
@@ -65,9 +68,22 @@ else
 fi
 count=$(printf '%s\n' "$summary" | sed -n 's/^Feature Count: //p' | head -1)
 [ -n "$count" ] && [ "$count" -gt 0 ] || fail "$in: layer '$layer' has no features"
+attributes=$(printf '%s\n' "$summary" | sed -n 's/^\([A-Za-z_][A-Za-z0-9_]*\): \(Integer\|Integer64\|Real\|String\|Date\).*/\1/p' | tr '\n' ' ' | sed 's/ $//')
 if [ -n "$attr" ]; then
   printf '%s\n' "$summary" | grep -Eq "^$attr: (Integer|Integer64|Real)" ||
-    fail "$in: layer '$layer': no numeric attribute '$attr' (attributes: $(printf '%s\n' "$summary" | sed -n 's/^\([A-Za-z_][A-Za-z0-9_]*\): \(Integer\|Integer64\|Real\|String\|Date\).*/\1/p' | tr '\n' ' '))"
+    fail "$in: layer '$layer': no numeric attribute '$attr' (attributes: ${attributes:-none})"
+else
+  # Without --attr the elevations are the vertices' Z: refuse lines that have none (they would
+  # grid to a flat 0 m DEM). A layer of unknown type (DXF) is judged by its first feature.
+  gtype=$(printf '%s\n' "$summary" | sed -n 's/^Geometry: //p' | head -1)
+  case "$gtype" in
+    *3D*|*25D*|*" Z"*|*" ZM"*) has_z=1 ;;
+    Unknown*|"") has_z=0
+      ogrinfo -ro -q "$in" "$layer" -limit 1 2>/dev/null | grep -Eq '^ *[A-Z]+ ?Z[M]? \(|^ *[A-Z]+ \(\(?[-0-9.e+]+ [-0-9.e+]+ [-0-9.e+]+' && has_z=1 ;;
+    *) has_z=0 ;;
+  esac
+  [ "$has_z" = 1 ] ||
+    fail "$in: layer '$layer': the contour lines are 2-D (no Z coordinates), so their elevation must come from an attribute: pass --attr NAME (attributes: ${attributes:-none})"
 fi
 if printf '%s\n' "$summary" | grep -Eq '^(GEOGCRS|GEOGCS)\['; then
   fail "$in: layer '$layer' is in a geographic CRS (degrees); reproject it to a metric CRS first (ogr2ogr -t_srs EPSG:xxxx)"

@@ -135,6 +135,70 @@ std::array<double, 3> parse_values(const std::string& s, const std::string& what
 
 bool is_terrain_name(const std::string& n) { return lower(n).rfind("terrain", 0) == 0; }
 
+/// asc2obj names a georeferenced terrain "terrain@<sidecar file name>" (docs/obt-obj-format.md):
+/// 3D tools drop the OBJ's comments but keep object names. The part before '@' is the name.
+std::string terrain_name_of(const std::string& object_name) {
+  const size_t at = object_name.find('@');
+  return at == std::string::npos || at == 0 ? object_name : object_name.substr(0, at);
+}
+
+std::string directory_of(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
+
+struct GeoFind {
+  std::optional<GridSidecar> desc;
+};
+
+/// The grid descriptor and georeference: --grid, else the header comments, else the sidecar
+/// beside the file, else the sidecar the terrain object's name points to. A terrain that says it
+/// has a georeference (the '@' name) and whose sidecar is not found is refused unless --no-georef.
+GeoFind find_georeference(const ObjToBlkOptions& opt, const Mesh& tm, const MeshObject& terrain,
+                          std::vector<std::string>* notes) {
+  GeoFind r;
+  if (!opt.grid_path.empty()) {
+    r.desc = read_grid_sidecar(opt.grid_path);
+    return r;
+  }
+  if (tm.header_grid) {
+    r.desc = tm.header_grid;
+    return r;
+  }
+  if (opt.auto_sidecar && opt.terrain_path != "-") {
+    const std::string sc = grid_sidecar_path(opt.terrain_path);
+    if (file_exists(sc)) {
+      r.desc = read_grid_sidecar(sc);
+      return r;
+    }
+  }
+  const size_t at = terrain.name.find('@');
+  if (at == std::string::npos || at == 0 || opt.no_georef) return r;
+  std::string named = terrain.name.substr(at + 1);
+  const std::string dir = opt.terrain_path == "-" ? std::string() : directory_of(opt.terrain_path);
+  std::vector<std::string> candidates{dir + named};
+  // Blender appends ".001" to a name imported twice.
+  const size_t dot = named.find_last_of('.');
+  if (dot != std::string::npos && named.size() - dot == 4 &&
+      std::all_of(named.begin() + static_cast<long>(dot) + 1, named.end(), ::isdigit))
+    candidates.push_back(dir + named.substr(0, dot));
+  if (opt.auto_sidecar)
+    for (const std::string& c : candidates)
+      if (!named.empty() && named.find('/') == std::string::npos && file_exists(c)) {
+        r.desc = read_grid_sidecar(c);
+        if (notes)
+          notes->push_back(tm.source + ": georeference from " + c + " (named by the terrain object '" + terrain.name +
+                           "'; the file has no dda- header or sidecar of its own)");
+        return r;
+      }
+  throw InputError(tm.source + ": object " + terrain.name + ": the terrain was written with a georeference in '" +
+                   named + "', which is not in " + (dir.empty() ? std::string("the current directory") : dir) +
+                   ", and the file has no dda- header (a 3D tool dropped it): pass --grid FILE (the .grid.json "
+                   "asc2obj wrote) or --no-georef for model coordinates (origin 0 0 0, no CRS)");
+}
+
 }  // namespace
 
 Material parse_material_values(const std::string& name, const std::string& values, const std::string& what) {
@@ -174,29 +238,12 @@ Polyhedron block_shape_from_object(const Mesh& mesh, const MeshObject& o, bool m
   return p;
 }
 
-Scene obj_to_scene(const ObjToBlkOptions& opt) {
+Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) {
   if (opt.terrain_path.empty()) throw InputError("no terrain file given");
   if (opt.terrain_path == "-" && opt.blocks_path == "-")
     throw InputError("only one of the terrain and the blocks file can be read from stdin");
   Scene scene;
   Mesh tm = read_mesh(opt.terrain_path, opt.read);
-
-  // The grid descriptor: --grid, else the header comments, else the sidecar beside the file.
-  std::optional<GridSidecar> desc;
-  if (!opt.grid_path.empty()) {
-    desc = read_grid_sidecar(opt.grid_path);
-  } else if (tm.header_grid) {
-    desc = tm.header_grid;
-  } else if (opt.auto_sidecar && opt.terrain_path != "-") {
-    const std::string sc = grid_sidecar_path(opt.terrain_path);
-    if (std::ifstream(sc).good()) desc = read_grid_sidecar(sc);
-  }
-  GridRecoveryOptions rec = opt.recovery;
-  if (desc) {
-    rec.grid = desc->grid;
-    rec.base_z = desc->base_z;
-    scene.geo = desc->geo;
-  }
 
   if (tm.objects.empty()) throw InputError(tm.source + ": no faces: the file holds no mesh (empty OBJ?)");
   int ti = -1;
@@ -214,6 +261,14 @@ Scene obj_to_scene(const ObjToBlkOptions& opt) {
       throw InputError(tm.source + ": cannot tell which object is the terrain (objects: " + names +
                        "); name it 'terrain' or pass --terrain-object NAME");
     }
+  }
+
+  const GeoFind found = find_georeference(opt, tm, tm.objects[static_cast<size_t>(ti)], notes);
+  GridRecoveryOptions rec = opt.recovery;
+  if (found.desc) {
+    rec.grid = found.desc->grid;
+    rec.base_z = found.desc->base_z;
+    scene.geo = found.desc->geo;
   }
 
   // Materials in order of first use; unknown names get the default properties.
@@ -249,7 +304,7 @@ Scene obj_to_scene(const ObjToBlkOptions& opt) {
     terrain.z = std::move(r.z);
     terrain.base_z = r.base_z;
   }
-  terrain.name = unique_name(blk_name(terrain.name), used_names);
+  terrain.name = unique_name(blk_name(terrain_name_of(terrain.name)), used_names);
   terrain.material = object_material(tm, tm.objects[static_cast<size_t>(ti)], opt.terrain_material);
 
   auto add_blocks = [&](const Mesh& m, int skip) {

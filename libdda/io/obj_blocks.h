@@ -24,7 +24,10 @@ struct ObjToBlkOptions {
   std::string blocks_path;            // optional second file of blocks ("-" = stdin)
   MeshReadOptions read;               // reader, --y-up, format hint (applies to both files)
   std::string grid_path;              // --grid: a sidecar JSON with the grid descriptor
-  bool auto_sidecar = true;           // look for "<terrain>.grid.json" beside the terrain file
+  bool auto_sidecar = true;           // look for "<terrain>.grid.json" beside the terrain file (and
+                                      // the sidecar a "terrain@NAME" object names)
+  bool no_georef = false;             // --no-georef: a terrain@NAME object whose sidecar is missing
+                                      // is taken in model coordinates (else refused)
   GridRecoveryOptions recovery;       // cell size, tolerance, resample (grid/base filled in here)
   std::string terrain_object;         // the terrain object's name; empty = automatic
   std::string terrain_material = "terrain";  // used when the terrain object has no usemtl
@@ -38,8 +41,9 @@ struct ObjToBlkOptions {
 };
 
 /// Reads, recovers, checks and assembles the scene. Throws InputError naming the file and the
-/// object / vertex / face at fault. Writes nothing.
-Scene obj_to_scene(const ObjToBlkOptions& options);
+/// object / vertex / face at fault. Writes nothing. `notes` (if given) receives where the
+/// georeference came from when it was found by the terrain object's name.
+Scene obj_to_scene(const ObjToBlkOptions& options, std::vector<std::string>* notes = nullptr);
 
 /// One landslide block from a mesh object: vertices welded by position, optional coplanar merge,
 /// then dda::find_defect; throws "file: object NAME: defect".

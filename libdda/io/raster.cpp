@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -319,6 +321,40 @@ Holes find_holes(const std::vector<double>& z, const std::vector<unsigned char>&
 /// A reprojected or rotated grid has NODATA wedges along its edges (outside the input's footprint).
 /// Peel off the edge row or column with the largest share of holes until the outer ring is clean;
 /// the footprint is convex, so what is left lies inside it (holes of the input itself remain).
+/// A raster without CRS whose extent lies within +-180 x +-90 with cells under 0.01 looks like
+/// degrees: taking it as metres would give a terrain of millimetre cells.
+void refuse_degrees_without_crs(const std::string& path, const double gt[6], int sx, int sy) {
+  const double xa = gt[0], xb = gt[0] + gt[1] * sx + gt[2] * sy;
+  const double ya = gt[3], yb = gt[3] + gt[4] * sx + gt[5] * sy;
+  const double cell = std::max(std::fabs(gt[1]), std::fabs(gt[5]));
+  const bool lon = std::min(xa, xb) >= -180 && std::max(xa, xb) <= 180;
+  const bool lat = std::min(ya, yb) >= -90 && std::max(ya, yb) <= 90;
+  if (lon && lat && cell < 0.01)
+    throw InputError(path + ": raster has no CRS and its georeference looks like degrees (x " + fmt(std::min(xa, xb), 6) +
+                     ".." + fmt(std::max(xa, xb), 6) + ", y " + fmt(std::min(ya, yb), 6) + ".." + fmt(std::max(ya, yb), 6) +
+                     ", cells of " + fmt(cell, 6) + "): give its CRS with --s-srs (e.g. --s-srs EPSG:4326; it is then "
+                     "reprojected to UTM), or --s-srs with the metric CRS if these really are metres");
+}
+
+/// The part of a north-up grid (edges xa..xb, ya..yb) on the lattice of `cell`-sized pixels whose
+/// edges are multiples of `cell` (gdalwarp -tap) that lies inside it: a resampled grid covers only
+/// what the input covers (no empty edge row or column). With a crop box, only pixels whose centres
+/// lie in the closed box are kept. Returns xmin ymin xmax ymax of the new grid.
+std::array<double, 4> resampled_extent(double xa, double ya, double xb, double yb, double cell,
+                                       const std::optional<std::array<double, 4>>& crop) {
+  const double e = 1e-9;
+  double x0 = cell * std::ceil(xa / cell - e), x1 = cell * std::floor(xb / cell + e);
+  double y0 = cell * std::ceil(ya / cell - e), y1 = cell * std::floor(yb / cell + e);
+  if (crop) {
+    const auto& c = *crop;
+    x0 = std::max(x0, cell * std::ceil((c[0] - 0.5 * cell) / cell - e));
+    y0 = std::max(y0, cell * std::ceil((c[1] - 0.5 * cell) / cell - e));
+    x1 = std::min(x1, cell * std::floor((c[2] + 0.5 * cell) / cell + e));
+    y1 = std::min(y1, cell * std::floor((c[3] + 0.5 * cell) / cell + e));
+  }
+  return {x0, y0, x1, y1};
+}
+
 void trim_to_footprint(Raster& r, std::vector<unsigned char>& valid, const std::string& path,
                        const std::function<void(const std::string&)>& note) {
   int c0 = 0, c1 = r.ncols - 1, r0 = 0, r1 = r.nrows - 1;
@@ -431,9 +467,17 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
   // CRS.
   OGRSpatialReference src_srs;
   bool have_srs = false;
-  if (const OGRSpatialReferenceH h = GDALGetSpatialRef(ds)) {
+  if (!opt.s_srs.empty()) {
+    if (src_srs.SetFromUserInput(opt.s_srs.c_str()) != OGRERR_NONE)
+      throw InputError("--s-srs '" + opt.s_srs + "': not a CRS GDAL understands");
+    src_srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    have_srs = true;
+    if (GDALGetSpatialRef(ds)) note(path + ": CRS of the file overridden by --s-srs");
+  } else if (const OGRSpatialReferenceH h = GDALGetSpatialRef(ds)) {
     src_srs = *OGRSpatialReference::FromHandle(h);
     have_srs = true;
+  } else {
+    refuse_degrees_without_crs(path, gt, sx, sy);
   }
   OGRSpatialReference dst_srs;
   bool reproject = false;
@@ -474,6 +518,8 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
       char** to = nullptr;
       const std::string dst_wkt = srs_wkt(dst_srs);
       to = CSLSetNameValue(to, "DST_SRS", dst_wkt.c_str());
+      const std::string src_wkt = opt.s_srs.empty() ? std::string() : srs_wkt(src_srs);
+      if (!src_wkt.empty()) to = CSLSetNameValue(to, "SRC_SRS", src_wkt.c_str());
       void* t = GDALCreateGenImgProjTransformer2(ds, nullptr, to);
       CSLDestroy(to);
       if (!t) throw InputError(path + ": cannot reproject (" + errs.last() + ")");
@@ -519,15 +565,32 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
 
   Dataset warped;
   if (warp) {
-    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan", "-tap",
+    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
                                      "-tr", fmt(cell, 12), fmt(cell, 12)};
     if (reproject || have_srs) {
       args.push_back("-t_srs");
       args.push_back(srs_wkt(dst_srs));
     }
-    if (opt.crop) {
-      const auto& c = *opt.crop;
-      args.insert(args.end(), {"-te", fmt(c[0], 9), fmt(c[1], 9), fmt(c[2], 9), fmt(c[3], 9)});
+    if (!opt.s_srs.empty()) {
+      args.push_back("-s_srs");
+      args.push_back(srs_wkt(src_srs));
+    }
+    if (!reproject && !rotated) {
+      // Same CRS, north-up: the new grid lies inside the input's area (no empty edge) and, with
+      // --crop, holds the pixels whose centres lie in the box.
+      const double xa = gt[0], xb = gt[0] + gt[1] * sx, ya = gt[3] + gt[5] * sy, yb = gt[3];
+      const auto te = resampled_extent(xa, ya, xb, yb, cell, opt.crop);
+      if (!(te[2] - te[0] >= 2 * cell - 1e-9 * cell && te[3] - te[1] >= 2 * cell - 1e-9 * cell))
+        throw InputError(path + ": resampled to " + fmt(cell, 6) + " m cells" + (opt.crop ? " and cropped" : "") +
+                         ", fewer than 2 x 2 pixels are left inside the raster (extent x " + fmt(xa) + ".." + fmt(xb) +
+                         ", y " + fmt(ya) + ".." + fmt(yb) + ")");
+      args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
+    } else if (opt.crop) {
+      // Reprojected or rotated: pixels whose centres lie in the box; the footprint is trimmed below.
+      const auto te = resampled_extent(-1e300, -1e300, 1e300, 1e300, cell, opt.crop);
+      args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
+    } else {
+      args.push_back("-tap");
     }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());

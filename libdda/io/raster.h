@@ -14,12 +14,15 @@ namespace dda {
 
 struct RasterReadOptions {
   /// Map coordinates xmin ymin xmax ymax in the OUTPUT CRS (--t-srs, the auto UTM zone, or the
-  /// input CRS): only pixels whose centres lie inside are kept (without resampling, the crop
-  /// selects whole pixels of the input grid; with resampling, the box is the new grid's extent).
+  /// input CRS). One rule: the pixels whose CENTRES lie in the closed box (an edge through a centre
+  /// takes that pixel) are kept. Without resampling they are whole pixels of the input grid; with
+  /// resampling, of the new grid (pixel edges on multiples of the cell size, as gdalwarp -tap).
   std::optional<std::array<double, 4>> crop;
   double cell_size = 0;                  ///< > 0: resample to this square cell size (m)
   std::string resampling = "bilinear";   ///< near | bilinear | cubic (GDAL warp)
   std::string t_srs;                     ///< reproject to this CRS (anything GDAL understands), metric
+  std::string s_srs;                     ///< the input's CRS (overrides the file's; needed when a
+                                         ///< raster without CRS looks like degrees)
   bool fill_nodata = false;              ///< fill NODATA holes with GDALFillNodata instead of refusing
 };
 

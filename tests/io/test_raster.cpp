@@ -153,7 +153,9 @@ TEST_CASE("GeoTIFF input gives the same OBT as the ASCII grid", "[raster]") {
   dda::write_raster(ras, tmp / "mw.tif");
   REQUIRE(run(bin("asc2obj") + " -q '" + tmp / "mw.tif" + "' '" + tmp / "a.obj" + "'", tmp).code == 0);
   REQUIRE(run(bin("asc2obj") + " -q '" + kMaunga + "' - > '" + tmp / "b.obj" + "'", tmp).code == 0);
-  auto body = [](const std::string& s) { return s.substr(s.find("\no terrain")); };
+  // From the vertices on: the object names differ (terrain@a.obj.grid.json names a's sidecar; b,
+  // written to stdout, has none).
+  auto body = [](const std::string& s) { return s.substr(s.find('\n', s.find("\no terrain") + 1)); };
   const std::string a = slurp(tmp / "a.obj"), b = slurp(tmp / "b.obj");
   CHECK(body(a) == body(b));  // the CRS WKT may be spelled differently after the GeoTIFF round trip
   const auto ga = dda::parse_obj_grid_comments(a, "a"), gb = dda::parse_obj_grid_comments(b, "b");
@@ -310,4 +312,84 @@ TEST_CASE("grid sidecar: write -> read round trip and element errors", "[raster]
   CHECK_THROWS_WITH(dda::parse_obj_grid_comments("# dda-grid 0 0 1 4\nv 0 0 0\n", "t.obj"),
                     Catch::Contains("t.obj:1: malformed '# dda-grid'"));
   CHECK_FALSE(dda::parse_obj_grid_comments("# nothing\nv 0 0 0\n", "t.obj").has_value());
+}
+
+TEST_CASE("asc2obj: a raster without CRS whose georeference looks like degrees is refused naming --s-srs",
+          "[raster]") {
+  TempDir tmp;
+  dda::Raster ras = dda::read_raster(kMaunga, {});
+  ras.x_left = 174.76;
+  ras.y_top = -36.87;
+  ras.cell_size = 0.00083;
+  ras.crs_wkt.clear();
+  dda::write_raster(ras, tmp / "deg.asc");
+  const std::string out = tmp / "d.obj";
+  Run r = run(bin("asc2obj") + " '" + tmp / "deg.asc" + "' '" + out + "'", tmp);
+  INFO(r.err);
+  CHECK(r.code == 1);  // before: exit 0, a terrain of 0.00083 m cells
+  CHECK(r.err.find("looks like degrees") != std::string::npos);
+  CHECK(r.err.find("--s-srs") != std::string::npos);
+  CHECK_FALSE(exists(out));
+  r = run(bin("asc2obj") + " --s-srs EPSG:4326 '" + tmp / "deg.asc" + "' '" + out + "'", tmp);
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK(r.err.find("UTM zone 60S") != std::string::npos);
+  const auto g = dda::parse_obj_grid_comments(slurp(out), out);
+  REQUIRE(g);
+  CHECK(g->grid.cell_size > 50);  // 0.00083 degrees is about 75 m x 92 m
+}
+
+TEST_CASE("asc2obj: --cell-size coarsening and square resampling leave no empty edge row or column", "[raster]") {
+  TempDir tmp;
+  const std::string out = tmp / "c.obj";
+  // samples/maunga-whau/dem.asc --cell-size 20: before, refused as a NODATA hole on the edge.
+  Run r = run(bin("asc2obj") + " -q --cell-size 20 '" + kMaunga + "' '" + out + "'", tmp);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  auto g = dda::parse_obj_grid_comments(slurp(out), out);
+  REQUIRE(g);
+  CHECK(g->grid.cell_size == 20);
+  // Input area x 1756000..1756870, y 5916000..5916610: 20 m pixels inside it, edges on multiples of 20.
+  CHECK(g->grid.ncols == 42);  // pixel centres 1756010 .. 1756850
+  CHECK(g->grid.nrows == 29);  // 5916010 .. 5916590
+  CHECK(g->grid.x0 + g->geo.origin.x() == 1756010);
+  // Non-square cells (10 x 7 m) are resampled to 7 m squares, inside the input as well.
+  dda::Raster ras = dda::read_raster(kMaunga, {});
+  ras.crs_wkt.clear();
+  dda::write_raster(ras, tmp / "sq.asc");
+  std::string text = slurp(tmp / "sq.asc");
+  const size_t at = text.find("cellsize");
+  REQUIRE(at != std::string::npos);
+  const size_t eol = text.find('\n', at);
+  text.replace(at, eol - at, "dx 10\ndy 7");
+  std::ofstream(tmp / "rect.asc") << text;
+  r = run(bin("asc2obj") + " '" + tmp / "rect.asc" + "' '" + out + "'", tmp);
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK(r.err.find("non-square cells") != std::string::npos);
+}
+
+TEST_CASE("asc2obj --crop: the pixels whose centres lie in the closed box, with and without resampling",
+          "[raster]") {
+  TempDir tmp;
+  const std::string out = tmp / "c.obj";
+  // Box edges through pixel centres take those pixels.
+  REQUIRE(run(bin("asc2obj") + " -q --crop 1756205 5916105 1756495 5916395 '" + kMaunga + "' '" + out + "'", tmp).code == 0);
+  auto g = dda::parse_obj_grid_comments(slurp(out), out);
+  REQUIRE(g);
+  CHECK(g->grid.ncols == 29);
+  CHECK(g->grid.nrows == 29);
+  CHECK(g->grid.x0 + g->geo.origin.x() == 1756205);
+  // Resampled to 20 m: centres on 1756210, 1756230, ... all inside the box (before: up to 1.5 m and
+  // more outside, the box taken as the grid's snapped outer extent).
+  const Run r = run(bin("asc2obj") + " -q --cell-size 20 --crop 1756200 5916100 1756500 5916400 '" + kMaunga + "' '" + out + "'", tmp);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  g = dda::parse_obj_grid_comments(slurp(out), out);
+  REQUIRE(g);
+  const double ox = g->geo.origin.x(), oy = g->geo.origin.y();
+  CHECK(g->grid.x0 + ox == 1756210);
+  CHECK(g->grid.x1() + ox == 1756490);
+  CHECK(g->grid.y0 + oy == 5916110);
+  CHECK(g->grid.y1() + oy == 5916390);
 }

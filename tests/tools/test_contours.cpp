@@ -138,3 +138,38 @@ TEST_CASE("contours2dem: one-line errors, exit codes, no output", "[contours]") 
   CHECK(exists(tmp / "z.asc"));
   CHECK(exists(tmp / "z.prj"));
 }
+
+TEST_CASE("contours2dem: 2-D contours without --attr are refused listing the attributes; an empty --attr value is "
+          "a usage error, not an 'extra argument'", "[contours]") {
+  TempDir tmp;
+  const std::string tool = src("scripts/contours2dem.sh");
+  const std::string cont = src("samples/maunga-whau-contours/contours.gpkg");  // 2-D lines, ELEV attribute
+  Run r = run(tool + " -q '" + cont + "' '" + tmp / "flat.tif" + "'", tmp);
+  INFO(r.err);
+  CHECK(r.code == 1);  // before: exit 0 and a flat 0 m DEM
+  CHECK(r.err.find("2-D") != std::string::npos);
+  CHECK(r.err.find("--attr NAME (attributes: ID ELEV)") != std::string::npos);
+  CHECK_FALSE(exists(tmp / "flat.tif"));
+  // What the pipeline did with an empty CONTOUR_ATTR: "--attr --cell-size 10" swallowed the option.
+  r = run(tool + " -q '" + cont + "' '" + tmp / "o.tif" + "' --attr --cell-size 10", tmp);
+  CHECK(r.code == 2);
+  CHECK(r.err.find("--attr needs an attribute name") != std::string::npos);
+  CHECK(r.err.find("extra argument") == std::string::npos);
+}
+
+TEST_CASE("contours2dem through the pipeline: a site with Z contours and an empty CONTOUR_ATTR (the DXF case) "
+          "builds its DEM", "[contours][pipeline]") {
+  TempDir tmp;
+  const std::string orig = src("samples/maunga-whau/dem.asc");
+  // The site directory's last component names pipelines/<site>.mk: use the real contours sample's
+  // settings but a Z-coordinate copy of its lines and CONTOUR_ATTR empty on the command line.
+  const std::string c3 = tmp / "c3.gpkg";
+  REQUIRE(run("gdal_contour -q -3d -i 5 '" + orig + "' '" + c3 + "'", tmp).code == 0);
+  const std::string out = tmp / "out";
+  const Run r = run("make -s -C '" + src("") + "' -f Makefile.pipeline SITE=samples/maunga-whau-contours OUT='" + out +
+                        "' CONTOURS='" + c3 + "' CONTOUR_ATTR= BIN='" + DDA_BIN_DIR + "' '" + out + "/dem.tif'",
+                    tmp);
+  INFO(r.err);
+  CHECK(r.code == 0);  // before: "contours2dem: usage error: extra argument 10"
+  CHECK(exists(out + "/dem.tif"));
+}

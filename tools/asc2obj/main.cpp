@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   bool quiet = false, no_sidecar = false;
   app.add_option("input", input, "DEM raster (any GDAL raster format; .asc is checked strictly)")->required();
   app.add_option("output", output, "OBJ file to write, '-' = standard output")->required();
-  app.add_option("--crop", crop, "keep pixel centres inside this box (map coordinates of the output CRS)")
+  app.add_option("--crop", crop, "keep the pixels whose centres lie in this closed box (map coordinates of the output CRS)")
       ->expected(4)
       ->type_name("XMIN YMIN XMAX YMAX");
   app.add_option("--cell-size", ropt.cell_size, "resample to square cells of this size (m)")
@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   app.add_option("--resampling", ropt.resampling, "resampling for --cell-size/--t-srs (default bilinear)")
       ->check(CLI::IsMember({"near", "bilinear", "cubic"}));
   app.add_option("--t-srs", ropt.t_srs, "reproject to this metric CRS (EPSG:xxxx, WKT, PROJ string)");
+  app.add_option("--s-srs", ropt.s_srs, "the input's CRS, when the file has none or a wrong one (EPSG:4326 for degrees)");
   app.add_flag("--fill-nodata", ropt.fill_nodata, "fill NODATA holes (GDALFillNodata) instead of refusing");
   app.add_option("--base-depth", base_depth, "flat base this far below the lowest point (m; default "
                                              "max(10% of relief, 1 cell))")
@@ -71,6 +72,9 @@ int main(int argc, char** argv) {
     raster = dda::Raster{};  // free the raster before writing
     std::unique_ptr<dda::AtomicOutput> side;
     if (!sidecar.empty()) {
+      // The object's name points to the sidecar: 3D tools drop the OBJ's comments but keep
+      // object names, so obj2blk finds the georeference after a re-save under another name.
+      obt.terrain.name = "terrain@" + sidecar.substr(sidecar.find_last_of('/') + 1);
       dda::GridSidecar s;
       s.grid = obt.terrain.grid;
       s.base_z = obt.terrain.base_z;

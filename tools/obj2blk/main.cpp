@@ -2,6 +2,7 @@
 //   obj2blk terrain.obj [--blocks blocks.obj] -o site.blk [options]
 #include <CLI/CLI.hpp>
 
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "output BLK file (- = stdout); written whole or not at all")->required();
   app.add_option("--grid", o.grid_path, "grid sidecar JSON (default: the OBJ's dda- comments, else <terrain>.grid.json)");
   app.add_flag("--no-sidecar", no_sidecar, "do not look for <terrain>.grid.json beside the terrain file");
+  app.add_flag("--no-georef", o.no_georef,
+               "accept a terrain whose georeference is lost (object terrain@NAME, sidecar NAME missing): "
+               "model coordinates, origin 0 0 0, no CRS");
   app.add_flag("--y-up", o.read.y_up, "the files are Y-up (Blender's default OBJ export): model (x, y, z) = (x, -z, y) of the file");
   app.add_option("--reader", reader, "auto (native OBJ parser for .obj, assimp otherwise), native or assimp")
       ->check(CLI::IsMember({"auto", "native", "assimp"}));
@@ -91,7 +95,9 @@ int main(int argc, char** argv) {
     for (const auto& s : fixed) o.fixed_points.push_back(parse_point(s, false, "--fixed-point"));
     for (const auto& s : loads) o.load_points.push_back(parse_point(s, true, "--load-point"));
     for (const auto& s : measured) o.measured_points.push_back(parse_point(s, false, "--measured-point"));
-    dda::Scene scene = dda::obj_to_scene(o);
+    std::vector<std::string> notes;
+    dda::Scene scene = dda::obj_to_scene(o, &notes);
+    for (const std::string& n : notes) std::cerr << "obj2blk: note: " << n << "\n";
     for (dda::Block& b : scene.blocks) {
       if (!velocity.empty()) b.velocity = dda::parse_vec3_option(velocity, "--velocity");
       if (!angular_velocity.empty()) b.angular_velocity = dda::parse_vec3_option(angular_velocity, "--angular-velocity");

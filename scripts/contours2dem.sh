@@ -4,14 +4,16 @@
 # (paper Fig. 6: contour map -> ASCII raster).
 #
 #   contours2dem.sh IN.gpkg OUT.tif [--attr ELEV] [--cell-size 10] [--layer NAME]
-#                   [--extent XMIN YMIN XMAX YMAX] [-q]
+#                   [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q]
 #
 # Interpolation: GDAL's linear gridding (Delaunay triangulation of all contour vertices, linear inside
 # each triangle; gdal_grid -a linear). Measured on the Maunga Whau DEM (tests/test_contours.cpp):
 # contours at h = 10 m -> RMSE 0.12 h, max 0.70 h; h = 5 m -> RMSE 0.15 h, max 0.80 h, inside the
 # contours' convex hull. Summits and crater floors come out flat at the innermost contour level (the
 # true surface there lies between that level and the next, so the error there stays below h).
-# Pixels outside the convex hull of the contour vertices are NODATA (-9999).
+# Pixels outside the convex hull of the contour vertices are NODATA (-9999); with --max-gap M (map
+# units; default 0 = off) also pixels farther than M from every contour line, so that a gap in the
+# data (a non-convex data edge) is not extrapolated over long triangles.
 #
 # --attr: the elevation attribute; without it the Z coordinate of the vertices is used (DXF); 2-D
 #   lines without --attr are refused, listing the layer's attributes.
@@ -21,14 +23,14 @@
 set -u
 prog=contours2dem
 usage() {
-  echo "$prog: usage error: $1 (usage: $prog IN OUT.tif|OUT.asc [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [-q])" >&2
+  echo "$prog: usage error: $1 (usage: $prog IN OUT.tif|OUT.asc [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q])" >&2
   exit 2
 }
 fail() {
   echo "$prog: error: $1" >&2
   exit 1
 }
-in="" out="" attr="" cell=10 layer="" extent="" quiet=0
+in="" out="" attr="" cell=10 layer="" extent="" quiet=0 gap=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --help|-h)
@@ -40,6 +42,7 @@ while [ $# -gt 0 ]; do
       attr="$2"; shift 2 ;;
     --cell-size) [ $# -ge 2 ] || usage "--cell-size needs a value"; cell="$2"; shift 2 ;;
     --layer) [ $# -ge 2 ] || usage "--layer needs a value"; layer="$2"; shift 2 ;;
+    --max-gap) [ $# -ge 2 ] || usage "--max-gap needs a value"; gap="$2"; shift 2 ;;
     --extent) [ $# -ge 5 ] || usage "--extent needs 4 values"; extent="$2 $3 $4 $5"; shift 5 ;;
     -q|--quiet) quiet=1; shift ;;
     -*) usage "unknown option $1" ;;
@@ -49,6 +52,8 @@ done
 [ -n "$in" ] && [ -n "$out" ] || usage "needs IN and OUT"
 echo "$cell" | grep -Eq '^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$' || usage "--cell-size '$cell' is not a positive number"
 awk "BEGIN{exit !($cell > 0)}" || usage "--cell-size must be > 0"
+[ -n "$gap" ] || gap=0
+echo "$gap" | grep -Eq '^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$' || usage "--max-gap '$gap' is not a number >= 0"
 case "$out" in
   *.tif|*.tiff|*.TIF|*.TIFF) fmt=GTiff ;;
   *.asc|*.ASC) fmt=AAIGrid ;;
@@ -112,6 +117,21 @@ trap 'rm -rf "$tmp"' EXIT INT TERM
 err=$(gdal_grid -q -l "$layer" ${attr:+-zfield "$attr"} -a linear:radius=0:nodata=-9999 \
   -txe "$x0" "$x1" -tye "$y1" "$y0" -outsize "$nx" "$ny" -ot Float64 -of GTiff \
   "$in" "$tmp/grid.tif" 2>&1) || fail "$in: gdal_grid failed: $(echo "$err" | head -1)"
+# Support: the linear gridding extrapolates over long Delaunay triangles where the convex hull
+# spans a gap in the contours (a data edge that is not convex, a missing sheet): errors of several
+# contour intervals there. With --max-gap M, pixels farther than M from every contour line are set
+# to NODATA. Off by default: a distance rule also removes flat interior pixels (summits, crater
+# floors) far from any line (docs/obt-obj-format.md has the figures).
+if awk "BEGIN{exit !($gap > 0)}"; then
+  err=$(gdal_rasterize -q -l "$layer" -burn 1 -init 0 -te "$x0" "$y0" "$x1" "$y1" -ts "$nx" "$ny" -ot Byte \
+    "$in" "$tmp/lines.tif" 2>&1) || fail "$in: gdal_rasterize failed: $(echo "$err" | head -1)"
+  err=$(gdal_proximity.py -q "$tmp/lines.tif" "$tmp/dist.tif" -values 1 -distunits GEO -ot Float32 2>&1) ||
+    fail "$in: gdal_proximity failed: $(echo "$err" | head -1)"
+  err=$(gdal_calc.py --quiet -A "$tmp/grid.tif" -B "$tmp/dist.tif" --calc="where(B > $gap, -9999, A)" \
+    --NoDataValue=-9999 --type=Float64 --outfile "$tmp/clipped.tif" 2>&1) ||
+    fail "$in: gdal_calc failed: $(echo "$err" | head -1)"
+  mv -f "$tmp/clipped.tif" "$tmp/grid.tif"
+fi
 if [ "$fmt" = GTiff ]; then
   err=$(gdal_translate -q -ot Float32 -co COMPRESS=DEFLATE "$tmp/grid.tif" "$tmp/dem.tif" 2>&1) ||
     fail "$out: gdal_translate failed: $(echo "$err" | head -1)"

@@ -457,10 +457,16 @@ bool map_coordinates_in_float32(const MeshObject& o, double maxabs) {
   return true;
 }
 
+/// The spacing of floats at |v|.
+double float_step(double v) {
+  const float f = static_cast<float>(std::abs(v));
+  return static_cast<double>(std::nextafter(f, std::numeric_limits<float>::infinity()) - f);
+}
+
 std::string float32_story(const Context& cx, double maxabs) {
   return cx.mesh.source + ": coordinates up to " + num(maxabs) +
          " m were saved in single precision (float32, as Blender and most 3D tools keep meshes): float32 keeps "
-         "about 7 digits, steps of " + num(maxabs * kFloatUlp) +
+         "about 7 digits, steps of " + num(float_step(maxabs)) +
          " m here, so the terrain moved (Blender's axis conversion adds up to 4.4e-8 x the coordinate). "
          "Write the terrain in local coordinates (asc2obj without --origin zero) before editing it in a 3D tool";
 }

@@ -173,3 +173,26 @@ TEST_CASE("contours2dem through the pipeline: a site with Z contours and an empt
   CHECK(r.code == 0);  // before: "contours2dem: usage error: extra argument 10"
   CHECK(exists(out + "/dem.tif"));
 }
+
+TEST_CASE("contours2dem --max-gap: a gap in the contours inside their hull becomes NODATA instead of an "
+          "extrapolation many intervals off", "[contours]") {
+  TempDir tmp;
+  const std::string orig = src("samples/maunga-whau/dem.asc");
+  const std::string c = tmp / "c.gpkg", cl = tmp / "cl.gpkg";
+  REQUIRE(run("gdal_contour -q -a ELEV -i 10 '" + orig + "' '" + c + "'", tmp).code == 0);
+  // The north-west quarter (with the summit) removed: an L-shaped data area.
+  REQUIRE(run("ogr2ogr -q -nlt MULTILINESTRING -clipsrc 'POLYGON((1756000 5916000,1756870 5916000,1756870 5916610,"
+              "1756500 5916610,1756500 5916250,1756000 5916250,1756000 5916000))' '" + cl + "' '" + c + "'", tmp).code == 0);
+  const std::string tool = src("scripts/contours2dem.sh");
+  REQUIRE(run(tool + " -q '" + cl + "' '" + tmp / "all.tif" + "' --attr ELEV", tmp).code == 0);
+  REQUIRE(run(tool + " -q '" + cl + "' '" + tmp / "gap.tif" + "' --attr ELEV --max-gap 20", tmp).code == 0);
+  auto value = [&](const std::string& f) {
+    const Run r = run("gdallocationinfo -valonly -geoloc '" + f + "' 1756195 5916355 > '" + tmp / "v.txt" + "'", tmp);
+    REQUIRE(r.code == 0);
+    return std::stod(slurp(tmp / "v.txt"));
+  };
+  const dda::Raster a = dda::read_raster(orig, {});
+  const double truth = a.at(static_cast<int>((a.y_top - 5916355) / 10), static_cast<int>((1756195 - a.x_left) / 10));
+  CHECK(std::fabs(value(tmp / "all.tif") - truth) > 30);  // 105 m from the nearest contour: 80 m off
+  CHECK(value(tmp / "gap.tif") == -9999);
+}

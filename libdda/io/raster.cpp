@@ -422,15 +422,13 @@ std::string crs_to_wkt(const std::string& user_input) {
   return srs_wkt(srs);
 }
 
-Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
-  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-    throw InputError(path + ": is a directory, not a raster file");
-  gdal_init();
-  GdalErrors errs;
-  auto note = [&](const std::string& s) {
-    if (notes) notes->push_back(s);
-  };
-  if (!file_exists(path)) throw InputError(path + ": no such file");
+// read_raster in named phases (issue 9): check the options, pre-validate ESRI ASCII text, open,
+// choose the CRS, decide on a warp, read (warped or a window), trim, fill or refuse holes.
+namespace {
+
+using Note = std::function<void(const std::string&)>;
+
+void check_read_options(const RasterReadOptions& opt) {
   if (opt.resampling != "near" && opt.resampling != "bilinear" && opt.resampling != "cubic")
     throw InputError("--resampling '" + opt.resampling + "': expected near, bilinear or cubic");
   if (opt.cell_size < 0 || !std::isfinite(opt.cell_size)) throw InputError("--cell-size must be > 0");
@@ -440,33 +438,35 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
       if (!std::isfinite(v)) throw InputError("--crop: coordinates must be finite");
     if (!(c[2] > c[0] && c[3] > c[1])) throw InputError("--crop xmin ymin xmax ymax: needs xmax > xmin and ymax > ymin");
   }
+}
 
-  // ESRI ASCII grids: GDAL's AAIGrid driver silently accepts truncated files and junk, so check the
-  // text ourselves first, with line numbers.
-  AsciiLayout layout;
-  {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw InputError(path + ": cannot open file for reading");
-    char head[256] = {0};
-    const size_t n = std::fread(head, 1, sizeof head - 1, f);
-    std::fclose(f);
-    if (looks_like_ascii_grid(std::string(head, n))) layout = validate_ascii_grid_impl(read_all(path), path);
-  }
+/// ESRI ASCII grids: GDAL's AAIGrid driver silently accepts truncated files and junk, so check the
+/// text ourselves first, with line numbers.
+AsciiLayout prevalidate_ascii(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw InputError(path + ": cannot open file for reading");
+  char head[256] = {0};
+  const size_t n = std::fread(head, 1, sizeof head - 1, f);
+  std::fclose(f);
+  if (looks_like_ascii_grid(std::string(head, n))) return validate_ascii_grid_impl(read_all(path), path);
+  return AsciiLayout{};
+}
 
-  Dataset src(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
-  if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
-  GDALDatasetH ds = src.get();
-  if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
-  if (GDALGetRasterCount(ds) > 1)
-    note(path + ": " + std::to_string(GDALGetRasterCount(ds)) + " bands, using band 1 as elevation");
-  double gt[6];
-  if (GDALGetGeoTransform(ds, gt) != CE_None)
-    throw InputError(path + ": no georeferencing (cell size and position unknown)");
-  const int sx = GDALGetRasterXSize(ds), sy = GDALGetRasterYSize(ds);
+struct CrsChoice {
+  OGRSpatialReference src_srs, dst_srs;
+  bool have_srs = false;   // the input has a CRS (its own or --s-srs)
+  bool reproject = false;  // to dst_srs
+};
 
-  // CRS.
-  OGRSpatialReference src_srs;
-  bool have_srs = false;
+/// The input's CRS (--s-srs, the file's, or none: refused if it looks like degrees) and the
+/// output's (--t-srs, the UTM zone of a geographic raster, or the input's).
+CrsChoice choose_crs(const std::string& path, GDALDatasetH ds, const double gt[6], int sx, int sy,
+                     const RasterReadOptions& opt, const Note& note) {
+  CrsChoice k;
+  OGRSpatialReference& src_srs = k.src_srs;
+  OGRSpatialReference& dst_srs = k.dst_srs;
+  bool& have_srs = k.have_srs;
+  bool& reproject = k.reproject;
   if (!opt.s_srs.empty()) {
     if (src_srs.SetFromUserInput(opt.s_srs.c_str()) != OGRERR_NONE)
       throw InputError("--s-srs '" + opt.s_srs + "': not a CRS GDAL understands");
@@ -479,8 +479,6 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
   } else {
     refuse_degrees_without_crs(path, gt, sx, sy);
   }
-  OGRSpatialReference dst_srs;
-  bool reproject = false;
   if (!opt.t_srs.empty()) {
     if (dst_srs.SetFromUserInput(opt.t_srs.c_str()) != OGRERR_NONE)
       throw InputError("--t-srs '" + opt.t_srs + "': not a CRS GDAL understands");
@@ -507,9 +505,25 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
   }
   if (!reproject && have_srs) dst_srs = src_srs;
 
-  const bool rotated = gt[2] != 0 || gt[4] != 0 || gt[5] > 0;
+  return k;
+}
+
+struct WarpPlan {
+  bool rotated = false, non_square = false, warp = false;
+  double cell = 0;  // the output cell size when warping
+};
+
+/// Whether GDAL warp is needed (reprojection, rotation, non-square cells, a new cell size) and
+/// the output cell size.
+WarpPlan plan_warp(const std::string& path, GDALDatasetH ds, const double gt[6], const CrsChoice& k,
+                   const RasterReadOptions& opt, GdalErrors& errs, const Note& note) {
+  const OGRSpatialReference& src_srs = k.src_srs;
+  const OGRSpatialReference& dst_srs = k.dst_srs;
+  const bool reproject = k.reproject;
+  WarpPlan w;
+  const bool rotated = w.rotated = gt[2] != 0 || gt[4] != 0 || gt[5] > 0;
   const double dx = std::fabs(gt[1]), dy = std::fabs(gt[5]);
-  const bool non_square = !reproject && std::fabs(dx - dy) > 1e-9 * std::max(dx, dy);
+  const bool non_square = w.non_square = !reproject && std::fabs(dx - dy) > 1e-9 * std::max(dx, dy);
   double cell = opt.cell_size;
   bool warp = reproject || rotated || non_square || (cell > 0 && std::fabs(cell - dx) > 1e-12 * dx);
   if (warp && cell <= 0) {
@@ -540,105 +554,121 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
     }
   }
 
-  Raster out;
-  out.crs_wkt = have_srs || reproject ? srs_wkt(dst_srs) : std::string();
-  std::vector<unsigned char> valid;
-  long row_offset = 0, col_offset = 0;  // of the output in the input grid (no warp only)
-  auto read_band = [&](GDALDatasetH d, int x_off, int y_off, int nx, int ny) {
-    GDALRasterBandH b = GDALGetRasterBand(d, 1);
-    out.z.assign(static_cast<size_t>(nx) * ny, 0.0);
-    if (GDALRasterIO(b, GF_Read, x_off, y_off, nx, ny, out.z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
-      throw InputError(path + ": cannot read the elevations (" + errs.last() + ")");
-    int has_nd = 0;
-    const double nd = GDALGetRasterNoDataValue(b, &has_nd);
-    valid.assign(out.z.size(), 1);
-    for (size_t i = 0; i < out.z.size(); ++i) {
-      const double v = out.z[i];
-      if (std::isnan(v) || (has_nd && (v == nd || (std::isnan(nd) && std::isnan(v))))) valid[i] = 0;
-      else if (!std::isfinite(v)) valid[i] = 0;
-      else if (std::fabs(v) > kMaxElevation)
-        throw InputError(path + ": pixel (column " + std::to_string(x_off + static_cast<long>(i % static_cast<size_t>(nx))) +
-                         ", row " + std::to_string(y_off + static_cast<long>(i / static_cast<size_t>(nx))) +
-                         ") holds " + sci(v) + ", not an elevation (more than 1e7 m from zero; a NODATA value not declared?)");
-    }
-  };
+  w.warp = warp;
+  w.cell = cell;
+  return w;
+}
 
-  Dataset warped;
-  if (warp) {
-    std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
-                                     "-tr", fmt(cell, 12), fmt(cell, 12)};
-    if (reproject || have_srs) {
-      args.push_back("-t_srs");
-      args.push_back(srs_wkt(dst_srs));
-    }
-    if (!opt.s_srs.empty()) {
-      args.push_back("-s_srs");
-      args.push_back(srs_wkt(src_srs));
-    }
-    if (!reproject && !rotated) {
-      // Same CRS, north-up: the new grid lies inside the input's area (no empty edge) and, with
-      // --crop, holds the pixels whose centres lie in the box.
-      const double xa = gt[0], xb = gt[0] + gt[1] * sx, ya = gt[3] + gt[5] * sy, yb = gt[3];
-      const auto te = resampled_extent(xa, ya, xb, yb, cell, opt.crop);
-      if (!(te[2] - te[0] >= 2 * cell - 1e-9 * cell && te[3] - te[1] >= 2 * cell - 1e-9 * cell))
-        throw InputError(path + ": resampled to " + fmt(cell, 6) + " m cells" + (opt.crop ? " and cropped" : "") +
-                         ", fewer than 2 x 2 pixels are left inside the raster (extent x " + fmt(xa) + ".." + fmt(xb) +
-                         ", y " + fmt(ya) + ".." + fmt(yb) + ")");
-      args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
-    } else if (opt.crop) {
-      // Reprojected or rotated: pixels whose centres lie in the box; the footprint is trimmed below.
-      const auto te = resampled_extent(-1e300, -1e300, 1e300, 1e300, cell, opt.crop);
-      args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
-    } else {
-      args.push_back("-tap");
-    }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    GDALWarpAppOptions* wo = GDALWarpAppOptionsNew(argv.data(), nullptr);
-    if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
-    GDALDatasetH in[1] = {ds};
-    int usage_error = 0;
-    warped.reset(GDALWarp("", nullptr, 1, in, wo, &usage_error));
-    GDALWarpAppOptionsFree(wo);
-    if (!warped) throw InputError(path + ": reprojection/resampling failed (" + errs.last() + ")");
-    double wgt[6];
-    GDALGetGeoTransform(warped.get(), wgt);
-    out.ncols = GDALGetRasterXSize(warped.get());
-    out.nrows = GDALGetRasterYSize(warped.get());
-    out.x_left = wgt[0];
-    out.y_top = wgt[3];
-    out.cell_size = wgt[1];
-    read_band(warped.get(), 0, 0, out.ncols, out.nrows);
-  } else {
-    int c0 = 0, r0 = 0, c1 = sx - 1, r1 = sy - 1;
-    if (opt.crop) {
-      const auto& c = *opt.crop;
-      const double eps = 1e-6 * dx;
-      // pixel centres x = gt0 + (i + 0.5) dx inside [xmin, xmax]; y = gt3 - (j + 0.5) dy inside [ymin, ymax]
-      c0 = std::max(0, static_cast<int>(std::ceil((c[0] - gt[0]) / dx - 0.5 - eps)));
-      c1 = std::min(sx - 1, static_cast<int>(std::floor((c[2] - gt[0]) / dx - 0.5 + eps)));
-      r0 = std::max(0, static_cast<int>(std::ceil((gt[3] - c[3]) / dy - 0.5 - eps)));
-      r1 = std::min(sy - 1, static_cast<int>(std::floor((gt[3] - c[1]) / dy - 0.5 + eps)));
-      if (c1 - c0 < 1 || r1 - r0 < 1)
-        throw InputError(path + ": --crop " + fmt(c[0]) + " " + fmt(c[1]) + " " + fmt(c[2]) + " " + fmt(c[3]) +
-                         " keeps fewer than 2 x 2 pixel centres of the raster (extent x " + fmt(gt[0]) + ".." +
-                         fmt(gt[0] + sx * dx) + ", y " + fmt(gt[3] - sy * dy) + ".." + fmt(gt[3]) + ")");
-    }
-    out.ncols = c1 - c0 + 1;
-    out.nrows = r1 - r0 + 1;
-    out.x_left = gt[0] + c0 * dx;
-    out.y_top = gt[3] - r0 * dy;
-    out.cell_size = dx;
-    col_offset = c0;
-    row_offset = r0;
-    read_band(ds, c0, r0, out.ncols, out.nrows);
+/// Band 1 of `d` in the window (x_off, y_off, nx, ny) into out.z, with the validity of each pixel.
+void read_band(const std::string& path, GDALDatasetH d, int x_off, int y_off, int nx, int ny, Raster& out,
+               std::vector<unsigned char>& valid, GdalErrors& errs) {
+  GDALRasterBandH b = GDALGetRasterBand(d, 1);
+  out.z.assign(static_cast<size_t>(nx) * ny, 0.0);
+  if (GDALRasterIO(b, GF_Read, x_off, y_off, nx, ny, out.z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
+    throw InputError(path + ": cannot read the elevations (" + errs.last() + ")");
+  int has_nd = 0;
+  const double nd = GDALGetRasterNoDataValue(b, &has_nd);
+  valid.assign(out.z.size(), 1);
+  for (size_t i = 0; i < out.z.size(); ++i) {
+    const double v = out.z[i];
+    if (std::isnan(v) || (has_nd && (v == nd || (std::isnan(nd) && std::isnan(v))))) valid[i] = 0;
+    else if (!std::isfinite(v)) valid[i] = 0;
+    else if (std::fabs(v) > kMaxElevation)
+      throw InputError(path + ": pixel (column " + std::to_string(x_off + static_cast<long>(i % static_cast<size_t>(nx))) +
+                       ", row " + std::to_string(y_off + static_cast<long>(i / static_cast<size_t>(nx))) +
+                       ") holds " + sci(v) + ", not an elevation (more than 1e7 m from zero; a NODATA value not declared?)");
   }
-  if (reproject || rotated) trim_to_footprint(out, valid, path, note);
-  if (out.ncols < 2 || out.nrows < 2)
-    throw InputError(path + ": raster has " + std::to_string(out.ncols) + " x " + std::to_string(out.nrows) +
-                     " pixels; an OBT needs at least 2 x 2 (one cell)");
+}
 
+/// The warped (reprojected / resampled / cropped) grid.
+void read_warped(const std::string& path, GDALDatasetH ds, const double gt[6], int sx, int sy, const CrsChoice& k,
+                 const WarpPlan& w, const RasterReadOptions& opt, Raster& out, std::vector<unsigned char>& valid,
+                 GdalErrors& errs) {
+  const OGRSpatialReference& src_srs = k.src_srs;
+  const OGRSpatialReference& dst_srs = k.dst_srs;
+  const bool reproject = k.reproject, have_srs = k.have_srs, rotated = w.rotated;
+  const double cell = w.cell;
+  Dataset warped;
+  std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
+                                   "-tr", fmt(cell, 12), fmt(cell, 12)};
+  if (reproject || have_srs) {
+    args.push_back("-t_srs");
+    args.push_back(srs_wkt(dst_srs));
+  }
+  if (!opt.s_srs.empty()) {
+    args.push_back("-s_srs");
+    args.push_back(srs_wkt(src_srs));
+  }
+  if (!reproject && !rotated) {
+    // Same CRS, north-up: the new grid lies inside the input's area (no empty edge) and, with
+    // --crop, holds the pixels whose centres lie in the box.
+    const double xa = gt[0], xb = gt[0] + gt[1] * sx, ya = gt[3] + gt[5] * sy, yb = gt[3];
+    const auto te = resampled_extent(xa, ya, xb, yb, cell, opt.crop);
+    if (!(te[2] - te[0] >= 2 * cell - 1e-9 * cell && te[3] - te[1] >= 2 * cell - 1e-9 * cell))
+      throw InputError(path + ": resampled to " + fmt(cell, 6) + " m cells" + (opt.crop ? " and cropped" : "") +
+                       ", fewer than 2 x 2 pixels are left inside the raster (extent x " + fmt(xa) + ".." + fmt(xb) +
+                       ", y " + fmt(ya) + ".." + fmt(yb) + ")");
+    args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
+  } else if (opt.crop) {
+    // Reprojected or rotated: pixels whose centres lie in the box; the footprint is trimmed below.
+    const auto te = resampled_extent(-1e300, -1e300, 1e300, 1e300, cell, opt.crop);
+    args.insert(args.end(), {"-te", fmt(te[0], 9), fmt(te[1], 9), fmt(te[2], 9), fmt(te[3], 9)});
+  } else {
+    args.push_back("-tap");
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  GDALWarpAppOptions* wo = GDALWarpAppOptionsNew(argv.data(), nullptr);
+  if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
+  GDALDatasetH in[1] = {ds};
+  int usage_error = 0;
+  warped.reset(GDALWarp("", nullptr, 1, in, wo, &usage_error));
+  GDALWarpAppOptionsFree(wo);
+  if (!warped) throw InputError(path + ": reprojection/resampling failed (" + errs.last() + ")");
+  double wgt[6];
+  GDALGetGeoTransform(warped.get(), wgt);
+  out.ncols = GDALGetRasterXSize(warped.get());
+  out.nrows = GDALGetRasterYSize(warped.get());
+  out.x_left = wgt[0];
+  out.y_top = wgt[3];
+  out.cell_size = wgt[1];
+  read_band(path, warped.get(), 0, 0, out.ncols, out.nrows, out, valid, errs);
+}
+
+/// A window of whole input pixels (the crop: pixels whose centres lie in the closed box).
+void read_window(const std::string& path, GDALDatasetH ds, const double gt[6], int sx, int sy,
+                 const RasterReadOptions& opt, Raster& out, std::vector<unsigned char>& valid, long& col_offset,
+                 long& row_offset, GdalErrors& errs) {
+  const double dx = std::fabs(gt[1]), dy = std::fabs(gt[5]);
+  int c0 = 0, r0 = 0, c1 = sx - 1, r1 = sy - 1;
+  if (opt.crop) {
+    const auto& c = *opt.crop;
+    const double eps = 1e-6 * dx;
+    // pixel centres x = gt0 + (i + 0.5) dx inside [xmin, xmax]; y = gt3 - (j + 0.5) dy inside [ymin, ymax]
+    c0 = std::max(0, static_cast<int>(std::ceil((c[0] - gt[0]) / dx - 0.5 - eps)));
+    c1 = std::min(sx - 1, static_cast<int>(std::floor((c[2] - gt[0]) / dx - 0.5 + eps)));
+    r0 = std::max(0, static_cast<int>(std::ceil((gt[3] - c[3]) / dy - 0.5 - eps)));
+    r1 = std::min(sy - 1, static_cast<int>(std::floor((gt[3] - c[1]) / dy - 0.5 + eps)));
+    if (c1 - c0 < 1 || r1 - r0 < 1)
+      throw InputError(path + ": --crop " + fmt(c[0]) + " " + fmt(c[1]) + " " + fmt(c[2]) + " " + fmt(c[3]) +
+                       " keeps fewer than 2 x 2 pixel centres of the raster (extent x " + fmt(gt[0]) + ".." +
+                       fmt(gt[0] + sx * dx) + ", y " + fmt(gt[3] - sy * dy) + ".." + fmt(gt[3]) + ")");
+  }
+  out.ncols = c1 - c0 + 1;
+  out.nrows = r1 - r0 + 1;
+  out.x_left = gt[0] + c0 * dx;
+  out.y_top = gt[3] - r0 * dy;
+  out.cell_size = dx;
+  col_offset = c0;
+  row_offset = r0;
+  read_band(path, ds, c0, r0, out.ncols, out.nrows, out, valid, errs);
+}
+
+/// NODATA holes: filled (--fill-nodata) or refused with the first one, named by line for ASCII grids.
+void fill_or_refuse_holes(const std::string& path, const RasterReadOptions& opt, bool warp, const AsciiLayout& layout,
+                          long col_offset, long row_offset, Raster& out, std::vector<unsigned char>& valid,
+                          GdalErrors& errs, const Note& note) {
   Holes holes = find_holes(out.z, valid);
   if (holes.count > 0 && opt.fill_nodata) {
     if (holes.count == static_cast<long long>(out.z.size())) throw InputError(path + ": every pixel is NODATA");
@@ -678,6 +708,49 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
       throw input_error(path, layout.first_data_line + row + row_offset, what);
     throw InputError(path + ": " + what);
   }
+}
+
+}  // namespace
+
+Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw InputError(path + ": is a directory, not a raster file");
+  gdal_init();
+  GdalErrors errs;
+  const Note note = [&](const std::string& s) {
+    if (notes) notes->push_back(s);
+  };
+  if (!file_exists(path)) throw InputError(path + ": no such file");
+  check_read_options(opt);
+  const AsciiLayout layout = prevalidate_ascii(path);
+
+  Dataset src(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
+  GDALDatasetH ds = src.get();
+  if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
+  if (GDALGetRasterCount(ds) > 1)
+    note(path + ": " + std::to_string(GDALGetRasterCount(ds)) + " bands, using band 1 as elevation");
+  double gt[6];
+  if (GDALGetGeoTransform(ds, gt) != CE_None)
+    throw InputError(path + ": no georeferencing (cell size and position unknown)");
+  const int sx = GDALGetRasterXSize(ds), sy = GDALGetRasterYSize(ds);
+
+  const CrsChoice k = choose_crs(path, ds, gt, sx, sy, opt, note);
+  const WarpPlan w = plan_warp(path, ds, gt, k, opt, errs, note);
+
+  Raster out;
+  out.crs_wkt = k.have_srs || k.reproject ? srs_wkt(k.dst_srs) : std::string();
+  std::vector<unsigned char> valid;
+  long row_offset = 0, col_offset = 0;  // of the output in the input grid (no warp only)
+  if (w.warp)
+    read_warped(path, ds, gt, sx, sy, k, w, opt, out, valid, errs);
+  else
+    read_window(path, ds, gt, sx, sy, opt, out, valid, col_offset, row_offset, errs);
+  if (k.reproject || w.rotated) trim_to_footprint(out, valid, path, note);
+  if (out.ncols < 2 || out.nrows < 2)
+    throw InputError(path + ": raster has " + std::to_string(out.ncols) + " x " + std::to_string(out.nrows) +
+                     " pixels; an OBT needs at least 2 x 2 (one cell)");
+  fill_or_refuse_holes(path, opt, w.warp, layout, col_offset, row_offset, out, valid, errs, note);
   return out;
 }
 

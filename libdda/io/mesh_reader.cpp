@@ -160,35 +160,41 @@ bool ignored_obj_statement(std::string_view k) {
   return false;
 }
 
-Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
-  check_no_nul(text, name);
-  Mesh mesh;
-  mesh.source = name;
-  mesh.y_up = y_up;
-  mesh.relative_precision = std::numeric_limits<double>::epsilon();
-  mesh.header_grid = header_grid_of(text, name);
+// parse_obj in named phases (issue 9): size the arrays, read the statements, recover floats,
+// split into objects (each with the vertices it uses, in file order).
+namespace {
 
+/// What the statements hold before objects are split: global vertices (file numbering) and faces.
+struct ObjStatements {
   std::vector<Vec3> verts;
-  std::vector<RawObject> raw(1);
-  {
-    // Count "v " and "f " lines first (a fast scan) so that the big arrays are allocated once.
-    size_t nv = 0, nfc = 0;
-    for (size_t i = 0; i < text.size();) {
-      const char c = text[i];
-      if (i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
-        nv += c == 'v';
-        nfc += c == 'f';
-      }
-      const size_t e = text.find('\n', i);
-      if (e == std::string_view::npos) break;
-      i = e + 1;
+  std::vector<int> vertex_line;  // line of file vertex n at [n - 1]
+  std::vector<RawObject> raw = std::vector<RawObject>(1);
+};
+
+/// Counts "v " and "f " lines first (a fast scan) so that the big arrays are allocated once.
+void reserve_for(std::string_view text, ObjStatements& st) {
+  size_t nv = 0, nfc = 0;
+  for (size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (i + 1 < text.size() && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+      nv += c == 'v';
+      nfc += c == 'f';
     }
-    verts.reserve(nv);
-    mesh.vertex_line.reserve(nv);
-    raw.back().verts.reserve(3 * nfc);
-    raw.back().offsets.reserve(nfc + 1);
-    raw.back().lines.reserve(nfc);
+    const size_t e = text.find('\n', i);
+    if (e == std::string_view::npos) break;
+    i = e + 1;
   }
+  st.verts.reserve(nv);
+  st.vertex_line.reserve(nv);
+  st.raw.back().verts.reserve(3 * nfc);
+  st.raw.back().offsets.reserve(nfc + 1);
+  st.raw.back().lines.reserve(nfc);
+}
+
+/// Reads every statement: v, f, o, g, usemtl; ignored ones skipped, anything else refused.
+void read_statements(std::string_view text, const std::string& name, ObjStatements& st) {
+  std::vector<Vec3>& verts = st.verts;
+  std::vector<RawObject>& raw = st.raw;
   std::string current_material;
   bool named_by_o = false;
   const char* p = text.data();
@@ -237,7 +243,7 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
       if (!std::isfinite(c[0]) || !std::isfinite(c[1]) || !std::isfinite(c[2]))
         throw input_error(name, line, "vertex coordinate is not a finite number");
       verts.emplace_back(c[0], c[1], c[2]);
-      mesh.vertex_line.push_back(line);
+      st.vertex_line.push_back(line);
     } else if (key == "f") {
       face.clear();
       while (true) {
@@ -274,13 +280,10 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
     }
     // vt, vn, vp, s, mtllib, l, p, curves: not geometry we use.
   }
+}
 
-  if (float_written(verts)) {
-    for (Vec3& v : verts) v = v.cast<float>().cast<double>();
-    mesh.relative_precision = std::numeric_limits<float>::epsilon();
-  }
-  for (size_t i = 0; i < verts.size(); ++i) verts[i] = from_file(verts[i], y_up);
-
+/// One MeshObject per object with faces: the vertices it uses, in file order, numbered as in the file.
+void split_objects(std::vector<Vec3>& verts, std::vector<RawObject>& raw, Mesh& mesh) {
   // Per object: the vertices it uses, in file order.
   const size_t nonempty = static_cast<size_t>(std::count_if(raw.begin(), raw.end(), [](const RawObject& r) { return r.offsets.size() > 1; }));
   std::vector<int> local(verts.size(), -1);
@@ -320,6 +323,29 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
     for (int g : used) local[static_cast<size_t>(g)] = -1;
     mesh.objects.push_back(std::move(o));
   }
+}
+
+}  // namespace
+
+Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
+  check_no_nul(text, name);
+  Mesh mesh;
+  mesh.source = name;
+  mesh.y_up = y_up;
+  mesh.relative_precision = std::numeric_limits<double>::epsilon();
+  mesh.header_grid = header_grid_of(text, name);
+
+  ObjStatements st;
+  reserve_for(text, st);
+  read_statements(text, name, st);
+  mesh.vertex_line = std::move(st.vertex_line);
+  std::vector<Vec3>& verts = st.verts;
+  if (float_written(verts)) {
+    for (Vec3& v : verts) v = v.cast<float>().cast<double>();
+    mesh.relative_precision = std::numeric_limits<float>::epsilon();
+  }
+  for (size_t i = 0; i < verts.size(); ++i) verts[i] = from_file(verts[i], y_up);
+  split_objects(verts, st.raw, mesh);
   return mesh;
 }
 

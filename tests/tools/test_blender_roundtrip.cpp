@@ -130,7 +130,7 @@ TEST_CASE("blender: the reproduced transform moves z by up to 1.3e-5 m, as the i
   CHECK(zb[zb.size() - 4] == -36.10001);
 }
 
-TEST_CASE("blender: a default import + export is accepted by the default reader; grid, base, top come back",
+TEST_CASE("blender: a default import + export is accepted by the default reader: grid, base, top come back",
           "[obj2blk][blender]") {
   const fs::path d = dda_test::scratch_dir("blender_rt");
   const Terrain t = local_terrain();
@@ -180,7 +180,7 @@ TEST_CASE("blender: a default import + export is accepted by the default reader;
   CHECK(r.exit_code == 0);
 }
 
-TEST_CASE("blender: an edit in z shows exactly; a top vertex moved in xy is named by its index in the edited file",
+TEST_CASE("blender: an edit in z shows exactly and a top vertex moved in xy is named by its index in the edited file",
           "[obj2blk][blender]") {
   const fs::path d = dda_test::scratch_dir("blender_edit");
   const Terrain t = local_terrain();

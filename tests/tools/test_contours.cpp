@@ -139,7 +139,7 @@ TEST_CASE("contours2dem: one-line errors, exit codes, no output", "[contours]") 
   CHECK(exists(tmp / "z.prj"));
 }
 
-TEST_CASE("contours2dem: 2-D contours without --attr are refused listing the attributes; an empty --attr value is "
+TEST_CASE("contours2dem: 2-D contours without --attr are refused listing the attributes and an empty --attr value is "
           "a usage error, not an 'extra argument'", "[contours]") {
   TempDir tmp;
   const std::string tool = src("scripts/contours2dem.sh");

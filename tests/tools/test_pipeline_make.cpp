@@ -42,7 +42,7 @@ fs::file_time_type mtime(const fs::path& p) { return fs::last_write_time(p); }
 
 }  // namespace
 
-TEST_CASE("pipeline make: a later stage's option re-runs only that stage; an edited terrain.obj is kept as "
+TEST_CASE("pipeline make: a later stage's option re-runs only that stage and an edited terrain.obj is kept as "
           "terrain.obj.edited", "[pipeline]") {
   const fs::path d = dda_test::scratch_dir("make_stamps");
   const fs::path out = d / "out";

@@ -48,7 +48,7 @@ RasterSample sample_raster_at_vertices(const std::string& path, const std::strin
   if (::stat(path.c_str(), &st) != 0) throw InputError(path + ": no such file");
   GdalDataset src = gdal_open(path, GDAL_OF_RASTER);
   if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
-  GDALDatasetH ds = GDALDataset::ToHandle(src.get());
+  GDALDatasetH ds = gdal_handle(src);
   if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
   double gt[6];
   if (GDALGetGeoTransform(ds, gt) != CE_None) throw InputError(path + ": no georeferencing (position of the slip surface unknown)");
@@ -116,15 +116,7 @@ RasterSample sample_raster_at_vertices(const std::string& path, const std::strin
     args.push_back("-et");  // transform every pixel exactly (the default approximates to 1/8 pixel)
     args.push_back("0");
   }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  GDALWarpAppOptions* wo = GDALWarpAppOptionsNew(argv.data(), nullptr);
-  if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
-  GDALDatasetH in[1] = {ds};
-  int usage_error = 0;
-  GdalDataset warped(GDALDataset::FromHandle(GDALWarp("", nullptr, 1, in, wo, &usage_error)));
-  GDALWarpAppOptionsFree(wo);
+  GdalDataset warped = gdal_warp(ds, args);
   if (!warped) throw InputError(path + ": cannot warp the slip surface onto the DEM's grid (" + errs.last() + ")");
   std::vector<double> z(static_cast<size_t>(nx) * ny);
   if (GDALRasterIO(GDALRasterBand::ToHandle(warped->GetRasterBand(1)), GF_Read, 0, 0, nx, ny, z.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)

@@ -24,47 +24,12 @@
 
 #include "util/atomic_file.h"
 #include "util/error.h"
+#include "util/gdal.h"
 #include "util/text_check.h"
 
 namespace dda {
 
 namespace {
-
-void gdal_init() {
-  static std::once_flag once;
-  std::call_once(once, [] { GDALAllRegister(); });
-}
-
-/// Collects GDAL error messages instead of printing them; restores the previous handler.
-class GdalErrors {
- public:
-  GdalErrors() { CPLPushErrorHandlerEx(&GdalErrors::handler, this); }
-  ~GdalErrors() { CPLPopErrorHandler(); }
-  GdalErrors(const GdalErrors&) = delete;
-  GdalErrors& operator=(const GdalErrors&) = delete;
-  /// The last failure message (one line), or `fallback`.
-  std::string last(const std::string& fallback = "unknown GDAL error") const {
-    return last_.empty() ? fallback : last_;
-  }
-
- private:
-  static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char* msg) {
-    auto* self = static_cast<GdalErrors*>(CPLGetErrorHandlerUserData());
-    if (self && cls >= CE_Failure && msg) {
-      std::string m(msg);
-      std::replace(m.begin(), m.end(), '\n', ' ');
-      self->last_ = m;
-    }
-  }
-  std::string last_;
-};
-
-struct DatasetCloser {
-  void operator()(void* ds) const {
-    if (ds) GDALClose(static_cast<GDALDatasetH>(ds));
-  }
-};
-using Dataset = std::unique_ptr<void, DatasetCloser>;
 
 std::string one_line(std::string s) {
   std::string out;
@@ -414,7 +379,7 @@ bool looks_like_ascii_grid(const std::string& text) {
 }
 
 std::string crs_to_wkt(const std::string& user_input) {
-  gdal_init();
+  gdal_register();
   GdalErrors errs;
   OGRSpatialReference srs;
   if (srs.SetFromUserInput(user_input.c_str()) != OGRERR_NONE)
@@ -588,7 +553,7 @@ void read_warped(const std::string& path, GDALDatasetH ds, const double gt[6], i
   const OGRSpatialReference& dst_srs = k.dst_srs;
   const bool reproject = k.reproject, have_srs = k.have_srs, rotated = w.rotated;
   const double cell = w.cell;
-  Dataset warped;
+  GdalDataset warped;
   std::vector<std::string> args = {"-of", "MEM", "-ot", "Float64", "-r", opt.resampling, "-dstnodata", "nan",
                                    "-tr", fmt(cell, 12), fmt(cell, 12)};
   if (reproject || have_srs) {
@@ -616,24 +581,16 @@ void read_warped(const std::string& path, GDALDatasetH ds, const double gt[6], i
   } else {
     args.push_back("-tap");
   }
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  GDALWarpAppOptions* wo = GDALWarpAppOptionsNew(argv.data(), nullptr);
-  if (!wo) throw InputError(path + ": bad warp options (" + errs.last() + ")");
-  GDALDatasetH in[1] = {ds};
-  int usage_error = 0;
-  warped.reset(GDALWarp("", nullptr, 1, in, wo, &usage_error));
-  GDALWarpAppOptionsFree(wo);
+  warped = gdal_warp(ds, args);
   if (!warped) throw InputError(path + ": reprojection/resampling failed (" + errs.last() + ")");
   double wgt[6];
-  GDALGetGeoTransform(warped.get(), wgt);
-  out.ncols = GDALGetRasterXSize(warped.get());
-  out.nrows = GDALGetRasterYSize(warped.get());
+  GDALGetGeoTransform(gdal_handle(warped), wgt);
+  out.ncols = GDALGetRasterXSize(gdal_handle(warped));
+  out.nrows = GDALGetRasterYSize(gdal_handle(warped));
   out.x_left = wgt[0];
   out.y_top = wgt[3];
   out.cell_size = wgt[1];
-  read_band(path, warped.get(), 0, 0, out.ncols, out.nrows, out, valid, errs);
+  read_band(path, gdal_handle(warped), 0, 0, out.ncols, out.nrows, out, valid, errs);
 }
 
 /// A window of whole input pixels (the crop: pixels whose centres lie in the closed box).
@@ -673,10 +630,10 @@ void fill_or_refuse_holes(const std::string& path, const RasterReadOptions& opt,
   if (holes.count > 0 && opt.fill_nodata) {
     if (holes.count == static_cast<long long>(out.z.size())) throw InputError(path + ": every pixel is NODATA");
     GDALDriverH mem = GDALGetDriverByName("MEM");
-    Dataset tmp(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Float64, nullptr));
-    Dataset mask(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Byte, nullptr));
+    GdalDataset tmp = gdal_adopt(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Float64, nullptr));
+    GdalDataset mask = gdal_adopt(GDALCreate(mem, "", out.ncols, out.nrows, 1, GDT_Byte, nullptr));
     if (!tmp || !mask) throw InputError(path + ": out of memory for --fill-nodata");
-    GDALRasterBandH tb = GDALGetRasterBand(tmp.get(), 1), mb = GDALGetRasterBand(mask.get(), 1);
+    GDALRasterBandH tb = GDALGetRasterBand(gdal_handle(tmp), 1), mb = GDALGetRasterBand(gdal_handle(mask), 1);
     if (GDALRasterIO(tb, GF_Write, 0, 0, out.ncols, out.nrows, out.z.data(), out.ncols, out.nrows, GDT_Float64, 0, 0) != CE_None ||
         GDALRasterIO(mb, GF_Write, 0, 0, out.ncols, out.nrows, valid.data(), out.ncols, out.nrows, GDT_Byte, 0, 0) != CE_None)
       throw InputError(path + ": --fill-nodata failed (" + errs.last() + ")");
@@ -715,7 +672,7 @@ void fill_or_refuse_holes(const std::string& path, const RasterReadOptions& opt,
 Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
   if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
     throw InputError(path + ": is a directory, not a raster file");
-  gdal_init();
+  gdal_register();
   GdalErrors errs;
   const Note note = [&](const std::string& s) {
     if (notes) notes->push_back(s);
@@ -724,9 +681,9 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
   check_read_options(opt);
   const AsciiLayout layout = prevalidate_ascii(path);
 
-  Dataset src(GDALOpenEx(path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  GdalDataset src = gdal_open(path, GDAL_OF_RASTER);
   if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
-  GDALDatasetH ds = src.get();
+  GDALDatasetH ds = gdal_handle(src);
   if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");
   if (GDALGetRasterCount(ds) > 1)
     note(path + ": " + std::to_string(GDALGetRasterCount(ds)) + " bands, using band 1 as elevation");
@@ -755,7 +712,7 @@ Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::v
 }
 
 void write_raster(const Raster& r, const std::string& path, const std::string& driver_name, double nodata) {
-  gdal_init();
+  gdal_register();
   GdalErrors errs;
   std::string drv = driver_name;
   if (drv.empty()) {
@@ -768,12 +725,12 @@ void write_raster(const Raster& r, const std::string& path, const std::string& d
   GDALDriverH d = GDALGetDriverByName(drv.c_str());
   if (!d) throw InputError(path + ": GDAL driver " + drv + " not available");
   GDALDriverH mem = GDALGetDriverByName("MEM");
-  Dataset m(GDALCreate(mem, "", r.ncols, r.nrows, 1, GDT_Float64, nullptr));
+  GdalDataset m = gdal_adopt(GDALCreate(mem, "", r.ncols, r.nrows, 1, GDT_Float64, nullptr));
   if (!m) throw InputError(path + ": out of memory");
   double gt[6] = {r.x_left, r.cell_size, 0, r.y_top, 0, -r.cell_size};
-  GDALSetGeoTransform(m.get(), gt);
-  if (!r.crs_wkt.empty()) GDALSetProjection(m.get(), r.crs_wkt.c_str());
-  GDALRasterBandH b = GDALGetRasterBand(m.get(), 1);
+  GDALSetGeoTransform(gdal_handle(m), gt);
+  if (!r.crs_wkt.empty()) GDALSetProjection(gdal_handle(m), r.crs_wkt.c_str());
+  GDALRasterBandH b = GDALGetRasterBand(gdal_handle(m), 1);
   GDALSetRasterNoDataValue(b, nodata);
   if (!r.description.empty()) GDALSetDescription(b, r.description.c_str());
   if (!r.unit.empty()) GDALSetRasterUnitType(b, r.unit.c_str());
@@ -787,7 +744,7 @@ void write_raster(const Raster& r, const std::string& path, const std::string& d
   char** co = nullptr;
   if (drv == "GTiff") co = CSLSetNameValue(co, "COMPRESS", "DEFLATE");
   if (drv == "AAIGrid") co = CSLSetNameValue(co, "SIGNIFICANT_DIGITS", "10");
-  Dataset o(GDALCreateCopy(d, files.temporary().c_str(), m.get(), FALSE, co, nullptr, nullptr));
+  GdalDataset o = gdal_adopt(GDALCreateCopy(d, files.temporary().c_str(), gdal_handle(m), FALSE, co, nullptr, nullptr));
   CSLDestroy(co);
   if (!o) {
     GDALDeleteDataset(d, files.temporary().c_str());

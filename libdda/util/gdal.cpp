@@ -1,6 +1,7 @@
 #include "util/gdal.h"
 
 #include <algorithm>
+#include <gdal_utils.h>
 #include <mutex>
 
 namespace dda {
@@ -32,6 +33,19 @@ GdalDataset gdal_open(const std::string& path, unsigned flags) {
   gdal_register();
   return GdalDataset(GDALDataset::FromHandle(
       GDALOpenEx(path.c_str(), flags | GDAL_OF_READONLY, nullptr, nullptr, nullptr)));
+}
+
+GdalDataset gdal_warp(GDALDatasetH src, std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  GDALWarpAppOptions* options = GDALWarpAppOptionsNew(argv.data(), nullptr);
+  if (!options) return nullptr;
+  GDALDatasetH in[1] = {src};
+  int usage_error = 0;
+  GdalDataset out = gdal_adopt(GDALWarp("", nullptr, 1, in, options, &usage_error));
+  GDALWarpAppOptionsFree(options);
+  return out;
 }
 
 }  // namespace dda

@@ -4,6 +4,7 @@
 // quote them.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <gdal_priv.h>
 
@@ -33,8 +34,17 @@ struct GdalDatasetCloser {
 /// An open dataset, closed (and, for a writer, flushed) when it goes out of scope.
 using GdalDataset = std::unique_ptr<GDALDataset, GdalDatasetCloser>;
 
+/// Owns a dataset that GDAL's C API returned (GDALCreate, GDALWarp, ...).
+inline GdalDataset gdal_adopt(GDALDatasetH h) { return GdalDataset(GDALDataset::FromHandle(h)); }
+/// The C API handle of an owned dataset.
+inline GDALDatasetH gdal_handle(const GdalDataset& d) { return GDALDataset::ToHandle(d.get()); }
+
 /// GDALOpenEx with `flags` (GDAL_OF_RASTER / GDAL_OF_VECTOR, ...), read-only; null if GDAL cannot
 /// open it (the reason is in an active GdalErrors). Registers the drivers first.
 GdalDataset gdal_open(const std::string& path, unsigned flags);
+
+/// gdalwarp of `src` with command-line `args` (e.g. {"-of", "MEM", "-te", ...}); null if GDAL
+/// refuses the options or the warp fails (the reason is in an active GdalErrors).
+GdalDataset gdal_warp(GDALDatasetH src, std::vector<std::string> args);
 
 }  // namespace dda

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "io/grid_sidecar.h"
-#include "io/obj_blocks.h"
+#include "terrain/obj_blocks.h"
 #include "io/obj_terrain_writer.h"
 #include "../tool_test_util.h"
 #include "util/error.h"

@@ -15,7 +15,7 @@ struct RunControl {
   // time stepping
   TimeStepRule time_step_rule = TimeStepRule::Fixed;
   double time_step = 5e-4;              // s: the step (fixed) or the largest step (automatic)
-  double min_time_step = 0;             // s: give up below this; 0 = time_step * 1e-6
+  double min_time_step = 0;             // s: no cut below this (the step is accepted, marked forced); 0 = time_step * 1e-3
   double max_displacement_ratio = 0.01; // largest vertex displacement per step / block size
   double time_step_growth = 1.1;        // dt *= this per accepted step after a cut, up to time_step
   double time_step_cut = 3;             // dt /= this when a step is redone

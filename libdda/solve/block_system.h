@@ -50,9 +50,9 @@ class Solver {
   /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls or the matrix is
   /// not SPD. A system without off-diagonal blocks is solved block by block (either kind).
   /// CHOLMOD's symbolic analysis is reused while the set of (i, j) block pairs is unchanged; the
-  /// block-Jacobi preconditioner keeps the Cholesky factor of every diagonal block that is
-  /// bitwise unchanged (e.g. blocks whose contacts kept their states in an open-close iteration)
-  /// and refactors only the others. Throws std::runtime_error if the
+  /// block-Jacobi preconditioner keeps the inverse of every diagonal block that changed by at
+  /// most 1e-3 in Jacobi scale since it was made (bitwise unchanged when the preconditioner is the
+  /// solve itself, a system without off-diagonal blocks) and refactors only the others. Throws std::runtime_error if the
   /// matrix is not positive definite (a DDA matrix always is: inertia is SPD, the rest PSD).
   Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
   /// y = K x using the block structure (no sparse matrix).

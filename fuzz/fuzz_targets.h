@@ -17,6 +17,7 @@
 #include "io/grid_sidecar.h"
 #include "io/mesh_reader.h"
 #include "terrain/obj_blocks.h"
+#include "io/ascii_grid.h"
 #include "io/raster.h"
 #include "io/results_reader.h"
 #include "io/run_control.h"

@@ -49,13 +49,6 @@ struct Raster {
 Raster read_raster(const std::string& path, const RasterReadOptions& options,
                    std::vector<std::string>* notes = nullptr);
 
-/// Strict check of ESRI ASCII grid text: header keywords and values, exactly ncols x nrows finite
-/// numbers, and one-row-per-line layouts agreeing with ncols. Throws InputError "name:line: what".
-void validate_ascii_grid(const std::string& text, const std::string& name);
-
-/// True if the text starts like an ESRI ASCII grid header (first word ncols/nrows/xll.../cellsize).
-bool looks_like_ascii_grid(const std::string& text);
-
 /// Writes a raster with a GDAL driver ("AAIGrid", "GTiff", ...) chosen from the extension when
 /// `driver` is empty (.asc -> AAIGrid, .tif/.tiff -> GTiff). Atomic (temporary + rename).
 void write_raster(const Raster& r, const std::string& path, const std::string& driver = "",

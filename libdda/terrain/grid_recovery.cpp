@@ -1,3 +1,6 @@
+// Recovering the OBT grid from a terrain mesh (terrain/grid_recovery.h). One concept over ~500
+// lines: every phase below serves that single judgement of a re-saved mesh (which faces are top,
+// walls and base; which lattice; whether float32 noise or an edit moved the vertices).
 #include "terrain/grid_recovery.h"
 
 #include <algorithm>

@@ -12,6 +12,7 @@
 #include "io/mesh_reader.h"
 #include "terrain/obj_blocks.h"
 #include "io/obj_terrain_writer.h"
+#include "io/ascii_grid.h"
 #include "io/raster.h"
 #include "io/run_control.h"
 #include "model/obt_grid.h"

@@ -44,5 +44,8 @@ add_test(NAME "structure: libdda folders include only downwards"
   COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME "structure: names cited in docs exist in the code"
   COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_doc_names.py ${PROJECT_SOURCE_DIR})
+add_test(NAME "structure: files over 500 lines say why they are one concept"
+  COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_file_sizes.py ${PROJECT_SOURCE_DIR})
 set_tests_properties("structure: libdda folders include only downwards" "structure: names cited in docs exist in the code"
+  "structure: files over 500 lines say why they are one concept"
   PROPERTIES LABELS "structure;nosan")

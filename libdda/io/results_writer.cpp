@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <sys/stat.h>
 
 #include "util/atomic_file.h"
@@ -49,6 +50,16 @@ ResultsWriter::ResultsWriter(const std::string& path) : path_(path) {
   }
 }
 
+ResultsWriter::ResultsWriter(const std::string& path, std::uint64_t length) : path_(path), bytes_(length) {
+  std::error_code ec;
+  std::filesystem::resize_file(path, length, ec);
+  if (ec) throw InputError(path + ": cannot cut the results file back to " + std::to_string(length) + " bytes (" + ec.message() + ")");
+  out_.open(path, std::ios::binary | std::ios::in | std::ios::out);
+  if (out_) out_.seekp(0, std::ios::end);
+  if (!out_ || static_cast<std::uint64_t>(out_.tellp()) != length)
+    throw InputError(path + ": cannot open the results file to continue it");
+}
+
 ResultsWriter::~ResultsWriter() {
   if (!tmp_.empty()) {
     out_.close();
@@ -71,8 +82,15 @@ void ResultsWriter::publish() {
 
 void ResultsWriter::line(const std::string& s, bool flush) {
   out_ << s << '\n';
+  bytes_ += s.size() + 1;
   if (flush) out_.flush();
   if (!out_) throw InputError(path_ + ": write error (disk full?)");
+}
+
+std::uint64_t ResultsWriter::flush() {
+  out_.flush();
+  if (!out_) throw InputError(path_ + ": write error (disk full?)");
+  return bytes_;
 }
 
 void ResultsWriter::warning(const RunWarning& w) {
@@ -86,7 +104,7 @@ void ResultsWriter::warning(const RunWarning& w) {
   line(j.dump(), true);
 }
 
-void ResultsWriter::header(const Simulation& sim, const std::string& scene_file, const std::string& control_file) {
+std::string ResultsWriter::header(const Simulation& sim, const std::string& scene_file, const std::string& control_file) {
   const Scene& sc = sim.scene();
   json h;
   h["type"] = "header";
@@ -137,7 +155,9 @@ void ResultsWriter::header(const Simulation& sim, const std::string& scene_file,
   json mp = json::array();
   for (const auto& m : sc.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});
   h["measured_points"] = mp;
-  line(h.dump(), true);
+  std::string text = h.dump();
+  line(text, true);
+  return text;
 }
 
 void ResultsWriter::step(const StepReport& r) {

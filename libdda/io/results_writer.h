@@ -6,6 +6,7 @@
 // An existing file of that name (the partial results of an earlier run, say) is not truncated at
 // once: the lines go to "<path>.tmp.<pid>" until publish() renames it onto the path (dda-run does
 // so after the first step, or when the run ends); destroyed unpublished, the temporary is removed.
+#include <cstdint>
 #include <fstream>
 #include <string>
 
@@ -19,6 +20,10 @@ class ResultsWriter {
   /// Creates the temporary (or opens a device such as /dev/null directly); throws InputError if
   /// it cannot be opened.
   explicit ResultsWriter(const std::string& path);
+  /// Continues the results file at `path` (a run restarted from a checkpoint): truncates it to
+  /// `length` bytes (what the run had written at the checkpoint) and writes on from there,
+  /// directly (published). The caller has checked the file (io/checkpoint.h check_results_for_resume).
+  ResultsWriter(const std::string& path, std::uint64_t length);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
@@ -26,7 +31,8 @@ class ResultsWriter {
   void publish();
   bool published() const { return tmp_.empty(); }
   /// Scene summary (blocks with faces and start vertices, terrain grid), run control, settings.
-  void header(const Simulation& sim, const std::string& scene_file, const std::string& control_file);
+  /// Returns the line written (without its newline).
+  std::string header(const Simulation& sim, const std::string& scene_file, const std::string& control_file);
   void step(const StepReport& r);
   /// One output time; vertices of every block if `with_vertices`.
   void frame(const Simulation& sim, long frame_number, bool with_vertices);
@@ -35,12 +41,15 @@ class ResultsWriter {
   /// Last line: status "complete", "interrupted" or "failed: ...", wall-clock seconds.
   void finish(const Simulation& sim, const std::string& status, double wall_seconds);
   const std::string& path() const { return path_; }
+  /// Flushes every line written so far and returns the file's length (bytes), for a checkpoint.
+  std::uint64_t flush();
 
  private:
   void line(const std::string& s, bool flush);
   std::string path_, tmp_;  // tmp_ empty once published (or when writing a device directly)
   std::ofstream out_;
   int slot_ = -1;           // signal-cleanup slot of tmp_
+  std::uint64_t bytes_ = 0;  // length of the file: lines written (and the part kept on resuming)
 };
 
 }  // namespace dda

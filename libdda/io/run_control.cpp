@@ -41,6 +41,13 @@ std::string fmt(double v) {
   return s.str();
 }
 
+std::string short_num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
 // What can run (docs/run-control.md, "Ranges").
 constexpr double kMaxTimeStep = 10;      // s
 constexpr double kMaxEndTime = 1e8;      // s (3 years)
@@ -166,6 +173,24 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     rc.vertices_every = static_cast<int>(v);
   }};
 
+  keys["checkpoint_interval"] = Key{1, 2, [&](const Args& a, long line) {
+    // N or "N steps": every N accepted steps; "T s": every T seconds of simulated time.
+    const std::string unit = a.size() == 2 ? a[1] : "steps";
+    if (unit == "s") {
+      const double v = num(a, line, "checkpoint_interval", 0);
+      if (!(v > 0) || v > kMaxEndTime)
+        throw input_error(name, line, "checkpoint_interval must be in (0, " + fmt(kMaxEndTime) + "] s (got " + excerpt(a[0]) + ")");
+      rc.checkpoint_time = v;
+    } else if (unit == "steps" || unit == "step") {
+      const long v = parse_count(a[0], name, line, "checkpoint_interval");
+      if (v < 1 || v > kMaxSteps)
+        throw input_error(name, line, "checkpoint_interval must be in [1, " + fmt(kMaxSteps) + "] steps (got " + excerpt(a[0]) + ")");
+      rc.checkpoint_steps = v;
+    } else {
+      throw input_error(name, line, "checkpoint_interval: the unit must be 'steps' or 's' (got " + excerpt(unit) + ")");
+    }
+  }};
+
   std::set<std::string> seen;
   std::istringstream in(text);
   std::string raw;
@@ -188,7 +213,9 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
                                              ? " to " + std::to_string(it->second.nargs_max) : std::string()) +
                                         " value(s), got " + std::to_string(args.size()));
     it->second.set(args, line);
+    rc.key_lines[key] = line;
   }
+  rc.source = name;
   if (rc.min_time_step > rc.time_step)
     throw InputError(name + ": min_time_step (" + fmt(rc.min_time_step) + " s) is longer than time_step (" +
                      fmt(rc.time_step) + " s)");
@@ -196,6 +223,13 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     throw InputError(name + ": give either steps or end_time, not both");
   if (!seen.count("steps") && !seen.count("end_time"))
     throw InputError(name + ": the run length is missing: add 'steps N' or 'end_time SECONDS'");
+  // time_step is the longest step: end_time / time_step is the fewest steps the run takes.
+  if (rc.end_time > 0 && rc.end_time / rc.time_step > kMaxSteps)
+    throw input_error(name, rc.key_lines["end_time"],
+                      "end_time " + short_num(rc.end_time) + " s takes at least " +
+                          short_num(std::ceil(rc.end_time / rc.time_step)) + " steps of time_step " +
+                          short_num(rc.time_step) + " s; at most " + short_num(kMaxSteps) +
+                          " steps can run (end_time <= " + short_num(kMaxSteps * rc.time_step) + " s)");
   return rc;
 }
 
@@ -230,6 +264,8 @@ std::string format_run_control(const RunControl& rc) {
   o << "output_interval " << rc.output_interval << "\n";
   if (rc.output_time_interval > 0) o << "output_time_interval " << fmt(rc.output_time_interval) << "\n";
   o << "vertices_every " << rc.vertices_every << "\n";
+  if (rc.checkpoint_steps > 0) o << "checkpoint_interval " << rc.checkpoint_steps << "\n";
+  if (rc.checkpoint_time > 0) o << "checkpoint_interval " << fmt(rc.checkpoint_time) << " s\n";
   return o.str();
 }
 

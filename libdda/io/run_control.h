@@ -2,6 +2,7 @@
 // Run control: how a simulation is run (time step, duration, gravity, contact and solver
 // settings, output). Plain `key value` text, '#' starts a comment; docs/run-control.md lists every
 // key with its default. Defaults live in one place: the member initialisers below.
+#include <map>
 #include <string>
 
 #include "geom/polyhedron.h"
@@ -17,7 +18,7 @@ struct RunControl {
   // time stepping
   TimeStepRule time_step_rule = TimeStepRule::Fixed;
   double time_step = 5e-4;              // s: the step (fixed) or the largest step (automatic)
-  double min_time_step = 0;             // s: give up below this; 0 = time_step * 1e-6
+  double min_time_step = 0;             // s: give up below this; 0 = time_step * 1e-3
   double max_displacement_ratio = 0.01; // largest vertex displacement per step / block size
   double time_step_growth = 1.1;        // dt *= this per accepted step after a cut, up to time_step
   double time_step_cut = 3;             // dt /= this when a step is redone
@@ -44,6 +45,13 @@ struct RunControl {
   long output_interval = 100;           // steps between result frames (0 = only first and last)
   double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval
   int vertices_every = 1;               // write block vertices every n-th frame (0 = first and last only)
+  // checkpoints (io/checkpoint.h): every so many steps or simulated seconds; both 0 = none
+  long checkpoint_steps = 0;
+  double checkpoint_time = 0;           // s
+  // where it was read from: the file name and the line of each key given (for the checks
+  // against the scene, sim/validate_run.h); not part of the settings
+  std::string source;
+  std::map<std::string, long> key_lines;
 };
 
 /// Parses run control text; errors are InputError "name:line: what is wrong".

@@ -45,6 +45,7 @@ ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_r
     ds.skin_ratio = 0.5;
     return det->detect(shapes, ds, *cache);
   };
+  h.full_searches = [cache] { return cache->counters().full_searches; };
   h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
                     double tol_open) { return match_records(prev, cur, tol_open, det.get()); };
   return h;

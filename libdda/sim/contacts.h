@@ -32,6 +32,9 @@ struct ContactHooks {
   ContactFinder finder;
   RecordMatcher matcher;
   std::vector<double> default_block_ctl;  // default_block_tolerances from the shared detector
+  /// How many full searches the finder's cache has made (the rest replayed its Verlet list): a
+  /// run notes the pose of each, so that a resumed run can record the same list again.
+  std::function<long()> full_searches;
 };
 /// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances).
 ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio);

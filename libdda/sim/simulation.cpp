@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "sim/contacts.h"
 
@@ -95,8 +97,15 @@ struct Simulation::Attempt {
   double penetration_excess = 0, displacement_excess = 0;  // of the deepest / farthest against its limit
 };
 
-Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder,
+Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher)
+    : Simulation(scene, rc, std::move(finder), std::move(matcher), nullptr) {}
+
+Simulation::Simulation(const Scene& scene, const RunControl& rc, const SimulationState& resume, ContactFinder finder,
                        RecordMatcher matcher)
+    : Simulation(scene, rc, std::move(finder), std::move(matcher), &resume) {}
+
+Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher,
+                       const SimulationState* resume)
     : scene_(scene),
       rc_(rc),
       dt_control_(rc.time_step_rule == TimeStepRule::Automatic, rc.time_step,
@@ -119,10 +128,15 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   ctl_ = block_ctl_.empty() ? 0 : *std::max_element(block_ctl_.begin(), block_ctl_.end());
   const double ctl_min = block_ctl_.empty() ? 0 : *std::min_element(block_ctl_.begin(), block_ctl_.end());
   params_ = resolve_params(scene_, rc_, ctl_min);
+  if (!finder) full_searches_ = std::move(h.full_searches);
   finder_ = finder ? std::move(finder) : std::move(h.finder);
   matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
   solver_ = std::make_unique<Solver>(
       rc.solver == SolverChoice::Cholmod ? SolverKind::Cholmod : SolverKind::BlockJacobiCG, rc.cg_tolerance);
+  if (resume) {
+    restore(*resume);
+    return;
+  }
   blocks_ = initial_block_states(scene_);
   fixed_ = track(scene_.fixed_points);
   loads_ = track(scene_.load_points);
@@ -218,6 +232,66 @@ void Simulation::settle() {
 
 Simulation::~Simulation() = default;
 
+SimulationState Simulation::state() const {
+  SimulationState s;
+  s.blocks = blocks_;
+  s.contacts = records_;
+  s.fixed_points = fixed_;
+  s.load_points = loads_;
+  s.measured_points = measured_;
+  s.time = time_;
+  s.steps = steps_;
+  s.friction_work = friction_work_;
+  s.damping_work = damping_work_;
+  s.spring_energy = spring_energy_;
+  s.integration_loss = integration_loss_;
+  s.dt = dt_control_.current();
+  s.stage_times = times_;
+  s.settle = settle_;
+  s.checks = checks_;
+  s.warnings = warnings_;
+  s.stop_reason = stop_reason_;
+  s.detection_pose = detection_pose_;
+  s.solver = solver_->memory();
+  return s;
+}
+
+void Simulation::restore(const SimulationState& s) {
+  if (s.blocks.size() != scene_.blocks.size())
+    throw std::invalid_argument("Simulation: the state has " + std::to_string(s.blocks.size()) + " blocks, the scene " +
+                                std::to_string(scene_.blocks.size()));
+  blocks_ = s.blocks;
+  records_ = s.contacts;
+  fixed_ = s.fixed_points;
+  loads_ = s.load_points;
+  measured_ = s.measured_points;
+  time_ = s.time;
+  steps_ = s.steps;
+  friction_work_ = s.friction_work;
+  damping_work_ = s.damping_work;
+  spring_energy_ = s.spring_energy;
+  integration_loss_ = s.integration_loss;
+  dt_control_.resume(s.dt);
+  times_ = s.stage_times;
+  settle_ = s.settle;
+  checks_ = s.checks;
+  warnings_ = s.warnings;
+  stop_reason_ = s.stop_reason;
+  solver_->restore(s.solver);
+  // The default detector replays the feature pairs of its last full search while no vertex has
+  // moved far from where it was then: search once at that pose, so that the next detection
+  // replays or searches exactly as the uninterrupted run's did.
+  if (full_searches_ && s.detection_pose.size() == blocks_.size()) {
+    shapes_.clear();
+    for (size_t b = 0; b < blocks_.size(); ++b) {
+      shapes_.push_back(blocks_[b].shape);
+      shapes_.back().vertices = s.detection_pose[b];
+    }
+    finder_(shapes_, block_ctl_);
+    detection_pose_ = s.detection_pose;
+  }
+}
+
 void Simulation::finish_checks() {
   StepFacts last;
   last.step = steps_;
@@ -239,7 +313,13 @@ std::vector<ContactGeometry> Simulation::detect_now() {
   } else {
     for (size_t b = 0; b < blocks_.size(); ++b) shapes_[b].vertices = blocks_[b].shape.vertices;
   }
-  return finder_(shapes_, block_ctl_);
+  const long searches = full_searches_ ? full_searches_() : 0;
+  std::vector<ContactGeometry> found = finder_(shapes_, block_ctl_);
+  if (full_searches_ && full_searches_() != searches) {  // a full search: note its pose
+    detection_pose_.resize(shapes_.size());
+    for (size_t b = 0; b < shapes_.size(); ++b) detection_pose_[b] = shapes_[b].vertices;
+  }
+  return found;
 }
 
 Energies Simulation::energies() const {

@@ -13,6 +13,7 @@
 #include "sim/energy.h"
 #include "sim/run_checks.h"
 #include "sim/run_warning.h"
+#include "sim/simulation_state.h"
 #include "sim/stage_clock.h"
 #include "sim/step.h"
 #include "sim/time_step.h"
@@ -43,29 +44,21 @@ struct StepReport {
   int open = 0, locked = 0, sliding = 0;  // contact counts by state after the step
 };
 
-/// Wall time spent in each stage of step(), summed over the run (s). Cheap enough to keep on:
-/// a few clock reads per step. "update" is stage 4 (history, geometry, velocities).
-struct StageTimes {
-  double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;
-  long attempts = 0, iterations = 0;  // dt attempts and open-close iterations in them
-};
-
-/// What the start-of-run equilibrium did (Simulation::settle).
-struct SettleReport {
-  int steps = 0;          // static steps taken (0: nothing touched at the start, or settle off)
-  int blocks = 0;         // blocks with a closed contact at the start
-  int sliding = 0;        // of those, blocks with no locked contact at the end (they slide from t = 0)
-  double max_move = 0;    // largest vertex displacement over the settle (m)
-  bool converged = true;  // every supported block reached its equilibrium or was found sliding
-};
-
 class Simulation {
  public:
   /// Takes copies; the scene must have passed validate_run (sim/validate_run.h).
   /// `finder`/`matcher` default to libdda's contact detector.
   Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder = nullptr,
              RecordMatcher matcher = nullptr);
+  /// Continues a run from its state (state(), a checkpoint's): no settle, no start checks; the
+  /// default detector's Verlet list is recorded again at the state's detection pose and the
+  /// solver's memory restored, so that the steps are bit-identical to the uninterrupted run's.
+  /// `resume` must fit the scene (io/checkpoint.h bind_checkpoint checks a checkpoint's).
+  Simulation(const Scene& scene, const RunControl& rc, const SimulationState& resume, ContactFinder finder = nullptr,
+             RecordMatcher matcher = nullptr);
   ~Simulation();
+  /// Everything that changes from step to step (a copy).
+  SimulationState state() const;
 
   /// One accepted time step (with any dt cuts it needed).
   StepReport step();
@@ -100,6 +93,9 @@ class Simulation {
 
  private:
   struct Attempt;
+  Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher,
+             const SimulationState* resume);
+  void restore(const SimulationState& state);
   Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
                      StageClock& clock);
   void settle();
@@ -128,7 +124,8 @@ class Simulation {
   RunCheckState checks_;
   std::vector<RunWarning> warnings_;
   std::string stop_reason_;
-  StepReport last_report_;
+  std::function<long()> full_searches_;  // the default detector's count of full searches (else empty)
+  std::vector<std::vector<Vec3>> detection_pose_;  // block vertices at the last full search
   std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };

@@ -15,6 +15,8 @@ class TimeStepControl {
   double current() const { return dt_; }
   double max() const { return dt_max_; }
   double min() const { return dt_min_; }
+  /// Continues a run whose next try was `dt` (a checkpoint's; within [min(), max()]).
+  void resume(double dt) { dt_ = dt; }
   /// Whether another cut is allowed (dt would stay >= dt_min).
   bool can_cut() const { return dt_ / cut_ >= dt_min_; }
   void cut() { dt_ = std::max(dt_min_, dt_ / cut_); }

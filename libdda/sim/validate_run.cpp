@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "geom/polyhedron.h"
 #include "sim/contacts.h"
 #include "sim/overlap.h"
 #include "util/error.h"
@@ -16,6 +17,32 @@ std::string num(double v) {
   s.precision(6);
   s << v;
   return s.str();
+}
+
+// The block system of a step carries each block's inertia 2 m / dt^2 beside contact springs of
+// stiffness p: once p dt^2 / m passes 1e14 the inertia is lost in round-off and the matrix is
+// singular in double precision (CHOLMOD: "not positive definite"). So dt <= 1e7 sqrt(m / p) on the
+// lightest block; the start check warns long before, above a quarter of the contact period.
+void check_time_step_for_scene(const Scene& scene, const RunControl& rc) {
+  const double p = rc.penalty > 0 ? rc.penalty : scene.contact.normal_stiffness;
+  double m = 0;
+  const Block* light = nullptr;
+  for (const Block& b : scene.blocks) {
+    const double mb = scene.materials[static_cast<size_t>(b.material)].density * mass_properties(b.shape).volume;
+    if (!light || mb < m) m = mb, light = &b;
+  }
+  if (!light || !(p > 0) || !(m > 0)) return;
+  const double scale = std::sqrt(m / p), limit = 1e7 * scale;
+  if (!(rc.time_step > limit)) return;  // min_time_step <= time_step
+  const std::string where = rc.source.empty() ? std::string("run control") : rc.source;
+  const std::string what = "time_step " + num(rc.time_step) + " s cannot run on this scene: block " + light->name + " (" +
+                           num(m) + " kg) on contact springs of " + num(p) + " N/m has sqrt(m/p) = " + num(scale) +
+                           " s, and above 1e7 sqrt(m/p) its inertia is lost in round-off (a singular block system); "
+                           "time_step must be <= " + num(limit) + " s (for accuracy, <= " +
+                           num(0.2 * 3.14159265358979323846 * scale) + " s: a tenth of the contact period)";
+  const auto line = rc.key_lines.find("time_step");
+  if (line != rc.key_lines.end()) throw input_error(where, line->second, what);
+  throw InputError(where + ": " + what + " (the default time_step; set a smaller one)");
 }
 
 }  // namespace
@@ -43,6 +70,7 @@ void validate_scene_for_run(const Scene& scene, const RunControl& rc, const std:
       fail(el + "material index " + std::to_string(b.material) + " does not exist");
     if (const auto defect = find_defect(b.shape)) fail(el + *defect);
   }
+  check_time_step_for_scene(scene, rc);
   auto check_points = [&](const char* kind, int block) {
     if (block < 0 || block >= static_cast<int>(scene.blocks.size()))
       fail(std::string(kind) + " on block index " + std::to_string(block) + ", which does not exist");

@@ -208,6 +208,12 @@ struct Solver::Impl {
         if (std::abs(old_block(c, a) - block(c, a)) > kReuse * d[a] * d[c]) return false;
     return true;
   }
+  static bool invert(const Mat12& block, Mat12& inverse) {
+    const Eigen::LLT<Mat12> llt(block);
+    if (llt.info() != Eigen::Success) return false;
+    inverse = llt.solve(Mat12::Identity());
+    return true;
+  }
   bool prepare_preconditioner(const BlockSystem& sys, SolveStats& st, bool exact) {
     const size_t n = static_cast<size_t>(sys.nblocks);
     if (pre_src.size() != n) {
@@ -223,12 +229,10 @@ struct Solver::Impl {
       }
       all_reused = false;
       pre_src[b] = sys.diag[b];
-      const Eigen::LLT<Mat12> llt(sys.diag[b]);
-      if (llt.info() != Eigen::Success) {
+      if (!invert(pre_src[b], pre_inv[b])) {
         pre_ok = false;  // refactor everything next time
         return false;
       }
-      pre_inv[b] = llt.solve(Mat12::Identity());
     }
     // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;
@@ -301,6 +305,21 @@ Eigen::VectorXd Solver::multiply(const BlockSystem& sys, const Eigen::VectorXd& 
   Vec y;
   block_multiply(sys, x, y);
   return y;
+}
+
+SolverMemory Solver::memory() const {
+  SolverMemory m;
+  m.valid = impl_->pre_ok;
+  if (m.valid) m.blocks = impl_->pre_src;
+  return m;
+}
+
+void Solver::restore(const SolverMemory& m) {
+  impl_->pre_src = m.blocks;
+  impl_->pre_inv.assign(m.blocks.size(), Mat12::Zero());
+  impl_->pre_ok = m.valid;
+  for (size_t b = 0; b < m.blocks.size() && impl_->pre_ok; ++b)
+    impl_->pre_ok = Impl::invert(m.blocks[b], impl_->pre_inv[b]);
 }
 
 Eigen::VectorXd Solver::solve(const BlockSystem& sys, SolveStats* stats) {

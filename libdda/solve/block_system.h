@@ -40,6 +40,15 @@ struct SolveStats {
   bool block_diagonal = false;          // no off-diagonal blocks: each 12x12 solved directly
 };
 
+/// What a solve depends on besides its system: the diagonal blocks the block-Jacobi
+/// preconditioner's inverses were made from (an inverse is kept while its block changes little,
+/// so CG's iterates depend on them). A run restarted from a checkpoint restores it, so that its
+/// solves are bit-identical to the uninterrupted run's (io/checkpoint.h).
+struct SolverMemory {
+  bool valid = false;                  // the inverses of `blocks` are in use
+  std::vector<Mat12> blocks;           // per block: the K_ii its inverse was made from
+};
+
 /// Keeps factorisation state between calls so CHOLMOD's symbolic analysis and the block-Jacobi
 /// preconditioner can be reused.
 class Solver {
@@ -55,6 +64,11 @@ class Solver {
   /// and refactors only the others. Throws std::runtime_error if the
   /// matrix is not positive definite (a DDA matrix always is: inertia is SPD, the rest PSD).
   Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
+  /// The preconditioner's memory, and its restoration (the inverses are recomputed from the
+  /// blocks, bit-identically). CHOLMOD's symbolic analysis needs no restoring: it is redone from
+  /// the same pattern with the same result.
+  SolverMemory memory() const;
+  void restore(const SolverMemory& memory);
   /// y = K x using the block structure (no sparse matrix).
   static Eigen::VectorXd multiply(const BlockSystem& sys, const Eigen::VectorXd& x);
 

@@ -60,6 +60,54 @@ double terrain_height(const ObtGrid& g, const std::vector<double>& z, double x, 
 
 }  // namespace
 
+CutBlocksReport cut_blocks(Scene& scene, const CutRequest& req, const std::string& scene_name) {
+  if (req.source_rectangle.has_value() == !req.source_polygon.empty())
+    throw InputError("give exactly one of --source or --source-vector");
+  if (req.joint_origin && req.options.joint_sets.empty()) throw InputError("--joint-origin: no joint set given");
+  CutBlocksOptions opt = req.options;
+  const Vec3 o = scene.geo.origin;
+  if (req.source_rectangle) {
+    const std::array<double, 4>& r = *req.source_rectangle;
+    opt.xmin = r[0] - o.x();
+    opt.ymin = r[1] - o.y();
+    opt.xmax = r[2] - o.x();
+    opt.ymax = r[3] - o.y();
+  } else {
+    opt.polygon.clear();
+    for (const Vec3& p : req.source_polygon) opt.polygon.push_back(p - Vec3(o.x(), o.y(), 0));
+  }
+  if (req.joint_origin) opt.joint_origin = *req.joint_origin - o;
+  opt.material = 0;
+  if (!req.material.empty()) {
+    int found = -1;
+    for (size_t k = 0; k < scene.materials.size(); ++k)
+      if (scene.materials[k].name == req.material) found = static_cast<int>(k);
+    if (req.material_values) {
+      Material m = *req.material_values;
+      m.name = req.material;
+      if (found >= 0) {
+        scene.materials[static_cast<size_t>(found)] = m;
+      } else {
+        scene.materials.push_back(m);
+        found = static_cast<int>(scene.materials.size()) - 1;
+      }
+    }
+    if (found < 0)
+      throw InputError("--material " + req.material + ": no such material in " + scene_name +
+                       " (define it with --material-values)");
+    opt.material = found;
+  } else if (scene.materials.empty()) {
+    throw InputError(scene_name + ": the BLK has no material; give --material NAME --material-values D,E,NU");
+  }
+  const size_t before = scene.blocks.size();
+  CutBlocksReport rep = cut_landslide_blocks(scene, opt);
+  for (size_t k = before; k < scene.blocks.size(); ++k) {
+    scene.blocks[k].velocity = req.velocity;
+    scene.blocks[k].angular_velocity = req.angular_velocity;
+  }
+  return rep;
+}
+
 CutBlocksReport cut_landslide_blocks(Scene& scene, const CutBlocksOptions& o) {
   if (!scene.terrain) throw InputError("cutblocks: the scene has no terrain (OBT) to cut blocks from");
   const bool raster = !o.slip_raster.empty();

@@ -10,6 +10,7 @@
 // raster, warped to the DEM's CRS), and the mass between the terrain and the slip surface may be
 // cut by joint sets (families of parallel planes) instead of, or as well as, the column grid
 // (libdda/cut/mass_cutter.h). Blocks below a volume threshold are merged into a neighbour.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,6 +76,25 @@ struct CutBlocksReport {
   double seconds_cut = 0;
   double seconds_split = 0, seconds_assemble = 0, seconds_validate = 0, seconds_stats = 0;
 };
+
+/// What cutblocks asks for, with the source and joint origin in MAP coordinates (as given on its
+/// command line; the scene's geo origin shifts them to model coordinates) and the material by name.
+struct CutRequest {
+  /// Depth, layers, joint sets, slip raster...: everything but the source, the joint origin and
+  /// the material, which cut_blocks fills in from the fields below.
+  CutBlocksOptions options;
+  std::optional<std::array<double, 4>> source_rectangle;  // map XMIN YMIN XMAX YMAX, or:
+  std::vector<Vec3> source_polygon;                        // map coordinates (z not used)
+  std::optional<Vec3> joint_origin;                        // map point the joint offsets start from
+  std::string material;                     // its name; empty: the scene's first material
+  std::optional<Material> material_values;  // defines `material` (or replaces the scene's of that name)
+  Vec3 velocity = Vec3::Zero(), angular_velocity = Vec3::Zero();  // initial motion of the cut blocks
+};
+
+/// The cut as the cutblocks tool makes it: shifts the request to model coordinates, looks up (or
+/// defines) the material, cuts (cut_landslide_blocks) and gives the new blocks their initial
+/// motion. `scene_name` names the scene in messages. Throws InputError.
+CutBlocksReport cut_blocks(Scene& scene, const CutRequest& request, const std::string& scene_name);
 
 /// Adds the blocks to `scene` and lowers its terrain. Throws InputError if the scene has no
 /// terrain, the source selects no cell, the slip surface would reach the OBT base, or the slip

@@ -125,6 +125,20 @@ TEST_CASE("dda-run: bad run control values exit 1, no results file", "[sim]") {
       {"zero steps", [](Scene&) {}, "time_step 1e-3\nsteps 0\n", "steps"},
       {"negative steps", [](Scene&) {}, "time_step 1e-3\nsteps -5\n", "steps"},
       {"unknown key", [](Scene&) {}, "time_step 1e-3\nstep 10\n", "unknown key"},
+      // Ranges of what can run (issue 11 item 7): the time step against the scene's sqrt(m/p)
+      // (the 2,000 kg cube on springs of 1e20 N/m: at most 0.045 s), the fewest steps of end_time.
+      {"time step the scene cannot run", [](Scene&) {}, "steps 10\npenalty 1e20\ntime_step 1\n",
+       "ctl:3: time_step 1 s cannot run on this scene: block cube (2000 kg) on contact springs of 1e+20 N/m"},
+      {"time step the scene cannot run, as its limit says", [](Scene&) {}, "steps 10\npenalty 1e20\ntime_step 1\n",
+       "time_step must be <= 0.0447214 s"},
+      {"end time of more steps than can run", [](Scene&) {}, "time_step 1e-9\nend_time 100\n",
+       "ctl:2: end_time 100 s takes at least 1e+11 steps"},
+      {"checkpoint interval of no steps", [](Scene&) {}, "steps 10\ncheckpoint_interval 0\n",
+       "ctl:2: checkpoint_interval must be in [1, 10000000000] steps"},
+      {"checkpoint interval in an unknown unit", [](Scene&) {}, "steps 10\ncheckpoint_interval 2 min\n",
+       "ctl:2: checkpoint_interval: the unit must be 'steps' or 's'"},
+      {"checkpoint interval of 1e308 s", [](Scene&) {}, "steps 10\ncheckpoint_interval 1e308 s\n",
+       "ctl:2: checkpoint_interval must be in (0, 100000000] s"},
   });
 }
 

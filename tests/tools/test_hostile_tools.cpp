@@ -143,18 +143,26 @@ TEST_CASE("dda-run: a numerical breakdown is an internal error (exit 3) and the 
   const fs::path d = temp_dir("breakdown");
   const std::string src = std::string(DDA_SOURCE_DIR) + "/samples/paper-simple/";
   REQUIRE(tool("asc2obj", src + "dem.asc " + (d / "t.obj").string() + " -q", d).exit_code == 0);
-  // Heavy blocks of no stiffness on springs of 1e20 N/m, steps of 10 s: CHOLMOD meets a matrix
-  // that is not positive definite in the first step.
-  REQUIRE(tool("obj2blk", (d / "t.obj").string() + " --blocks " + src + "blocks.obj --default-material 1e6,1e-300,0.3 " +
-                              "--normal-stiffness 1e20 -o " + (d / "s.blk").string(), d).exit_code == 0);
-  std::ofstream(d / "r.ctl") << "time_step 10\nsteps 4\noff_terrain continue\nsettle off\n";
+  REQUIRE(tool("obj2blk", (d / "t.obj").string() + " --blocks " + src + "blocks.obj -o " + (d / "s.blk").string(), d)
+              .exit_code == 0);
+  // A cube thrown at 1e30 m/s (the run control's ranges refuse a time step the scene cannot run,
+  // so the breakdown comes from the scene): its first step is forced at the smallest dt, the
+  // second meets a matrix that is not positive definite.
+  std::string blk = content(d / "s.blk");
+  REQUIRE(blk.compare(0, 20, "landslide-dda-blk 1\n") == 0);
+  blk.replace(0, 20, "landslide-dda-blk 2\n");
+  const size_t cube = blk.find("block cube\n  material default\n");
+  REQUIRE(cube != std::string::npos);
+  blk.insert(cube + std::string("block cube\n  material default\n").size(), "  velocity 1e30 0 0\n");
+  std::ofstream(d / "s.blk") << blk;
+  std::ofstream(d / "r.ctl") << "time_step 1e-3\nsteps 4\noff_terrain continue\nsettle off\n";
   std::ofstream(d / "old.ddr") << "an earlier run\n";
   const Run r = tool("dda-run", (d / "s.blk").string() + " " + (d / "r.ctl").string() + " -q -o " + (d / "old.ddr").string(), d);
   CHECK(r.exit_code == 3);
-  CHECK(r.err.find("dda-run: internal error: numerical breakdown in step 1") != std::string::npos);
+  CHECK(r.err.find("dda-run: internal error: numerical breakdown in step 2") != std::string::npos);
   CHECK(r.err.find("not positive definite") != std::string::npos);
   const dda::Results res = dda::read_results((d / "old.ddr").string());
   CHECK(res.complete);
-  CHECK(res.status.find("failed: numerical breakdown in step 1") == 0);
+  CHECK(res.status.find("failed: numerical breakdown in step 2") == 0);
   fs::remove_all(d);
 }

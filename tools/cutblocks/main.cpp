@@ -1,12 +1,13 @@
 // cutblocks: cuts landslide blocks out of the OBT of a BLK (source area, slip surface, joint sets).
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <sstream>
 
 #include "cut/joint_sets.h"
 #include "io/blk.h"
+#include "io/obj_blocks.h"  // parse_material_values
 #include "io/option_values.h"
 #include "io/vector_polygon.h"
 #include "terrain/cut_blocks.h"
@@ -88,55 +89,27 @@ int main(int argc, char** argv) {
     if (!opt.slip_raster.empty() && depth->count() > 0)
       throw dda::InputError("give one slip surface: --depth or --slip-raster, not both");
     // Joint sets from the command line and the file (parsed before the BLK is read).
-    std::optional<dda::Vec3> origin_map;
+    dda::CutRequest req;
     for (size_t k = 0; k < joint_sets.size(); ++k)
       opt.joint_sets.push_back(dda::parse_joint_set(joint_sets[k], "--joint-set"));
     if (!joint_file.empty()) {
       dda::JointSetList l = dda::read_joint_set_file(joint_file);
       opt.joint_sets.insert(opt.joint_sets.end(), l.sets.begin(), l.sets.end());
-      origin_map = l.origin;
+      req.joint_origin = l.origin;
     }
-    if (!joint_origin.empty()) origin_map = dda::parse_vec3_option(joint_origin, "--joint-origin");
-    if (origin_map && opt.joint_sets.empty()) throw dda::InputError("--joint-origin: no joint set given");
-    const dda::Vec3 v0 = velocity.empty() ? dda::Vec3::Zero() : dda::parse_vec3_option(velocity, "--velocity");
-    const dda::Vec3 w0 =
-        angular_velocity.empty() ? dda::Vec3::Zero() : dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+    if (!joint_origin.empty()) req.joint_origin = dda::parse_vec3_option(joint_origin, "--joint-origin");
+    if (!velocity.empty()) req.velocity = dda::parse_vec3_option(velocity, "--velocity");
+    if (!angular_velocity.empty()) req.angular_velocity = dda::parse_vec3_option(angular_velocity, "--angular-velocity");
+    req.material = material;
+    if (!material.empty() && !material_values.empty())
+      req.material_values = dda::parse_material_values(material, material_values, "--material-values");
+    req.options = opt;
 
     dda::Scene scene = dda::read_blk(in);
     const auto t_read = std::chrono::steady_clock::now();
-    const dda::Vec3 o = scene.geo.origin;
-    if (!rect.empty()) {
-      opt.xmin = rect[0] - o.x(); opt.ymin = rect[1] - o.y();
-      opt.xmax = rect[2] - o.x(); opt.ymax = rect[3] - o.y();
-    } else {
-      for (dda::Vec3 p : dda::read_first_polygon(source_vector)) opt.polygon.push_back(p - dda::Vec3(o.x(), o.y(), 0));
-    }
-    if (origin_map) opt.joint_origin = *origin_map - o;
-    opt.material = 0;
-    if (!material.empty()) {
-      int found = -1;
-      for (size_t k = 0; k < scene.materials.size(); ++k) if (scene.materials[k].name == material) found = static_cast<int>(k);
-      if (!material_values.empty()) {
-        dda::Material m;
-        m.name = material;
-        char c1 = 0, c2 = 0;
-        std::istringstream ss(material_values);
-        if (!(ss >> m.density >> c1 >> m.youngs_modulus >> c2 >> m.poisson_ratio) || c1 != ',' || c2 != ',')
-          throw dda::InputError("--material-values: expected DENSITY,E,NU, got '" + material_values + "'");
-        if (found >= 0) scene.materials[static_cast<size_t>(found)] = m;
-        else { scene.materials.push_back(m); found = static_cast<int>(scene.materials.size()) - 1; }
-      }
-      if (found < 0) throw dda::InputError("--material " + material + ": no such material in " + in + " (define it with --material-values)");
-      opt.material = found;
-    } else if (scene.materials.empty()) {
-      throw dda::InputError(in + ": the BLK has no material; give --material NAME --material-values D,E,NU");
-    }
-    const size_t before = scene.blocks.size();
-    const dda::CutBlocksReport rep = dda::cut_landslide_blocks(scene, opt);
-    for (size_t k = before; k < scene.blocks.size(); ++k) {
-      scene.blocks[k].velocity = v0;
-      scene.blocks[k].angular_velocity = w0;
-    }
+    if (!rect.empty()) req.source_rectangle = std::array<double, 4>{rect[0], rect[1], rect[2], rect[3]};
+    else req.source_polygon = dda::read_first_polygon(source_vector);
+    const dda::CutBlocksReport rep = dda::cut_blocks(scene, req, in);
     const auto t_cut = std::chrono::steady_clock::now();
     // Statistics file first: if it cannot be written, no BLK appears either.
     std::unique_ptr<dda::AtomicOutput> stats;

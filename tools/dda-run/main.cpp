@@ -1,20 +1,25 @@
 // dda-run: runs a 3D-DDA simulation of a scene (BLK) under a run control file and streams the
-// results (docs/results-format.md).
+// results (docs/results-format.md). The run itself is the library call dda::run (run/run.h);
+// this main parses the options, fills the request, prints progress and owns the signal flag.
 //
 // Sample run:
 //   dda-run samples/paper-simple/site.blk samples/paper-simple/run.ctl -o results.ddr
+// Continue a killed run from its checkpoint (run control checkpoint_interval):
+//   dda-run --restart results.ddr.ckpt
+#include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "io/blk.h"
+#include "io/checkpoint.h"
 #include "io/results_writer.h"
 #include "io/run_control.h"
-#include "sim/simulation.h"
+#include "run/run.h"
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
 #include "util/heap.h"
@@ -22,31 +27,9 @@
 
 namespace {
 
+// Set by SIGINT/SIGTERM: the run stops after the current step (RunOptions::interrupt).
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int) { g_interrupted = true; }
-
-bool frame_due(const dda::RunControl& rc, const dda::Simulation& sim, double& next_time) {
-  if (sim.finished()) return true;
-  if (rc.output_time_interval > 0) {
-    if (sim.time() + 1e-12 >= next_time) {
-      while (next_time <= sim.time() + 1e-12) next_time += rc.output_time_interval;
-      return true;
-    }
-    return false;
-  }
-  return rc.output_interval > 0 && sim.steps_done() % rc.output_interval == 0;
-}
-
-// A step that leaves a block's state non-finite has broken down numerically (the engine does not
-// check every value each step); the run must not go on writing null frames as if complete.
-void check_finite_state(const dda::Simulation& sim) {
-  for (size_t i = 0; i < sim.blocks().size(); ++i) {
-    const dda::BlockState& b = sim.blocks()[i];
-    if (!b.last_step.allFinite() || !b.velocity.allFinite() || !b.stress.allFinite() || !b.mass.centroid.allFinite())
-      throw std::runtime_error("block " + sim.scene().blocks[i].name +
-                               ": displacement, velocity or stress is not a finite number");
-  }
-}
 
 std::string fmt_seconds(double s) {
   char buf[32];
@@ -56,122 +39,149 @@ std::string fmt_seconds(double s) {
   return buf;
 }
 
+// The progress line on stderr (at most four times a second) and the warnings, which end it.
+class Progress {
+ public:
+  Progress(bool on, const dda::RunControl& rc) : on_(on), rc_(rc) {}
+  void step(const dda::StepReport& r, const dda::Simulation& sim) {
+    if (!on_) return;
+    const auto now = Clock::now();
+    if (!started_) {  // rate and ETA count from this process's first step (a restart's too)
+      started_ = true;
+      t0_ = last_ = now;
+      steps0_ = sim.steps_done();
+      frac0_ = fraction(sim);
+    }
+    const bool last = sim.finished();
+    if (std::chrono::duration<double>(now - last_).count() <= 0.25 && !last) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - t0_).count();
+    const double rate = wall > 0 ? (sim.steps_done() - steps0_) / wall : 0;
+    const double done = fraction(sim) - frac0_;
+    const double eta = done > 0 ? wall * (1 - fraction(sim)) / done : 0;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "\rdda-run: step %ld%s  t = %.4f s  dt = %.2e s  %.0f steps/s  ETA %s   ",
+                  sim.steps_done(), rc_.steps > 0 ? ("/" + std::to_string(rc_.steps)).c_str() : "", sim.time(), r.dt,
+                  rate, fmt_seconds(eta).c_str());
+    std::cerr << buf << std::flush;
+    line_ = true;
+  }
+  void warning(const dda::RunWarning& w) {
+    end_line();
+    std::cerr << "dda-run: warning: " << w.message << "\n";
+  }
+  void end_line() {
+    if (line_) std::cerr << "\n";
+    line_ = false;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  double fraction(const dda::Simulation& sim) const {
+    const double f = rc_.steps > 0 ? double(sim.steps_done()) / rc_.steps : sim.time() / rc_.end_time;
+    return std::min(1.0, std::max(f, 0.0));
+  }
+  bool on_;
+  const dda::RunControl& rc_;
+  bool started_ = false, line_ = false;
+  Clock::time_point t0_, last_;
+  long steps0_ = 0;
+  double frac0_ = 0;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   dda::keep_freed_heap();
   CLI::App app{"Runs a 3D-DDA landslide simulation: scene (BLK) + run control -> results (JSON Lines)",
                "dda-run"};
-  std::string blk_path, ctl_path, out_path = "results.ddr";
+  std::string blk_path, ctl_path, out_path, checkpoint_path, restart_path;
   bool quiet = false, strict = false;
-  app.add_option("scene", blk_path, "scene file (.blk)")->required();
-  app.add_option("control", ctl_path, "run control file (docs/run-control.md)")->required();
-  app.add_option("-o,--output", out_path, "results file, JSON Lines (docs/results-format.md)")->capture_default_str();
+  app.add_option("scene", blk_path, "scene file (.blk); with --restart, default: the checkpoint's");
+  app.add_option("control", ctl_path, "run control file (docs/run-control.md); with --restart, default: the checkpoint's");
+  app.add_option("-o,--output", out_path,
+                 "results file, JSON Lines (docs/results-format.md); default results.ddr, with --restart the checkpoint's");
+  app.add_option("--checkpoint", checkpoint_path,
+                 "where checkpoints go when the run control sets checkpoint_interval (default: <results>.ckpt; "
+                 "docs/checkpoint-format.md)");
+  app.add_option("--restart", restart_path,
+                 "continue the run of this checkpoint into its results file (cut back to the checkpoint first)");
   app.add_flag("-q,--quiet", quiet, "no progress line on stderr (warnings are still printed)");
   app.add_flag("--strict", strict, "a warning about the run (forced steps, energy balance, a block off the terrain...) "
                                    "ends it with exit code 1");
+  app.callback([&] {
+    if (restart_path.empty() && (blk_path.empty() || ctl_path.empty()))
+      throw CLI::RequiredError("scene and control (or --restart CHECKPOINT)");
+  });
   return dda::run_tool(app, argc, argv, [&] {
-    using Clock = std::chrono::steady_clock;
-    // 1. read and check everything before the results file is created
-    dda::refuse_overwrite(out_path, {blk_path, ctl_path});
-    const dda::Scene scene = dda::read_blk(blk_path);
+    // 1. read and check everything before the results file is created (or, restarting, cut back)
+    std::optional<dda::Checkpoint> checkpoint;
+    if (!restart_path.empty()) {
+      checkpoint = dda::read_checkpoint(restart_path);
+      if (blk_path.empty()) blk_path = checkpoint->scene_file;
+      if (ctl_path.empty()) ctl_path = checkpoint->control_file;
+      if (out_path.empty()) out_path = checkpoint->results_file;
+      if (checkpoint_path.empty()) checkpoint_path = restart_path;
+    }
+    if (out_path.empty()) out_path = "results.ddr";
+    if (checkpoint_path.empty()) checkpoint_path = dda::default_checkpoint_path(out_path);
+    dda::refuse_overwrite(out_path, {blk_path, ctl_path, restart_path});
+    dda::refuse_overwrite(checkpoint_path, {blk_path, ctl_path, out_path});
+    const std::string blk_text = dda::read_all(blk_path);
+    const dda::Scene scene = dda::parse_blk(blk_text, blk_path);
     const dda::RunControl rc = dda::read_run_control(ctl_path);
     dda::validate_scene_for_run(scene, rc, blk_path);
-    dda::Simulation sim(scene, rc);
+    dda::RunOptions opt;
+    opt.scene_file = blk_path;
+    opt.control_file = ctl_path;
+    opt.scene_digest = dda::content_digest(blk_text);
+    opt.strict = strict;
+    opt.interrupt = &g_interrupted;
+    opt.checkpoint_file = checkpoint_path;
+    if (checkpoint) {
+      dda::bind_checkpoint(*checkpoint, scene, opt.scene_digest, rc, restart_path);
+      dda::check_results_for_resume(*checkpoint, out_path, restart_path);
+      opt.resume = &*checkpoint;
+    }
 
     // 2. stream the results
-    dda::ResultsWriter out(out_path);
-    out.header(sim, blk_path, ctl_path);
-    long frame = 0, frames_with_vertices = 0;
-    auto write_frame = [&](bool last) {
-      const bool verts = last || frame == 0 || (rc.vertices_every > 0 && frame % rc.vertices_every == 0);
-      out.frame(sim, frame++, verts);
-      frames_with_vertices += verts;
-    };
-    const bool tty_progress = !quiet;
-    bool tty_progress_line = false;  // the progress line is on the terminal without its newline
-    // Warnings go to stderr and into the results as they arise; with --strict the first ends the run.
-    size_t reported = 0;
-    std::string strict_failure;
-    auto report_warnings = [&] {
-      for (; reported < sim.warnings().size(); ++reported) {
-        const dda::RunWarning& w = sim.warnings()[reported];
-        if (tty_progress_line) std::cerr << "\n";
-        tty_progress_line = false;
-        std::cerr << "dda-run: warning: " << w.message << "\n";
-        out.warning(w);
-        if (strict && strict_failure.empty()) strict_failure = w.message;
-      }
-    };
-    write_frame(false);
-    report_warnings();
+    const std::unique_ptr<dda::ResultsWriter> out =
+        checkpoint ? std::make_unique<dda::ResultsWriter>(out_path, checkpoint->progress.results_bytes)
+                   : std::make_unique<dda::ResultsWriter>(out_path);
+    Progress progress(!quiet, rc);
+    dda::RunCallbacks cb;
+    cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
+    cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    const auto t0 = Clock::now();
-    auto last_progress = t0;
-    double next_time = rc.output_time_interval;
-    std::string status = "complete";
+    dda::RunSummary s;
     try {
-      while (!sim.finished() && strict_failure.empty()) {
-        if (g_interrupted) {
-          // Before its first step the run has nothing to keep: an earlier file of that name stays.
-          if (!out.published())
-            throw dda::InputError("interrupted before the first step; " + out_path + " was left as it was");
-          status = "interrupted";
-          break;
-        }
-        const dda::StepReport r = sim.step();
-        check_finite_state(sim);
-        out.step(r);
-        out.publish();  // the run has started well: from now on the results file is this run's
-        report_warnings();
-        const bool last = sim.finished();
-        if (frame_due(rc, sim, next_time)) write_frame(last);
-        const auto now = Clock::now();
-        if (tty_progress && (std::chrono::duration<double>(now - last_progress).count() > 0.25 || last)) {
-          last_progress = now;
-          const double wall = std::chrono::duration<double>(now - t0).count();
-          const double rate = wall > 0 ? sim.steps_done() / wall : 0;
-          double frac = rc.steps > 0 ? double(sim.steps_done()) / rc.steps : sim.time() / rc.end_time;
-          frac = std::min(1.0, std::max(frac, 1e-12));
-          char buf[200];
-          std::snprintf(buf, sizeof buf, "\rdda-run: step %ld%s  t = %.4f s  dt = %.2e s  %.0f steps/s  ETA %s   ",
-                        sim.steps_done(), rc.steps > 0 ? ("/" + std::to_string(rc.steps)).c_str() : "",
-                        sim.time(), r.dt, rate, fmt_seconds(wall * (1 - frac) / frac).c_str());
-          std::cerr << buf << std::flush;
-          tty_progress_line = true;
-        }
-      }
-    } catch (const dda::InputError& e) {
-      if (tty_progress) std::cerr << "\n";
-      if (!out.published()) throw;  // the interruption above
-      out.finish(sim, std::string("failed: ") + e.what(),
-                 std::chrono::duration<double>(Clock::now() - t0).count());
+      s = dda::run(scene, rc, *out, opt, cb);
+    } catch (...) {
+      progress.end_line();
       throw;
-    } catch (const std::exception& e) {
-      // Inputs were checked before the run: a failure now (the solver meeting a matrix that is
-      // not positive definite, say) is a numerical breakdown, reported as an internal error.
-      if (tty_progress) std::cerr << "\n";
-      const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
-                               std::to_string(sim.time()) + " s): " + e.what();
-      out.finish(sim, "failed: " + what, std::chrono::duration<double>(Clock::now() - t0).count());
-      throw dda::InternalError(what + "; " + out_path + " holds the run up to there (status failed)");
     }
-    const bool interrupted = status == "interrupted";
-    if (!interrupted) {
-      sim.finish_checks();
-      report_warnings();
-      // A block that left the terrain under off_terrain stop ends the run early (the last step's
-      // frame is written by the loop); --strict ends it at the first warning.
-      if (!strict_failure.empty()) status = "failed: --strict: " + strict_failure;
-      else if (!sim.stop_reason().empty()) status = "stopped: " + sim.stop_reason();
+    progress.end_line();
+    if (!quiet && s.checkpoints > 0) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "dda-run: %ld checkpoints to %s, %.2f MB each, %.1f ms each\n", s.checkpoints,
+                    checkpoint_path.c_str(), s.checkpoint_bytes / 1e6, 1e3 * s.checkpoint_seconds / s.checkpoints);
+      std::cerr << buf;
     }
-    if (interrupted || !strict_failure.empty()) write_frame(true);
-    out.finish(sim, status, std::chrono::duration<double>(Clock::now() - t0).count());
-    if (tty_progress_line) std::cerr << "\n";
-    if (!strict_failure.empty())
-      throw dda::InputError("--strict: " + strict_failure + " (" + out_path + " holds the run up to there)");
-    if (interrupted) throw dda::InputError("interrupted at step " + std::to_string(sim.steps_done()) +
-                                                    "; " + out_path + " holds the frames so far");
+    switch (s.outcome) {
+      case dda::RunOutcome::Complete:
+      case dda::RunOutcome::Stopped:
+        return;
+      case dda::RunOutcome::NotStarted:
+        throw dda::InputError("interrupted before the first step; " + out_path + " was left as it was");
+      case dda::RunOutcome::Interrupted:
+        throw dda::InputError("interrupted at step " + std::to_string(s.steps) + "; " + out_path +
+                              " holds the frames so far" +
+                              (s.checkpoints > 0 ? "; continue with dda-run --restart " + checkpoint_path : ""));
+      case dda::RunOutcome::Strict:
+        throw dda::InputError("--strict: " + s.message + " (" + out_path + " holds the run up to there)");
+      case dda::RunOutcome::Breakdown:
+        throw dda::InternalError(s.message + "; " + out_path + " holds the run up to there (status failed)");
+    }
   });
 }

@@ -1,0 +1,190 @@
+// The run loop around Simulation::step (run/run.h): results lines, frame schedule, warnings,
+// strict mode, interruption, checkpoints and the end status.
+#include "run/run.h"
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+
+#include "util/error.h"
+
+namespace dda {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Whether a frame is due after the step just taken; advances the time schedule past it.
+bool frame_due(const RunControl& rc, const Simulation& sim, double& next_time) {
+  if (sim.finished()) return true;
+  if (rc.output_time_interval > 0) {
+    if (sim.time() + 1e-12 >= next_time) {
+      while (next_time <= sim.time() + 1e-12) next_time += rc.output_time_interval;
+      return true;
+    }
+    return false;
+  }
+  return rc.output_interval > 0 && sim.steps_done() % rc.output_interval == 0;
+}
+
+// The same for checkpoints (checkpoint_interval in steps or simulated seconds).
+bool checkpoint_due(const RunControl& rc, const Simulation& sim, double& next_time) {
+  if (rc.checkpoint_steps > 0) return sim.steps_done() % rc.checkpoint_steps == 0;
+  if (rc.checkpoint_time > 0 && sim.time() + 1e-12 >= next_time) {
+    while (next_time <= sim.time() + 1e-12) next_time += rc.checkpoint_time;
+    return true;
+  }
+  return false;
+}
+
+// A step that leaves a block's state non-finite has broken down numerically (the engine does not
+// check every value each step); the run must not go on writing null frames as if complete.
+void check_finite_state(const Simulation& sim) {
+  for (size_t i = 0; i < sim.blocks().size(); ++i) {
+    const BlockState& b = sim.blocks()[i];
+    if (!b.last_step.allFinite() || !b.velocity.allFinite() || !b.stress.allFinite() || !b.mass.centroid.allFinite())
+      throw std::runtime_error("block " + sim.scene().blocks[i].name +
+                               ": displacement, velocity or stress is not a finite number");
+  }
+}
+
+}  // namespace
+
+std::string default_checkpoint_path(const std::string& results_path) { return results_path + ".ckpt"; }
+
+RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results, const RunOptions& options,
+               const RunCallbacks& cb) {
+  const Checkpoint* resume = options.resume;
+  const std::unique_ptr<Simulation> owned =
+      resume ? std::make_unique<Simulation>(scene, rc, resume->state, options.finder, options.matcher)
+             : std::make_unique<Simulation>(scene, rc, options.finder, options.matcher);
+  Simulation& sim = *owned;
+  const bool checkpoints = !options.checkpoint_file.empty() && (rc.checkpoint_steps > 0 || rc.checkpoint_time > 0);
+  RunProgress prog;
+  std::string header;
+  if (resume) {
+    prog = resume->progress;
+    header = resume->results_header;
+  } else {
+    prog.next_frame_time = rc.output_time_interval;
+    prog.next_checkpoint_time = rc.checkpoint_time;
+    header = results.header(sim, options.scene_file, options.control_file);
+  }
+  auto write_frame = [&](bool last) {
+    const bool verts = last || prog.frame == 0 || (rc.vertices_every > 0 && prog.frame % rc.vertices_every == 0);
+    results.frame(sim, prog.frame, verts);
+    if (cb.on_frame) cb.on_frame(prog.frame, verts, sim);
+    ++prog.frame;
+    prog.frames_with_vertices += verts;
+  };
+  // Warnings go to the caller and into the results as they arise; with strict the first ends the run.
+  std::string strict_failure;
+  auto report_warnings = [&] {
+    for (; prog.warnings_reported < sim.warnings().size(); ++prog.warnings_reported) {
+      const RunWarning& w = sim.warnings()[prog.warnings_reported];
+      if (cb.on_warning) cb.on_warning(w);
+      results.warning(w);
+      if (options.strict && strict_failure.empty()) strict_failure = w.message;
+    }
+  };
+  if (!resume) write_frame(false);
+  report_warnings();
+
+  RunSummary sum;
+  const auto t0 = Clock::now();
+  const double wall_before = prog.wall_seconds;
+  auto wall = [&] { return wall_before + seconds_since(t0); };
+  auto write_checkpoint_now = [&] {
+    const auto c0 = Clock::now();
+    Checkpoint c;
+    c.scene_file = options.scene_file;
+    c.control_file = options.control_file;
+    c.results_file = results.path();
+    c.scene_digest = options.scene_digest;
+    c.run_control = format_run_control(rc);
+    c.results_header = header;
+    c.progress = prog;
+    c.progress.results_bytes = results.flush();
+    c.progress.wall_seconds = wall();
+    c.state = sim.state();
+    sum.checkpoint_bytes = write_checkpoint(c, options.checkpoint_file);
+    ++sum.checkpoints;
+    sum.checkpoint_seconds += seconds_since(c0);
+    if (cb.on_checkpoint) cb.on_checkpoint(options.checkpoint_file, sim.steps_done());
+  };
+  auto fill = [&](RunOutcome outcome, const std::string& status) {
+    sum.outcome = outcome;
+    sum.status = status;
+    sum.steps = sim.steps_done();
+    sum.time = sim.time();
+    sum.frames = prog.frame;
+    sum.frames_with_vertices = prog.frames_with_vertices;
+    sum.wall_seconds = wall();
+    return sum;
+  };
+
+  std::string status = "complete";
+  try {
+    while (!sim.finished() && strict_failure.empty()) {
+      if (options.interrupt && options.interrupt->load()) {
+        // Before its first step the run has nothing to keep: an earlier file of that name stays.
+        if (!results.published()) return fill(RunOutcome::NotStarted, "");
+        status = "interrupted";
+        break;
+      }
+      const StepReport r = sim.step();
+      check_finite_state(sim);
+      results.step(r);
+      results.publish();  // the run has started well: from now on the results file is this run's
+      report_warnings();
+      const bool last = sim.finished();
+      if (frame_due(rc, sim, prog.next_frame_time)) write_frame(last);
+      if (checkpoints && !last && strict_failure.empty() && checkpoint_due(rc, sim, prog.next_checkpoint_time))
+        write_checkpoint_now();
+      if (cb.on_step) cb.on_step(r, sim);
+    }
+  } catch (const InputError& e) {
+    if (!results.published()) throw;
+    results.finish(sim, std::string("failed: ") + e.what(), wall());
+    throw;
+  } catch (const std::exception& e) {
+    // Inputs were checked before the run: a failure now (the solver meeting a matrix that is
+    // not positive definite, say) is a numerical breakdown.
+    const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
+                             std::to_string(sim.time()) + " s): " + e.what();
+    results.finish(sim, "failed: " + what, wall());
+    fill(RunOutcome::Breakdown, "failed: " + what);
+    sum.message = what;
+    return sum;
+  }
+  const bool interrupted = status == "interrupted";
+  RunOutcome outcome = interrupted ? RunOutcome::Interrupted : RunOutcome::Complete;
+  // A checkpoint at the interruption: the restart continues from exactly here (the last frame
+  // below is cut off again).
+  if (interrupted && checkpoints) write_checkpoint_now();
+  if (!interrupted) {
+    sim.finish_checks();
+    report_warnings();
+    // A block that left the terrain under off_terrain stop ends the run early (the last step's
+    // frame is written by the loop); strict ends it at the first warning.
+    if (!strict_failure.empty()) {
+      status = "failed: --strict: " + strict_failure;
+      outcome = RunOutcome::Strict;
+    } else if (!sim.stop_reason().empty()) {
+      status = "stopped: " + sim.stop_reason();
+      outcome = RunOutcome::Stopped;
+    }
+  }
+  if (interrupted || !strict_failure.empty()) write_frame(true);
+  results.finish(sim, status, wall());
+  // A finished run's checkpoint is of no more use (an interrupted or failed one's is kept).
+  if (checkpoints && (outcome == RunOutcome::Complete || outcome == RunOutcome::Stopped))
+    std::remove(options.checkpoint_file.c_str());
+  fill(outcome, status);
+  if (outcome == RunOutcome::Strict) sum.message = strict_failure;
+  return sum;
+}
+
+}  // namespace dda

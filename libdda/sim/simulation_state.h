@@ -1,0 +1,54 @@
+#pragma once
+// Everything of a run that changes from step to step, as plain data: what Simulation::state()
+// gives and a resumed Simulation starts from, and what a checkpoint holds (io/checkpoint.h), so
+// that a run restarted from it continues bit-identically to the uninterrupted run.
+#include <string>
+#include <vector>
+
+#include "contact/contact.h"
+#include "sim/block_state.h"
+#include "sim/run_checks.h"
+#include "sim/run_warning.h"
+#include "sim/step.h"
+#include "solve/block_system.h"
+
+namespace dda {
+
+/// Wall time spent in each stage of step(), summed over the run (s). Cheap enough to keep on:
+/// a few clock reads per step. "update" is stage 4 (history, geometry, velocities).
+struct StageTimes {
+  double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;
+  long attempts = 0, iterations = 0;  // dt attempts and open-close iterations in them
+};
+
+/// What the start-of-run equilibrium did (Simulation::settle).
+struct SettleReport {
+  int steps = 0;          // static steps taken (0: nothing touched at the start, or settle off)
+  int blocks = 0;         // blocks with a closed contact at the start
+  int sliding = 0;        // of those, blocks with no locked contact at the end (they slide from t = 0)
+  double max_move = 0;    // largest vertex displacement over the settle (m)
+  bool converged = true;  // every supported block reached its equilibrium or was found sliding
+};
+
+struct SimulationState {
+  std::vector<BlockState> blocks;       // shapes (faces as in the scene), velocities, stresses, rotations
+  std::vector<ContactRecord> contacts;  // the persistent records: geometry and history
+  std::vector<TrackedPoint> fixed_points, load_points, measured_points;
+  double time = 0;  // s
+  long steps = 0;   // accepted steps
+  // energy accounts (J): friction, damping and integration summed over the run; the springs'
+  // energy of the last step
+  double friction_work = 0, damping_work = 0, spring_energy = 0, integration_loss = 0;
+  double dt = 0;  // the time-step controller's next try (s)
+  StageTimes stage_times;
+  SettleReport settle;
+  RunCheckState checks;
+  std::vector<RunWarning> warnings;
+  std::string stop_reason;
+  /// Block vertices at the last full contact search (the default detector's Verlet list was
+  /// recorded there; a resumed run records it again from them). Empty: none, or a custom finder.
+  std::vector<std::vector<Vec3>> detection_pose;
+  SolverMemory solver;
+};
+
+}  // namespace dda

@@ -1,6 +1,6 @@
 #pragma once
 // Checks before a run, so that bad input gives one clear line and no results file:
-// material and contact property ranges, block shapes (closed, outward oriented), and blocks that
+// material and contact property ranges, the time step against the scene, block shapes (closed, outward oriented), and blocks that
 // overlap each other or the terrain at the start.
 #include <string>
 
@@ -10,7 +10,9 @@
 
 namespace dda {
 
-/// Throws InputError "<scene_name>: material NAME: ..." / "block NAME: ..." for the first problem.
+/// Throws InputError "<scene_name>: material NAME: ..." / "block NAME: ..." for the first problem;
+/// a time step the scene cannot run (above 1e7 sqrt(m / p) of its lightest block) is refused as
+/// "<run control>:LINE: time_step ... cannot run on this scene: ..." (docs/run-control.md, Ranges).
 void validate_scene_for_run(const Scene& scene, const RunControl& rc, const std::string& scene_name);
 
 }  // namespace dda

@@ -3,6 +3,7 @@
 #include "run/run.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
@@ -16,27 +17,36 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// Whether a frame is due after the step just taken; advances the time schedule past it.
+// Whether a time schedule (a frame or checkpoint every `interval` s) is due at time t; if so,
+// advances `next` past t by whole intervals: one addition per interval (the frame times of every
+// run so far), but a jump when many intervals fit in one step and a way out when the interval is
+// below next's resolution, so that a tiny interval gives one per step, not a hang.
+bool time_due(double t, double interval, double& next) {
+  const double target = t + 1e-12;
+  if (target < next) return false;
+  if (target - next > 1e6 * interval) next += std::floor((target - next) / interval) * interval;
+  while (next <= target) {
+    const double n = next + interval;
+    if (!(n > next)) {
+      next = std::nextafter(target, HUGE_VAL);
+      break;
+    }
+    next = n;
+  }
+  return true;
+}
+
+// Whether a frame is due after the step just taken.
 bool frame_due(const RunControl& rc, const Simulation& sim, double& next_time) {
   if (sim.finished()) return true;
-  if (rc.output_time_interval > 0) {
-    if (sim.time() + 1e-12 >= next_time) {
-      while (next_time <= sim.time() + 1e-12) next_time += rc.output_time_interval;
-      return true;
-    }
-    return false;
-  }
+  if (rc.output_time_interval > 0) return time_due(sim.time(), rc.output_time_interval, next_time);
   return rc.output_interval > 0 && sim.steps_done() % rc.output_interval == 0;
 }
 
 // The same for checkpoints (checkpoint_interval in steps or simulated seconds).
 bool checkpoint_due(const RunControl& rc, const Simulation& sim, double& next_time) {
   if (rc.checkpoint_steps > 0) return sim.steps_done() % rc.checkpoint_steps == 0;
-  if (rc.checkpoint_time > 0 && sim.time() + 1e-12 >= next_time) {
-    while (next_time <= sim.time() + 1e-12) next_time += rc.checkpoint_time;
-    return true;
-  }
-  return false;
+  return rc.checkpoint_time > 0 && time_due(sim.time(), rc.checkpoint_time, next_time);
 }
 
 // A step that leaves a block's state non-finite has broken down numerically (the engine does not

@@ -214,3 +214,19 @@ TEST_CASE("run(): checkpoints every so many simulated seconds; a complete run re
   CHECK_FALSE(fs::exists(d / "r.ckpt"));
   fs::remove_all(d);
 }
+
+TEST_CASE("run(): an output_time_interval far below the step gives a frame per step, not a hang", "[run]") {
+  const fs::path d = dda_test::scratch_dir("run_tiny_interval");
+  for (const char* interval : {"1e-300", "1e-12"}) {
+    CAPTURE(interval);
+    RunSummary s;
+    {
+      ResultsWriter out((d / "r.ddr").string());
+      s = run(cube_scene(), control(std::string("time_step 5e-4\nsteps 5\noutput_time_interval ") + interval + "\n"), out,
+              RunOptions{});
+    }
+    CHECK(s.outcome == RunOutcome::Complete);
+    CHECK(s.frames == 6);  // frame 0 and one after each step
+  }
+  fs::remove_all(d);
+}

@@ -6,6 +6,7 @@
 // finding.
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -14,6 +15,7 @@
 #include <unistd.h>
 
 #include "io/blk.h"
+#include "io/checkpoint.h"
 #include "io/grid_sidecar.h"
 #include "io/mesh_reader.h"
 #include "io/obj_blocks.h"
@@ -63,11 +65,22 @@ inline void asc(const std::string& d) {
   read_raster(to_file(d, "fuzz.asc"), RasterReadOptions{}, nullptr);
 }
 
+/// The checkpoint reader behind its checksum: the harness writes the right checksum into the
+/// last 8 bytes, so that mutations reach the field parser (a wrong one is refused first).
+inline void checkpoint(const std::string& d) {
+  std::string b = d;
+  if (b.size() >= 24) {
+    const std::uint64_t sum = content_digest(b.substr(0, b.size() - 8));  // FNV-1a 64, as the file's
+    std::memcpy(&b[b.size() - 8], &sum, 8);
+  }
+  parse_checkpoint(b, "fuzz.ckpt");
+}
+
 inline const std::map<std::string, std::function<void(const std::string&)>>& targets() {
   static const std::map<std::string, std::function<void(const std::string&)>> t = {
       {"blk", blk},         {"run_control", run_control}, {"sidecar", sidecar},
       {"obj", obj},         {"obj_scene", obj_scene},     {"results", results},
-      {"results_post", results_post}, {"asc", asc}};
+      {"results_post", results_post}, {"asc", asc}, {"checkpoint", checkpoint}};
   return t;
 }
 

@@ -22,7 +22,7 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(blk run_control sidecar obj obj_scene results results_post asc)
+all=(blk run_control sidecar obj obj_scene results results_post asc checkpoint)
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 command -v clang++ >/dev/null || { echo "fuzz.sh: clang++ not found (bash scripts/install-deps.sh --with-fuzz)" >&2; exit 1; }
 
@@ -47,6 +47,10 @@ if [ -x build/bin/asc2obj ] && [ -x build/bin/obj2blk ] && [ -x build/bin/dda-ru
   build/bin/obj2blk "$W/terrain.obj" --blocks samples/paper-simple/blocks.obj -o "$W/site.blk"
   printf 'time_step 5e-4\nsteps 20\noutput_interval 10\noff_terrain continue\n' > "$W/short.ctl"
   build/bin/dda-run -q "$W/site.blk" "$W/short.ctl" -o "$W/results.ddr"
+  # a checkpoint: a long run interrupted after a second keeps the one written at the interruption
+  printf 'time_step 5e-4\nsteps 100000000\ncheckpoint_interval 10\noff_terrain continue\n' > "$W/ckpt.ctl"
+  timeout -s INT 1 build/bin/dda-run -q "$W/site.blk" "$W/ckpt.ctl" -o "$W/ckpt.ddr" 2>/dev/null || true
+  [ -f "$W/ckpt.ddr.ckpt" ] && cp "$W/ckpt.ddr.ckpt" "$S/checkpoint/" || true
   cp "$W/terrain.obj" "$S/obj/"; cp "$W/terrain.obj" "$S/obj_scene/"
   cp "$W/terrain.obj.grid.json" "$S/sidecar/"
   cp "$W/site.blk" "$S/blk/"

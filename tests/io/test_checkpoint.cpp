@@ -58,7 +58,7 @@ std::string state_bytes(Checkpoint c) {
 
 }  // namespace
 
-TEST_CASE("checkpoint: written and read back, the state is bit-identical; a resumed run steps identically",
+TEST_CASE("checkpoint: written and read back, the state is bit-identical, and a resumed run steps identically",
           "[checkpoint]") {
   const Scene scene = stacks_scene();
   for (const char* solver : {"cg", "cholmod"}) {

@@ -33,7 +33,7 @@ RunControl control(const std::string& text) { return parse_run_control(text, "r.
 
 }  // namespace
 
-TEST_CASE("run(): a program drives a run; the callbacks see every step and every frame", "[run]") {
+TEST_CASE("run(): a program drives a run, and the callbacks see every step and every frame", "[run]") {
   const fs::path d = dda_test::scratch_dir("run_call");
   const Scene scene = cube_scene();
   const RunControl rc = control("time_step 5e-4\nsteps 40\noutput_interval 10\nvertices_every 2\n");
@@ -160,7 +160,7 @@ TEST_CASE("run(): strict ends the run at the first warning", "[run]") {
   fs::remove_all(d);
 }
 
-TEST_CASE("run(): a failure in a step is a breakdown; the results end failed, naming the step", "[run]") {
+TEST_CASE("run(): a failure in a step is a breakdown, and the results end failed, naming the step", "[run]") {
   const fs::path d = dda_test::scratch_dir("run_breakdown");
   const Scene scene = cube_scene();
   const RunControl rc = control("steps 10\nsettle off\n");
@@ -187,7 +187,7 @@ TEST_CASE("run(): a failure in a step is a breakdown; the results end failed, na
   fs::remove_all(d);
 }
 
-TEST_CASE("run(): checkpoints every so many simulated seconds; a complete run removes its checkpoint", "[run]") {
+TEST_CASE("run(): checkpoints every so many simulated seconds, and a complete run removes its checkpoint", "[run]") {
   const fs::path d = dda_test::scratch_dir("run_ckpt_time");
   const RunControl rc = control("time_step 5e-4\nend_time 0.02\ncheckpoint_interval 0.0051 s\n");
   CHECK(parse_run_control(format_run_control(rc), "f").checkpoint_time == rc.checkpoint_time);  // written back as read

@@ -17,8 +17,8 @@ LAYERS = [
     ["model"],                      # plain data of a scene: blocks, OBT grid and block, run control, DOF types
     ["assembly", "contact", "cut", "io"],  # DDA terms; contact detection; block cutting; file formats
     ["solve", "terrain"],           # the global system; terrain from DEM / OBJ and cut requests
-    ["sim"],                        # the time step, the run and its checks
-    ["post"],                       # results to rasters, vectors, plots, VTK
+    ["sim"],                        # the time step and the run's checks
+    ["run", "post"],                # a whole run as a library call, checkpoints; results to rasters, vectors, plots, VTK
 ]
 LAYER_OF = {folder: i for i, row in enumerate(LAYERS) for folder in row}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([a-z_]+)/[^"]+"')

@@ -7,6 +7,7 @@
 // An existing file of that name (the partial results of an earlier run, say) is not truncated at
 // once: the lines go to "<path>.tmp.<pid>" until publish() renames it onto the path (dda-run does
 // so after the first step, or when the run ends); destroyed unpublished, the temporary is removed.
+#include <cstdint>
 #include <fstream>
 #include <string>
 
@@ -19,6 +20,10 @@ class ResultsWriter {
   /// Creates the temporary (or opens a device such as /dev/null directly); throws InputError if
   /// it cannot be opened.
   explicit ResultsWriter(const std::string& path);
+  /// Continues the results file at `path` (a run restarted from a checkpoint): truncates it to
+  /// `length` bytes (what the run had written at the checkpoint) and writes on from there,
+  /// directly (published). The caller has checked the file (run/checkpoint.h check_results_for_resume).
+  ResultsWriter(const std::string& path, std::uint64_t length);
   ~ResultsWriter();
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
@@ -26,8 +31,8 @@ class ResultsWriter {
   void publish();
   bool published() const { return tmp_.empty(); }
   /// Scene summary (blocks with faces and start vertices, terrain grid), run control, settings.
-  /// `h.version` and `program` are this writer's own.
-  void header(const ResultsHeader& h);
+  /// `h.version` and `program` are this writer's own. Returns the line written (without its newline).
+  std::string header(const ResultsHeader& h);
   void step(const ResultsStep& s);
   /// One output time; block vertices only where `blocks[].vertices` are given.
   void frame(const ResultsFrame& f);
@@ -36,12 +41,15 @@ class ResultsWriter {
   /// Last line (status "complete", "interrupted" or "failed: ..."); publishes the file.
   void finish(const ResultsEnd& e);
   const std::string& path() const { return path_; }
+  /// Flushes every line written so far and returns the file's length (bytes), for a checkpoint.
+  std::uint64_t flush();
 
  private:
   void line(const std::string& s, bool flush);
   std::string path_, tmp_;  // tmp_ empty once published (or when writing a device directly)
   std::ofstream out_;
   int slot_ = -1;           // signal-cleanup slot of tmp_
+  std::uint64_t bytes_ = 0;  // length of the file: lines written (and the part kept on resuming)
 };
 
 }  // namespace dda

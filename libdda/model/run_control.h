@@ -2,6 +2,9 @@
 // Run control: how a simulation is run (time step, duration, gravity, contact and solver
 // settings, output). docs/run-control.md lists every key with its default. Defaults live in one
 // place: the member initialisers below. Parsed and written by io/run_control.h.
+#include <map>
+#include <string>
+
 #include "geom/polyhedron.h"
 
 namespace dda {
@@ -42,6 +45,13 @@ struct RunControl {
   long output_interval = 100;           // steps between result frames (0 = only first and last)
   double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval
   int vertices_every = 1;               // write block vertices every n-th frame (0 = first and last only)
+  // checkpoints (run/checkpoint.h): every so many steps or simulated seconds; both 0 = none
+  long checkpoint_steps = 0;
+  double checkpoint_time = 0;           // s
+  // where it was read from: the file name and the line of each key given (for the checks
+  // against the scene, sim/validate_run.h); not part of the settings
+  std::string source;
+  std::map<std::string, long> key_lines;
 };
 
 }  // namespace dda

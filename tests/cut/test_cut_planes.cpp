@@ -19,6 +19,7 @@
 #include "terrain/cut_blocks.h"
 #include "model/obt_block.h"
 #include "cut_check.h"
+#include "rough_mass.h"
 #include "util/error.h"
 
 using namespace dda;
@@ -504,23 +505,9 @@ TEST_CASE("random joint sets on rough ground: every block a valid polyhedron, th
   std::uniform_real_distribution<double> u(0, 1);
   int pinched_blocks = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    ObtGrid g;
-    g.ncols = 16;
-    g.nrows = 14;
-    g.cell_size = 2.5;
-    MassSurfaces m;
-    m.top.resize(static_cast<size_t>(g.vertex_count()));
-    m.bottom.resize(m.top.size());
-    for (int c = 0; c <= g.ncols; ++c)
-      for (int r = 0; r <= g.nrows; ++r) {
-        const size_t v = static_cast<size_t>(g.vertex_id(c, r));
-        m.top[v] = 50 - 0.4 * g.vertex_x(c) + 2 * u(rng);
-        const double d = -1 + 10 * u(rng);
-        m.bottom[v] = d <= 0 ? m.top[v] : m.top[v] - d;
-      }
-    m.cell_in.assign(static_cast<size_t>(g.ncols) * g.nrows, 0);
-    for (int c = 2; c < 14; ++c)
-      for (int r = 2; r < 12; ++r) m.cell_in[static_cast<size_t>(c) * g.nrows + r] = u(rng) < 0.9;
+    const cut_check::RoughMass rm = cut_check::rough_mass(rng);
+    const ObtGrid& g = rm.grid;
+    const MassSurfaces& m = rm.mass;
     MassCutOptions o;
     const int nsets = 1 + static_cast<int>(3 * u(rng));
     for (int k = 0; k < nsets; ++k)

@@ -56,7 +56,7 @@ struct MassCutResult {
   int invalid_merged = 0;          ///< blocks merged into a neighbour because they were not valid polyhedra
   int pinch_copies = 0;            ///< vertices added where a block is pinched to an edge (one per sheet)
   std::vector<char> pinched;       ///< per block: pinched to an edge somewhere (its sheets touch there;
-                                   ///< checked with find_defect_basic, see mass_cutter.cpp)
+                                   ///< checked with find_defect_basic, see cut/block_assembly.cpp)
   int planes_moved = 0;            ///< planes moved (by less than 1e-2 cell) to pass no OBT vertex closer than 1e-4 cell
   double largest_move = 0;         ///< the largest such move (m)
   bool full_check = false;         ///< the blocks were checked with find_defect (else find_defect_basic)

@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <stdexcept>
+#include <utility>
 
 #include "cut/block_assembly.h"
 #include "cut/fragment_join.h"
@@ -60,15 +61,13 @@ void check_arguments(const ObtGrid& g, const MassSurfaces& s, const MassCutOptio
 }
 
 // Room for the fragments' faces and the cut vertices, from the counts of pass 1.
-void reserve_fragments(const mass_cut::PrismClasses& pc, mass_cut::VertexPool& pool, mass_cut::PieceSplitter& splitter,
-                       mass_cut::Fragments& fr) {
+void reserve_fragments(const mass_cut::PrismClasses& pc, mass_cut::PieceSplitter& splitter, mass_cut::Fragments& fr) {
   const size_t est_faces = static_cast<size_t>(2 * pc.prisms + 14 * pc.prisms_cut);
   fr.ids.reserve(est_faces * 4);
   fr.off.reserve(est_faces + 1);
   fr.tag.reserve(est_faces);
   fr.frag.reserve(est_faces);
-  pool.V.reserve(pool.V.size() + static_cast<size_t>(6 * pc.prisms_cut));
-  splitter.reserve(static_cast<size_t>(2 * pc.prisms_cut));
+  splitter.reserve(static_cast<size_t>(2 * pc.prisms_cut));  // 6 vertices per cut prism
   fr.label.reserve(static_cast<size_t>(pc.uncut));
 }
 
@@ -122,14 +121,15 @@ MassCutResult run_cut(const ObtGrid& g, const MassSurfaces& s, const MassCutOpti
   const PrismClasses classes = classify_prisms(prisms, planes, pool, labels);
   res.prisms = classes.prisms;
   res.prisms_cut = classes.prisms_cut;
-  PieceSplitter splitter(pool, planes);
+  PieceSplitter splitter(std::move(pool), planes);  // owns the pool while it grows
   Fragments frags;
-  reserve_fragments(classes, pool, splitter, frags);
+  reserve_fragments(classes, splitter, frags);
   times.finished("pass1");
 
-  const auto joins = emit_uncut_prisms(prisms, classes, pool, frags);
+  const auto joins = emit_uncut_prisms(prisms, classes, splitter.pool(), frags);
   times.finished("pass2-uncut");
   split_cut_prisms(prisms, classes, planes, splitter, labels, frags);
+  pool = splitter.release();
   res.fragments = static_cast<long>(frags.count());
   res.seconds_split = since(t_start);
   const auto t_assemble = Clock::now();

@@ -58,19 +58,6 @@ struct CutKeyHash {
 
 }  // namespace
 
-void Piece::add(const int* v, int n, std::int64_t t) {
-  const size_t start = ids.size();
-  for (int i = 0; i < n; ++i)
-    if (ids.size() == start || ids.back() != v[i]) ids.push_back(v[i]);
-  while (ids.size() > start + 1 && ids.back() == ids[start]) ids.pop_back();
-  if (ids.size() - start < 3) {
-    ids.resize(start);
-    return;
-  }
-  off.push_back(static_cast<int>(ids.size()));
-  tag.push_back(t);
-}
-
 // ---- Prisms -------------------------------------------------------------------------------------
 
 void Prisms::triangle_vertices(int t, int vv[3]) const {
@@ -162,17 +149,6 @@ void PieceSplitter::crossing_range(const Piece& p, int family, long& k0, long& k
   }
   k0 = static_cast<long>(std::floor((lo - f.d0) / f.spacing)) - 1;  // +-1: planes may have moved a little
   k1 = static_cast<long>(std::ceil((hi - f.d0) / f.spacing)) + 1;
-}
-
-bool PieceSplitter::crosses(const Piece& p, const Vec3& n, double d) const {
-  bool neg = false, pos = false;
-  for (int id : p.ids) {
-    const int s = side(id, n, d);
-    neg |= s < 0;
-    pos |= s > 0;
-    if (neg && pos) return true;
-  }
-  return false;
 }
 
 int PieceSplitter::cut_vertex(int a, int b, std::uint64_t pk, const Vec3& n, double d) {

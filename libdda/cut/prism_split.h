@@ -31,7 +31,18 @@ struct Piece {
   }
   int faces() const { return static_cast<int>(tag.size()); }
   // Adds a loop, dropping repeated (welded) consecutive vertices; ignored if fewer than 3 remain.
-  void add(const int* v, int n, std::int64_t t);
+  void add(const int* v, int n, std::int64_t t) {
+    const size_t start = ids.size();
+    for (int i = 0; i < n; ++i)
+      if (ids.size() == start || ids.back() != v[i]) ids.push_back(v[i]);
+    while (ids.size() > start + 1 && ids.back() == ids[start]) ids.pop_back();
+    if (ids.size() - start < 3) {
+      ids.resize(start);
+      return;
+    }
+    off.push_back(static_cast<int>(ids.size()));
+    tag.push_back(t);
+  }
 };
 
 /// The fragments (convex pieces) with their faces, stored flat: face f has the vertex ids
@@ -67,12 +78,19 @@ class Prisms {
   const MassSurfaces& s_;
 };
 
-/// Splits convex pieces by planes, making each new vertex once (owned: the cut-vertex map and scratch).
+/// Splits convex pieces by planes, making each new vertex once. It owns the vertex pool while it
+/// cuts (the pool grows with the cut vertices; release() hands it back), the cut-vertex map and
+/// scratch.
 class PieceSplitter {
  public:
-  PieceSplitter(VertexPool& pool, const Planes& planes) : pool_(pool), planes_(planes) {}
-  void reserve(size_t cuts) { cut_vertices_.reserve(cuts); }
+  PieceSplitter(VertexPool pool, const Planes& planes) : pool_(std::move(pool)), planes_(planes) {}
+  void reserve(size_t cuts) {
+    pool_.V.reserve(pool_.V.size() + 3 * cuts);
+    cut_vertices_.reserve(cuts);
+  }
+  const VertexPool& pool() const { return pool_; }
   const std::vector<Vec3>& vertices() const { return pool_.V; }
+  VertexPool release() { return std::move(pool_); }
   /// Planes k0..k1 of a family are the candidates to cross the piece.
   void crossing_range(const Piece& p, int family, long& k0, long& k1) const;
   /// Splits a convex piece by plane k of a family into the part below (n . x < d) and above.
@@ -106,12 +124,21 @@ class PieceSplitter {
     const double s = dist(id, n, d);
     return s > pool_.eps ? 1 : (s < -pool_.eps ? -1 : 0);
   }
-  bool crosses(const Piece& p, const Vec3& n, double d) const;
+  bool crosses(const Piece& p, const Vec3& n, double d) const {
+    bool neg = false, pos = false;
+    for (int id : p.ids) {
+      const int s = side(id, n, d);
+      neg |= s < 0;
+      pos |= s > 0;
+      if (neg && pos) return true;
+    }
+    return false;
+  }
   int cut_vertex(int a, int b, std::uint64_t pk, const Vec3& n, double d);
   // The cap of the lower part (outward +n) from its on-plane edges, into cap_; false if none.
   bool chain_cap(const Piece& neg, const Vec3& n, double d);
 
-  VertexPool& pool_;
+  VertexPool pool_;
   const Planes& planes_;
   CutVertexMap cut_vertices_;
   std::vector<int> pn_, pp_, cap_, tmp_;

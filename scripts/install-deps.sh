@@ -3,7 +3,7 @@
 # Uses sudo when not root. Safe to run again.
 #   bash scripts/install-deps.sh               # build, test and plot dependencies
 #   bash scripts/install-deps.sh --with-tools  # also the tools users open our outputs with
-#                                              # (Blender, VTK's Python reader, QGIS), for the
+#                                              # (Blender, ParaView with pvpython, QGIS), for the
 #                                              # tests labelled "slow" that drive them
 #   bash scripts/install-deps.sh --with-fuzz   # also clang + libFuzzer for scripts/fuzz.sh
 set -euo pipefail
@@ -11,7 +11,9 @@ PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
       libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib python3-pil
       zlib1g-dev time bc)
-TOOL_PKGS=(blender python3-vtk9 python3-qgis xvfb xauth)
+# python3-paraview (pvpython, with VTK's Python modules) conflicts with python3-vtk9 in Debian 12:
+# the slow VTK tests run VTK's readers under pvpython, so python3-vtk9 is not needed.
+TOOL_PKGS=(blender paraview python3-paraview python3-qgis xvfb xauth)
 FUZZ_PKGS=(clang libclang-rt-dev)  # libclang-rt-dev: libFuzzer and the sanitizer runtimes of clang
 for a in "$@"; do
   case "$a" in

@@ -6,6 +6,7 @@
 #include <ogr_api.h>
 #include <ogr_srs_api.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
@@ -476,10 +477,70 @@ TEST_CASE("post: peak speed of a spinning block from its rigid motion, not its c
   opt.vtk = opt.png = false;
   dda::post_process(opt);
   const Band v = read_tif(out + "/raster/peak_speed.tif");
-  // B (centre 12.5, 2.5) turns at 1 rad/s: speed = distance from the axis; the pixel [13, 13.5] x
-  // [3, 3.5] is sampled at 3 x 3 points, the farthest 11/12 m from the axis along x and y
-  CHECK(v.at_model(13.25, 3.25) == Approx(std::hypot(11.0 / 12, 11.0 / 12)).epsilon(1e-9));
+  // B (centre 12.5, 2.5) turns at 1 rad/s: speed = distance from the axis. The corner pixel
+  // [13, 13.5] x [3, 3.5] holds B's vertex (13.5, 3.5), the fastest point of the block (sqrt 2 m
+  // from the axis); the pixel [12.5, 13] x [2.5, 3] has no vertex and is sampled at 3 x 3 lines,
+  // the farthest 5/12 m from the axis along x and y.
+  CHECK(v.at_model(13.25, 3.25) == Approx(std::sqrt(2.0)).epsilon(1e-9));
   CHECK(v.at_model(12.6, 2.6) == Approx(std::hypot(5.0 / 12, 5.0 / 12)).epsilon(1e-9));
+  CHECK(v.at_model(11.75, 1.75) == Approx(std::sqrt(2.0)).epsilon(1e-9));  // the opposite corner
+}
+
+/// Puts `line` into the results file just before its end line.
+void insert_before_end(const std::string& path, const std::string& line) {
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  lines.insert(lines.end() - 1, line);
+  std::ofstream out(path);
+  for (const std::string& l : lines) out << l << "\n";
+}
+
+TEST_CASE("post: the results' per-step peaks line is preferred to the frames; --frame-peaks; a bad one is refused",
+          "[post]") {
+  TempDir dir;
+  const std::string res = dir / "run.ddr", blk = dir / "site.blk";
+  write_results(res);
+  write_scene(blk);
+  // the fixture's grid: 21 x 21 DEM pixels split 2 x 2 (B is 2 m wide); pixel 0 is the top-left
+  const json peaks = {{"type", "peaks"}, {"split", 2}, {"cell_size", 0.5}, {"ncols", 42}, {"nrows", 42},
+                      {"steps", 11}, {"line_samples", 3},
+                      {"pixels", {{0, 0.5, 12.5, 1000.0, 20.0, 0.3}, {43, 0.0, 1.0, 2.0, 0.0, 0.4}}}};
+  insert_before_end(res, peaks.dump());
+  const std::string post = bin("dda-post") + " '" + res + "' --scene '" + blk + "' --no-vtk --no-png -o ";
+  const Run r = run(post + "'" + dir / "o" + "'", dir);
+  INFO(r.err);
+  REQUIRE(r.code == 0);
+  const Band v = read_tif(dir / "o/raster/peak_speed.tif");
+  CHECK(v.z[0] == 12.5);
+  CHECK(v.z[43] == 1.0);
+  CHECK(v.at_model(8, 10) == v.nodata);  // the frames' pixels are not used
+  CHECK(read_tif(dir / "o/raster/arrival_time.tif").z[43] == 0.4);
+  CHECK(read_tif(dir / "o/raster/reach.tif").z[43] == 1);
+  CHECK(read_tif(dir / "o/raster/peak_thickness.tif").z[0] == 0.5);
+  const json s = json::parse(slurp(dir / "o/summary.json"));
+  CHECK(s["overall"]["deposit_raster"]["peaks_over"] == "every step (11 states, 3 line samples)");
+  CHECK(read_tif(dir / "o/raster/deposit_thickness.tif").at_model(8, 10) == Approx(1));  // the last frame's
+
+  const Run f = run(post + "'" + dir / "of" + "' --frame-peaks", dir);
+  REQUIRE(f.code == 0);
+  CHECK(read_tif(dir / "of/raster/peak_speed.tif").at_model(8, 10) == Approx(kT.norm()));
+
+  // on another grid than --cell-size gives: the frames, with a warning
+  const Run c = run(post + "'" + dir / "oc" + "' --cell-size 0.25", dir);
+  REQUIRE(c.code == 0);
+  CHECK(c.err.find("per-step peaks are on 2 x 2 pixels per DEM cell, not 4") != std::string::npos);
+
+  json bad = peaks;
+  bad["pixels"][1][0] = 42 * 42;
+  write_results(res);
+  insert_before_end(res, bad.dump());
+  const Run b = run(post + "'" + dir / "ob" + "'", dir);
+  CHECK(b.code == 1);
+  INFO(b.err);
+  CHECK(b.err.find(":23: pixels[1][0]: 1764 out of range [0, 1763]") != std::string::npos);
 }
 
 TEST_CASE("post: dda-post binary", "[post]") {
@@ -598,20 +659,83 @@ std::string python_stdout(const TempDir& dir, const std::string& code, const std
   return slurp(dir / "stdout.txt");
 }
 
-TEST_CASE("post: VTK's own reader opens the frames, terrain and paths (needs python3-vtk9)", "[post][slow]") {
+/// Runs a Python script with ParaView's pvpython (Debian python3-paraview; VTK's Python modules
+/// come with it) in the folder `cwd`, under xvfb-run when `display` (rendering needs an X server);
+/// its stdout.
+std::string pvpython_stdout(const TempDir& dir, const std::string& cwd, const std::string& code,
+                            const std::string& args, bool display) {
+  {
+    std::ofstream py(dir / "script.py");
+    py << code;
+  }
+  const std::string x = display ? "xvfb-run -a -s '-screen 0 1280x1024x24 +extension GLX' " : "";
+  const Run p = run("cd '" + cwd + "' && " + x + "pvpython '" + dir / "script.py" + "' " + args + " > '" +
+                        dir / "stdout.txt" + "'",
+                    dir);
+  INFO(p.err);
+  REQUIRE(p.code == 0);
+  return slurp(dir / "stdout.txt");
+}
+
+TEST_CASE("post: VTK's own reader opens the frames, terrain and paths (needs pvpython, python3-paraview)",
+          "[post][slow]") {
   TempDir dir;
   post_fixture(dir, "--no-png");
-  const std::string out = python_stdout(dir,
-                                        "import sys, vtk\n"
+  const std::string out = pvpython_stdout(dir, dir / "o",
+                                        "import sys\n"
+                                        "from vtkmodules.vtkIOXML import vtkXMLPolyDataReader\n"
                                         "for name in sys.argv[1:]:\n"
-                                        "    rd = vtk.vtkXMLPolyDataReader()\n"
+                                        "    rd = vtkXMLPolyDataReader()\n"
                                         "    rd.SetFileName(name)\n"
                                         "    rd.Update()\n"
                                         "    o = rd.GetOutput()\n"
                                         "    print(o.GetNumberOfPoints(), o.GetNumberOfCells())\n",
                                         "'" + dir / "o/vtk/frame_000010.vtp" + "' '" + dir / "o/vtk/terrain.vtp" +
-                                            "' '" + dir / "o/vtk/trajectories.vtp" + "'");
+                                            "' '" + dir / "o/vtk/trajectories.vtp" + "'", false);
   CHECK(out == "16 12\n441 800\n22 2\n");
+}
+
+TEST_CASE("post: ParaView loads landslide.pvsm: blocks by speed, terrain by elevation, and renders it (needs "
+          "pvpython, xvfb-run)", "[post][slow]") {
+  TempDir dir;
+  post_fixture(dir, "--no-png");
+  // as the documentation opens it: from the vtk folder, the state naming the files relative to it
+  const std::string png = std::string(DDA_BIN_DIR) + "/../post-pvsm-test.png";  // kept to be looked at
+  std::remove(png.c_str());
+  const std::string out = pvpython_stdout(
+      dir, dir / "o/vtk",
+      "import os, sys\n"
+      "from paraview.simple import *\n"
+      "LoadState(sys.argv[1])\n"
+      "view = GetActiveView()\n"
+      "for (name, _), s in sorted(GetSources().items()):\n"
+      "    s.UpdatePipeline()\n"
+      "    d = GetDisplayProperties(s, view)\n"
+      "    f = s.FileName if isinstance(s.FileName, str) else s.FileName[0]\n"
+      "    print(s.GetXMLName(), os.path.basename(f), s.GetDataInformation().GetNumberOfCells(),\n"
+      "          d.ColorArrayName[0], d.ColorArrayName[1], d.Visibility)\n"
+      "times = GetTimeKeeper().TimestepValues\n"
+      "print('frames', len(times), times[-1])\n"
+      "GetAnimationScene().AnimationTime = times[5]\n"
+      "view.ViewSize = [800, 600]\n"
+      "SaveScreenshot(sys.argv[2], view)\n",
+      "landslide.pvsm '" + png + "'", true);
+  CHECK(out ==
+        "PVDReader blocks.pvd 12 CELLS speed 1\n"
+        "XMLPolyDataReader terrain.vtp 800 POINTS elevation 1\n"
+        "frames 11 1.0\n");
+  // the picture: 800 x 600, not one colour (the terrain's colour ramp and the blocks over it)
+  GDALAllRegister();
+  GDALDatasetH ds = GDALOpen(png.c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  CHECK(GDALGetRasterXSize(ds) == 800);
+  CHECK(GDALGetRasterYSize(ds) == 600);
+  std::vector<unsigned char> red(800 * 600);
+  REQUIRE(GDALRasterIO(GDALGetRasterBand(ds, 1), GF_Read, 0, 0, 800, 600, red.data(), 800, 600, GDT_Byte, 0, 0) ==
+          CE_None);
+  GDALClose(ds);
+  std::sort(red.begin(), red.end());
+  CHECK(std::unique(red.begin(), red.end()) - red.begin() > 20);
 }
 
 TEST_CASE("post: QGIS opens the project and every layer is valid (needs python3-qgis)", "[post][slow]") {
@@ -642,36 +766,79 @@ std::vector<double> tif_values(const std::string& path) {
   return z;
 }
 
-TEST_CASE("post: peaks from paper-simple's frames (every 20 steps) against a frame every step", "[post][slow]") {
+/// The largest step `max_speed` of a results file.
+double largest_step_speed(const std::string& path) {
+  std::ifstream in(path);
+  double v = -1;
+  for (std::string l; std::getline(in, l);)
+    if (l.find("\"type\":\"step\"") != std::string::npos) v = std::max(v, json::parse(l)["max_speed"].get<double>());
+  return v;
+}
+
+double largest(const std::vector<double>& z) {
+  double m = 0;
+  for (double v : z) m = std::max(m, std::isnan(v) ? 0 : v);
+  return m;
+}
+
+TEST_CASE("post: dda-run's per-step peaks on paper-simple (a frame every 20 steps) equal those of a frame every step",
+          "[post][slow]") {
+  // paper-simple up to 1.8 s, before the cube reaches the edge of the terrain (it leaves at 2.03 s)
   const std::string out = std::string(DDA_BIN_DIR) + "/../validation/paper-simple-peaks";
+  const std::string bin = DDA_BIN_DIR;
   std::system(("rm -rf '" + out + "'").c_str());
   const std::string make = "make -s -C " + std::string(DDA_SOURCE_DIR) +
-                           " -f Makefile.pipeline SITE=samples/paper-simple BIN=" + DDA_BIN_DIR + " OUT=" + out +
-                           " > /dev/null 2>&1";
+                           " -f Makefile.pipeline SITE=samples/paper-simple BIN=" + bin + " OUT=" + out +
+                           " " + out + "/site.blk > /dev/null 2>&1";
   REQUIRE(std::system(make.c_str()) == 0);
-  const std::string every = "sed 's/^output_interval .*/output_interval 1/' " + std::string(DDA_SOURCE_DIR) +
-                            "/samples/paper-simple/run.ctl > " + out + "/every.ctl && " + DDA_BIN_DIR + "/dda-run " +
-                            out + "/site.blk " + out + "/every.ctl -o " + out + "/every.ddr -q 2>/dev/null && " +
-                            DDA_BIN_DIR + "/dda-post " + out + "/every.ddr -o " + out + "/every --scene " + out +
-                            "/site.blk --no-png --no-vtk -q 2>/dev/null";
-  REQUIRE(std::system(every.c_str()) == 0);
-  // the documented tolerances (docs/post-outputs.md): the largest peak within 3 %, the pixels
-  // reached the same, arrival times within a frame interval (0.01 s)
-  for (const char* name : {"peak_speed", "peak_pressure", "peak_kinetic_energy", "peak_thickness"}) {
-    INFO(name);
-    const std::vector<double> a = tif_values(out + "/every/raster/" + name + ".tif");
-    const std::vector<double> b = tif_values(out + "/post/raster/" + name + ".tif");
-    double ma = 0, mb = 0;
-    for (double v : a) ma = std::max(ma, std::isnan(v) ? 0 : v);
-    for (double v : b) mb = std::max(mb, std::isnan(v) ? 0 : v);
-    CHECK(mb == Approx(ma).epsilon(0.03));
-    CHECK(mb <= ma * (1 + 1e-12));  // the frames are a subset of the steps
+  const std::string ctl = std::string(DDA_SOURCE_DIR) + "/samples/paper-simple/run.ctl";
+  const std::string runs =
+      "cd " + out + " && sed 's/^steps .*/steps 3600/' " + ctl + " > few.ctl && " +
+      "sed 's/^output_interval .*/output_interval 1/' few.ctl > every.ctl && " + bin +
+      "/dda-run site.blk few.ctl -o few.ddr -q 2>/dev/null && " + bin +
+      "/dda-run site.blk every.ctl -o every.ddr -q 2>/dev/null && " + bin +
+      "/dda-post few.ddr -o few --scene site.blk --no-png --no-vtk -q 2>/dev/null && " + bin +
+      "/dda-post few.ddr -o few-frames --frame-peaks --scene site.blk --no-png --no-vtk -q 2>/dev/null && " + bin +
+      "/dda-post every.ddr -o every --frame-peaks --scene site.blk --no-png --no-vtk -q 2>/dev/null";
+  REQUIRE(std::system(runs.c_str()) == 0);
+  CHECK(json::parse(slurp(out + "/few/summary.json"))["overall"]["deposit_raster"]["peaks_over"].get<std::string>().find(
+            "every step (3601 states") == 0);
+  CHECK(json::parse(slurp(out + "/every/summary.json"))["overall"]["deposit_raster"]["peaks_over"] ==
+        "the written frames (3601)");
+  auto tif = [&](const std::string& run, const char* name) { return tif_values(out + "/" + run + "/raster/" + name + ".tif"); };
+  // The largest speed of any block point is at a vertex, and every step's vertices are in the
+  // peaks: the peak speed map's largest value is the per-step record's, to the last bits (the
+  // same formula on the same numbers; 1e-12 for the file's shortest round-trip printing).
+  const double record = largest_step_speed(out + "/few.ddr");
+  CHECK(record > 4);
+  CHECK(largest(tif("few", "peak_speed")) == Approx(record).epsilon(1e-12));
+  CHECK(largest(tif("every", "peak_speed")) == Approx(record).epsilon(1e-12));
+  CHECK(largest_step_speed(out + "/every.ddr") == record);  // output_interval changes no physics
+  // Against a frame every step (docs/post-outputs.md): the largest speed and pressure equal; the
+  // largest kinetic energy per area and thickness within 1 %; per pixel speed and pressure within
+  // 5 % and 8 % of their largest value, energy 12 %, thickness 2 % (the lines are sampled again
+  // when a vertex has moved 1/6 pixel or a block's speed changed by 2 %); the same reach; arrival
+  // within 0.02 s. The frames alone (every 20 steps) miss more: they are never above.
+  const struct {
+    const char* name;
+    double largest, pixel;
+  } tol[] = {{"peak_speed", 1e-9, 0.05}, {"peak_pressure", 1e-9, 0.08}, {"peak_kinetic_energy", 0.01, 0.12},
+             {"peak_thickness", 0.01, 0.02}};
+  for (const auto& t : tol) {
+    INFO(t.name);
+    const std::vector<double> a = tif("few", t.name), b = tif("every", t.name), c = tif("few-frames", t.name);
+    REQUIRE(a.size() == b.size());
+    const double mb = largest(b);
+    CHECK(largest(a) == Approx(mb).epsilon(t.largest));
+    CHECK(largest(c) <= mb * (1 + 1e-12));
+    for (size_t i = 0; i < a.size(); ++i)
+      if (!std::isnan(a[i]) && !std::isnan(b[i])) CHECK(std::abs(a[i] - b[i]) <= t.pixel * mb);
   }
-  const std::vector<double> ra = tif_values(out + "/every/raster/reach.tif"), rb = tif_values(out + "/post/raster/reach.tif");
-  CHECK(ra == rb);
-  const std::vector<double> ta = tif_values(out + "/every/raster/arrival_time.tif");
-  const std::vector<double> tb = tif_values(out + "/post/raster/arrival_time.tif");
+  CHECK(tif("few", "reach") == tif("every", "reach"));
+  const std::vector<double> ta = tif("few", "arrival_time"), tb = tif("every", "arrival_time");
   REQUIRE(ta.size() == tb.size());
-  for (size_t i = 0; i < ta.size(); ++i)
-    if (!std::isnan(ta[i]) && !std::isnan(tb[i])) CHECK(std::abs(ta[i] - tb[i]) <= 0.01 + 1e-9);
+  for (size_t i = 0; i < ta.size(); ++i) {
+    CHECK(std::isnan(ta[i]) == std::isnan(tb[i]));
+    if (!std::isnan(ta[i]) && !std::isnan(tb[i])) CHECK(std::abs(ta[i] - tb[i]) <= 0.02);
+  }
 }

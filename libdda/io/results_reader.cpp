@@ -183,7 +183,44 @@ ResultsStep read_step(const json& j) {
   st.open = static_cast<int>(integer(c[0], "contacts[0]", 0, kMaxInt));
   st.locked = static_cast<int>(integer(c[1], "contacts[1]", 0, kMaxInt));
   st.sliding = static_cast<int>(integer(c[2], "contacts[2]", 0, kMaxInt));
+  if (j.contains("max_speed")) {
+    st.max_speed = number_at(j, "max_speed", "");
+    if (st.max_speed < 0) throw Bad("max_speed: must be >= 0");
+  }
   return st;
+}
+
+ResultsPeaks read_peaks(const json& j, const Results& r) {
+  if (!r.has_terrain) throw Bad("peaks: the header has no terrain");
+  ResultsPeaks p;
+  p.split = int_at(j, "split", "", 1, 1024);
+  p.cell_size = number_at(j, "cell_size", "");
+  p.ncols = int_at(j, "ncols", "", 1);
+  p.nrows = int_at(j, "nrows", "", 1);
+  if (p.ncols != (r.terrain_ncols + 1) * p.split || p.nrows != (r.terrain_nrows + 1) * p.split ||
+      std::abs(p.cell_size * p.split - r.terrain_cell_size) > 1e-9 * r.terrain_cell_size)
+    throw Bad("peaks: grid " + std::to_string(p.ncols) + " x " + std::to_string(p.nrows) +
+              " is not the terrain's pixels split " + std::to_string(p.split) + " x " + std::to_string(p.split));
+  p.steps = static_cast<long>(integer(member(j, "steps", ""), "steps", 0, kMaxLong));
+  p.line_samples = static_cast<long>(integer(member(j, "line_samples", ""), "line_samples", 0, kMaxLong));
+  const json& px = array_at(j, "pixels", "");
+  const long long n = static_cast<long long>(p.ncols) * p.nrows;
+  if (static_cast<long long>(px.size()) > n) throw Bad("pixels: more than the grid has");
+  p.pixels.reserve(px.size());
+  for (size_t k = 0; k < px.size(); ++k) {
+    const std::string w = "pixels[" + std::to_string(k) + "]";
+    if (!px[k].is_array() || px[k].size() != 6)
+      throw Bad(w + ": expected [index, thickness, speed, pressure, energy, arrival]");
+    ResultsPeaks::Pixel q;
+    q.index = static_cast<long>(integer(px[k][0], w + "[0]", 0, n - 1));
+    double* v[5] = {&q.thickness, &q.speed, &q.pressure, &q.energy, &q.arrival};
+    for (int i = 0; i < 5; ++i) {
+      *v[i] = finite(px[k][i + 1], w + "[" + std::to_string(i + 1) + "]");
+      if (*v[i] < 0 && i < 4) throw Bad(w + "[" + std::to_string(i + 1) + "]: must be >= 0");
+    }
+    p.pixels.push_back(q);
+  }
+  return p;
 }
 
 ResultsFrame read_frame(const json& j, const Results& r) {
@@ -277,6 +314,10 @@ Results read_results(const std::string& path) {
         r.frames.push_back(read_frame(j, r));
       } else if (type == "warning") {
         r.warnings.push_back(read_warning(j, r));
+      } else if (type == "peaks") {
+        if (r.has_peaks) throw Bad("a second peaks line");
+        r.peaks = read_peaks(j, r);
+        r.has_peaks = true;
       } else if (type == "end") {
         r.complete = true;
         r.status = optional_string(j, "status", "");

@@ -25,6 +25,7 @@ struct ResultsStep {
   bool forced = false;
   double max_penetration = 0, max_displacement = 0;
   int open = 0, locked = 0, sliding = 0;
+  double max_speed = -1;  // largest block vertex speed after the step (m/s); -1 in older files
 };
 
 struct ResultsBlockFrame {
@@ -57,6 +58,19 @@ struct ResultsWarning {
   int block = -1;  // -1 = the whole run
 };
 
+/// The `peaks` line: per-step peaks accumulated by dda-run on the DEM grid split split x split
+/// (docs/results-format.md); only the pixels material reached.
+struct ResultsPeaks {
+  int split = 0, ncols = 0, nrows = 0;
+  double cell_size = 0;
+  long steps = 0, line_samples = 0;
+  struct Pixel {
+    long index = 0;
+    double thickness = 0, speed = 0, pressure = 0, energy = 0, arrival = 0;
+  };
+  std::vector<Pixel> pixels;
+};
+
 struct Results {
   int version = 0;
   std::string scene_file, control_file, run_control, crs_wkt;
@@ -69,6 +83,8 @@ struct Results {
   std::vector<ResultsStep> steps;
   std::vector<ResultsFrame> frames;
   std::vector<ResultsWarning> warnings;  // in the order they were raised
+  bool has_peaks = false;
+  ResultsPeaks peaks;
   bool complete = false;     // the "end" line was read
   std::string status;        // its status ("complete", "interrupted", ...), empty if missing
   double wall_seconds = 0;

@@ -140,7 +140,7 @@ void ResultsWriter::header(const Simulation& sim, const std::string& scene_file,
   line(h.dump(), true);
 }
 
-void ResultsWriter::step(const StepReport& r) {
+void ResultsWriter::step(const StepReport& r, double max_speed) {
   json s;
   s["type"] = "step";
   s["step"] = r.step;
@@ -153,6 +153,7 @@ void ResultsWriter::step(const StepReport& r) {
   s["max_penetration"] = r.max_penetration;
   s["max_displacement"] = r.max_displacement;
   s["contacts"] = {r.open, r.locked, r.sliding};
+  s["max_speed"] = max_speed;
   line(s.dump(), false);
 }
 

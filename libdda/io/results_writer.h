@@ -27,7 +27,10 @@ class ResultsWriter {
   bool published() const { return tmp_.empty(); }
   /// Scene summary (blocks with faces and start vertices, terrain grid), run control, settings.
   void header(const Simulation& sim, const std::string& scene_file, const std::string& control_file);
-  void step(const StepReport& r);
+  /// One accepted step; `max_speed`: the largest block vertex speed after it (m/s).
+  void step(const StepReport& r, double max_speed);
+  /// A line written by another part (the `peaks` line of post/peak_accumulator.h); flushed.
+  void extra_line(const std::string& json_line) { line(json_line, true); }
   /// One output time; vertices of every block if `with_vertices`.
   void frame(const Simulation& sim, long frame_number, bool with_vertices);
   /// A warning about the run (docs/results-format.md `warning`); flushed at once.

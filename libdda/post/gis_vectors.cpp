@@ -64,8 +64,8 @@ OGRGeometry* footprint(const std::vector<Vec3>& v, const std::vector<std::vector
   return u ? u : parts.clone();
 }
 
-void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std::string& crs_wkt,
-                  const std::string& tmp, const std::string& path) {
+void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std::vector<size_t>& sel,
+                  const std::string& crs_wkt, const std::string& tmp, const std::string& path) {
   {
     DatasetPtr ds(drv.Create(tmp.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
     if (!ds) throw InputError(path + ": cannot create (" + CPLGetLastErrorMsg() + ")");
@@ -112,6 +112,22 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
       add_feature(*start, OGRGeometryFactory::forceToMultiPolygon(f0), {{"block", r.blocks[b].name}}, {}, path);
       add_feature(*fin, OGRGeometryFactory::forceToMultiPolygon(f1), {{"block", r.blocks[b].name}}, {}, path);
     }
+    // every block's footprint at each selected frame (--every), for animations and QGIS's
+    // temporal controller
+    OGRLayer* ff = make_layer(*ds, "frame_footprints", wkbMultiPolygon, srs_ptr,
+                              {{"block", OFTString}, {"frame", OFTInteger}, {"time_s", OFTReal}, {"speed_m_s", OFTReal}},
+                              path);
+    if (ds->StartTransaction() != OGRERR_NONE) throw InputError(path + ": cannot start a transaction");
+    for (size_t f : sel)
+      for (size_t b = 0; b < nb; ++b)
+        add_feature(*ff,
+                    OGRGeometryFactory::forceToMultiPolygon(
+                        footprint(frame_vertices(r, r.frames[f], b), r.blocks[b].faces, o)),
+                    {{"block", r.blocks[b].name}},
+                    {{"frame", static_cast<double>(r.frames[f].frame)}, {"time_s", r.frames[f].time},
+                     {"speed_m_s", t.speed[b][f]}},
+                    path);
+    if (ds->CommitTransaction() != OGRERR_NONE) throw InputError(path + ": cannot write frame_footprints");
     OGRLayer* dep = make_layer(*ds, "deposit_outline", wkbMultiPolygon, srs_ptr, {{"area_m2", OFTReal}}, path);
     if (nb) {
       OGRGeometry* u = all_final.UnionCascaded();
@@ -158,8 +174,8 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
 
 }  // namespace
 
-void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
-                   PostReport& rep) {
+void write_vectors(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const std::string& crs_wkt,
+                   const std::string& path, PostReport& rep) {
   GDALAllRegister();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GPKG");
   if (!drv) throw InputError(path + ": GDAL has no GeoPackage driver");
@@ -167,7 +183,7 @@ void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt
   const std::string tmp = path.substr(0, path.size() - 5) + ".tmp" + std::to_string(::getpid()) + ".gpkg";
   std::remove(tmp.c_str());
   try {
-    write_layers(*drv, r, t, crs_wkt, tmp, path);
+    write_layers(*drv, r, t, sel, crs_wkt, tmp, path);
   } catch (...) {
     std::remove(tmp.c_str());
     throw;

@@ -18,14 +18,21 @@ Tracks compute_tracks(const Results& r);
 /// Frame indices 0, N, 2N, ... and always the last one.
 std::vector<size_t> selected_frames(size_t n, int every);
 
-/// vtk/: frame_NNNNNN.vtp per selected frame, blocks.pvd, trajectories.vtp, terrain.vtp.
+/// vtk/: frame_NNNNNN.vtp per selected frame, blocks.pvd, trajectories.vtp, terrain.vtp and the
+/// ParaView state landslide.pvsm.
 void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const Terrain* terrain,
                const Vec3& terrain_origin, bool map_coords, const std::string& dir, PostReport& rep);
+
+/// vtk/landslide.pvsm: blocks.pvd coloured by speed (0 to vmax), with_terrain terrain.vtp by
+/// elevation (zmin to zmax), by paths relative to dir; the camera looks at the box lo-hi.
+void write_paraview_state(const std::string& dir, bool with_terrain, double zmin, double zmax, double vmax,
+                          const Vec3& lo, const Vec3& hi, PostReport& rep);
 
 struct Deposit {
   double max_thickness = 0, volume = 0, cell_size = 0, blocks_volume = 0;
   long cells_covered = 0;
   int split = 1;  // raster pixels per DEM pixel side
+  std::string peaks_over;  // "every step (...)" or "the written frames (n)"
 };
 
 /// Raster pixels per DEM pixel side: DEM cell / cell_size when cell_size > 0 (must be a whole
@@ -35,18 +42,20 @@ int raster_split(const Results& r, const ObtGrid& g, double cell_size, const std
 
 /// raster/*.tif (peak_rasters.cpp): the DEM's pixels (centres = OBT top vertices) split into
 /// split x split, map coordinates: deposit_thickness, peak_thickness, peak_speed, peak_pressure,
-/// peak_kinetic_energy, arrival_time, reach.
+/// peak_kinetic_energy, arrival_time, reach. The peaks come from the results' per-step `peaks`
+/// line when it is on this grid and !from_frames, else from the written frames.
 Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& origin, const std::string& crs_wkt,
-                      int split, const std::string& dir, PostReport& rep);
+                      int split, bool from_frames, const std::string& dir, PostReport& rep);
 
 /// png/ (plots.cpp): runs opt.python opt.plot_script on the output directory; a failure (no
 /// interpreter, no matplotlib) is a warning naming the cause.
 void run_plots(const PostOptions& opt, PostReport& rep);
 
 /// vector/landslide.gpkg (gis_vectors.cpp): layers trajectories, trajectory_points,
-/// start_footprints, final_footprints, deposit_outline, runout_line; map coordinates in crs_wkt.
-void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
-                   PostReport& rep);
+/// start_footprints, final_footprints, frame_footprints (the frames `sel`), deposit_outline,
+/// runout_line; map coordinates in crs_wkt.
+void write_vectors(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const std::string& crs_wkt,
+                   const std::string& path, PostReport& rep);
 
 /// landslide.qgz (qgis_project.cpp) in outdir: the GeoPackage layers and, with_rasters, the peak
 /// maps with colour ramps over the terrain hillshade, by paths relative to the project.

@@ -98,11 +98,13 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     const std::string p = dir + "/steps.csv";
     AtomicOutput out(p);
     std::ostream& s = out.stream();
-    s << "step,time_s,dt_s,open_close,cuts,forced,max_penetration_m,max_displacement_ratio,open,locked,sliding\n";
+    s << "step,time_s,dt_s,open_close,cuts,forced,max_penetration_m,max_displacement_ratio,open,locked,sliding,"
+         "max_speed_m_s\n";
     for (const ResultsStep& st : r.steps)
       s << st.step << ',' << num(st.time) << ',' << num(st.dt) << ',' << st.open_close << ',' << st.cuts << ','
         << (st.forced ? 1 : 0) << ',' << num(st.max_penetration) << ',' << num(st.max_displacement) << ',' << st.open
-        << ',' << st.locked << ',' << st.sliding << '\n';
+        << ',' << st.locked << ',' << st.sliding << ',' << (st.max_speed >= 0 ? num(st.max_speed) : std::string())
+        << '\n';
     out.commit();
     rep.written.push_back(p);
   }
@@ -292,7 +294,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
                             {"blocks_volume", dep->blocks_volume},
                             {"volume_ratio", dep->blocks_volume > 0 ? json(dep->volume / dep->blocks_volume) : json(nullptr)},
                             {"cells_covered", dep->cells_covered}, {"cell_size", dep->cell_size},
-                            {"pixels_per_dem_cell", dep->split}};
+                            {"pixels_per_dem_cell", dep->split}, {"peaks_over", dep->peaks_over}};
   }
   s["overall"] = ov;
   s["blocks"] = blocks;
@@ -379,12 +381,12 @@ PostReport post_process(const PostOptions& opt) {
     make_dir(opt.outdir + "/raster");
     std::string wkt = scene->geo.crs_wkt.empty() ? r.crs_wkt : scene->geo.crs_wkt;
     if (wkt.empty()) rep.warnings.push_back(opt.scene + ": no CRS: the GeoTIFFs have no coordinate system");
-    dep = post::write_rasters(r, *terrain, scene->geo.origin, wkt, split, opt.outdir + "/raster", rep);
+    dep = post::write_rasters(r, *terrain, scene->geo.origin, wkt, split, opt.frame_peaks, opt.outdir + "/raster", rep);
   }
   {
     make_dir(opt.outdir + "/vector");
     const std::string wkt = scene && !scene->geo.crs_wkt.empty() ? scene->geo.crs_wkt : r.crs_wkt;
-    post::write_vectors(r, tracks, wkt, opt.outdir + "/vector/landslide.gpkg", rep);
+    post::write_vectors(r, tracks, sel, wkt, opt.outdir + "/vector/landslide.gpkg", rep);
     const std::string site =
         opt.site.empty() ? fs::absolute(opt.results).parent_path().filename().string() : opt.site;
     post::write_qgis_project(opt.outdir, site, wkt, terrain != nullptr, rep);

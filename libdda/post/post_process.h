@@ -25,6 +25,7 @@ struct PostOptions {
   std::string python = "/usr/bin/python3";  ///< the interpreter with python3-matplotlib and python3-gdal
   std::string site;           ///< site name in the pictures' titles (empty: the results' folder name)
   double cell_size = 0;       ///< raster cell (m), must divide the DEM cell; 0: automatic (raster_split)
+  bool frame_peaks = false;   ///< peak rasters from the written frames even if the results hold per-step peaks
 };
 
 struct PostReport {

@@ -2,6 +2,7 @@
 // time collection, centroid paths, the terrain, and a ParaView state file.
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -122,7 +123,104 @@ double von_mises(const Vec6& s) {  // Voigt [sx sy sz tyz tzx txy]
   return std::sqrt(0.5 * (a * a + b * b + c * c) + 3 * (s(3) * s(3) + s(4) * s(4) + s(5) * s(5)));
 }
 
+/// A ParaView property element list: <Property name=... number_of_elements=n> with Element values.
+std::string property(int id, const std::string& name, const std::vector<std::string>& values) {
+  std::string s = "      <Property name=\"" + name + "\" id=\"" + std::to_string(id) + "." + name +
+                  "\" number_of_elements=\"" + std::to_string(values.size()) + "\">";
+  for (size_t i = 0; i < values.size(); ++i)
+    s += "<Element index=\"" + std::to_string(i) + "\" value=\"" + values[i] + "\"/>";
+  return s + "</Property>\n";
+}
+
+std::string proxy_property(int id, const std::string& name, const std::vector<int>& proxies, bool port = false) {
+  std::string s = "      <Property name=\"" + name + "\" id=\"" + std::to_string(id) + "." + name +
+                  "\" number_of_elements=\"" + std::to_string(proxies.size()) + "\">";
+  for (int p : proxies) s += "<Proxy value=\"" + std::to_string(p) + "\"" + (port ? " output_port=\"0\"" : "") + "/>";
+  return s + "</Property>\n";
+}
+
+std::vector<std::string> nums(std::initializer_list<double> v) {
+  std::vector<std::string> out;
+  for (double x : v) out.push_back(format_double(x));
+  return out;
+}
+
+/// Lookup table `id` over [lo, hi] through the colours (r, g, b at evenly spaced values).
+std::string lookup_table(int id, double lo, double hi, const std::vector<Vec3>& colours) {
+  if (!(hi > lo)) hi = lo + 1;
+  std::vector<std::string> pts;
+  for (size_t k = 0; k < colours.size(); ++k) {
+    const double x = lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(colours.size() - 1);
+    for (double v : {x, colours[k].x(), colours[k].y(), colours[k].z()}) pts.push_back(format_double(v));
+  }
+  return "    <Proxy group=\"lookup_tables\" type=\"PVLookupTable\" id=\"" + std::to_string(id) +
+         "\" servers=\"21\">\n" + property(id, "RGBPoints", pts) + property(id, "ColorSpace", {"0"}) +
+         property(id, "AutomaticRescaleRangeMode", {"-1"}) + property(id, "ScalarRangeInitialized", {"1"}) +
+         "    </Proxy>\n";
+}
+
+std::string representation(int id, int input, bool cells, const std::string& array, int lut) {
+  return "    <Proxy group=\"representations\" type=\"GeometryRepresentation\" id=\"" + std::to_string(id) +
+         "\" servers=\"21\">\n" + proxy_property(id, "Input", {input}, true) +
+         property(id, "ColorArrayName", {"", "", "", cells ? "1" : "0", array}) +
+         proxy_property(id, "LookupTable", {lut}) + property(id, "Visibility", {"1"}) + "    </Proxy>\n";
+}
+
 }  // namespace
+
+void write_paraview_state(const std::string& dir, bool with_terrain, double zmin, double zmax, double vmax,
+                          const Vec3& lo, const Vec3& hi, PostReport& rep) {
+  // ids: 100 blocks.pvd, 200 terrain.vtp, 300/400 lookup tables, 500/600 representations,
+  // 700 view, 800 time keeper, 900 animation scene, 1000 layout
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double size = std::max((hi - lo).norm(), 1.0);
+  const Vec3 eye = centre + 2.0 * size * Vec3(0.45, -0.65, 0.6).normalized();  // from the south-east, above
+  std::string x = "<?xml version=\"1.0\"?>\n<ParaView>\n  <ServerManagerState version=\"5.11.0\">\n";
+  x += "    <Proxy group=\"sources\" type=\"PVDReader\" id=\"100\" servers=\"1\">\n" +
+       property(100, "FileName", {"blocks.pvd"}) + "    </Proxy>\n";
+  if (with_terrain)
+    x += "    <Proxy group=\"sources\" type=\"XMLPolyDataReader\" id=\"200\" servers=\"1\">\n" +
+         property(200, "FileName", {"terrain.vtp"}) + "    </Proxy>\n";
+  // speed: dark blue - magenta - orange - yellow (as matplotlib's plasma); elevation: green - tan - white
+  x += lookup_table(300, 0, vmax, {{0.05, 0.03, 0.53}, {0.49, 0.01, 0.66}, {0.80, 0.28, 0.47}, {0.97, 0.59, 0.25},
+                                   {0.94, 0.98, 0.13}});
+  x += representation(500, 100, true, "speed", 300);
+  if (with_terrain) {
+    x += lookup_table(400, zmin, zmax, {{0.18, 0.38, 0.20}, {0.52, 0.60, 0.34}, {0.76, 0.68, 0.50}, {0.95, 0.94, 0.91}});
+    x += representation(600, 200, false, "elevation", 400);
+  }
+  x += "    <Proxy group=\"views\" type=\"RenderView\" id=\"700\" servers=\"21\">\n" +
+       proxy_property(700, "Representations", with_terrain ? std::vector<int>{500, 600} : std::vector<int>{500}) +
+       property(700, "CameraPosition", nums({eye.x(), eye.y(), eye.z()})) +
+       property(700, "CameraFocalPoint", nums({centre.x(), centre.y(), centre.z()})) +
+       property(700, "CameraViewUp", {"0", "0", "1"}) + "    </Proxy>\n";
+  x += "    <Proxy group=\"misc\" type=\"TimeKeeper\" id=\"800\" servers=\"16\">\n" +
+       proxy_property(800, "Views", {700}) +
+       proxy_property(800, "TimeSources", with_terrain ? std::vector<int>{100, 200} : std::vector<int>{100}) +
+       "    </Proxy>\n";
+  x += "    <Proxy group=\"animation\" type=\"AnimationScene\" id=\"900\" servers=\"16\">\n" +
+       proxy_property(900, "TimeKeeper", {800}) + proxy_property(900, "ViewModules", {700}) +
+       property(900, "PlayMode", {"2"}) + "    </Proxy>\n";  // 2: snap to the frames' times
+  x += "    <Proxy group=\"misc\" type=\"ViewLayout\" id=\"1000\" servers=\"20\">\n"
+       "      <Layout number_of_elements=\"1\"><Item direction=\"0\" fraction=\"0.5\" view=\"700\"/></Layout>\n"
+       "    </Proxy>\n";
+  x += std::string("    <ProxyCollection name=\"sources\"><Item id=\"100\" name=\"blocks\"/>") +
+       (with_terrain ? "<Item id=\"200\" name=\"terrain\"/>" : "") + "</ProxyCollection>\n";
+  x += std::string("    <ProxyCollection name=\"lookup_tables\"><Item id=\"300\" name=\"speed.PVLookupTable\"/>") +
+       (with_terrain ? "<Item id=\"400\" name=\"elevation.PVLookupTable\"/>" : "") + "</ProxyCollection>\n";
+  x += std::string("    <ProxyCollection name=\"representations\"><Item id=\"500\" name=\"blocks-display\"/>") +
+       (with_terrain ? "<Item id=\"600\" name=\"terrain-display\"/>" : "") + "</ProxyCollection>\n";
+  x += "    <ProxyCollection name=\"views\"><Item id=\"700\" name=\"RenderView1\"/></ProxyCollection>\n"
+       "    <ProxyCollection name=\"timekeeper\"><Item id=\"800\" name=\"TimeKeeper\"/></ProxyCollection>\n"
+       "    <ProxyCollection name=\"animation\"><Item id=\"900\" name=\"AnimationScene1\"/></ProxyCollection>\n"
+       "    <ProxyCollection name=\"layouts\"><Item id=\"1000\" name=\"Layout #1\"/></ProxyCollection>\n"
+       "  </ServerManagerState>\n</ParaView>\n";
+  const std::string path = dir + "/landslide.pvsm";
+  AtomicOutput out(path);
+  out.stream() << x;
+  out.commit();
+  rep.written.push_back(path);
+}
 
 void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const Terrain* terrain,
                const Vec3& terrain_origin, bool map_coords, const std::string& dir, PostReport& rep) {
@@ -209,6 +307,32 @@ void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel
     p.point_data = {elev};
     write_vtp(dir + "/terrain.vtp", p, rep);
   }
+  // landslide.pvsm: the view's extent is the terrain's, or the blocks' at the first and last frame
+  Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+  double zmin = HUGE_VAL, zmax = -HUGE_VAL, vmax = 0;
+  if (terrain) {
+    const ObtGrid& g = terrain->grid;
+    const Vec3 ts = map_coords ? terrain_origin : Vec3::Zero();
+    for (int c = 0; c <= g.ncols; ++c)
+      for (int q = 0; q <= g.nrows; ++q) {
+        const double z = terrain->z[static_cast<size_t>(c) * (g.nrows + 1) + q];
+        const Vec3 v = Vec3(g.vertex_x(c), g.vertex_y(q), z) + ts;
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+        zmin = std::min(zmin, z + terrain_origin.z());
+        zmax = std::max(zmax, z + terrain_origin.z());
+      }
+  }
+  for (size_t b = 0; b < nb; ++b) {
+    for (double v : t.speed[b]) vmax = std::max(vmax, v);
+    if (!terrain && !r.frames.empty())
+      for (const ResultsFrame* f : {&r.frames.front(), &r.frames.back()})
+        for (const Vec3& v : frame_vertices(r, *f, b)) {
+          lo = lo.cwiseMin(v + shift);
+          hi = hi.cwiseMax(v + shift);
+        }
+  }
+  if (lo.x() <= hi.x()) write_paraview_state(dir, terrain != nullptr, zmin, zmax, vmax, lo, hi, rep);
 }
 
 }  // namespace dda::post

@@ -44,7 +44,7 @@ std::vector<std::string> valid_lines(const fs::path& path) {
     ResultsWriter w(path.string());
     w.header(sim, "s.blk", "r.ctl");
     w.frame(sim, 0, true);
-    w.step(sim.step());
+    w.step(sim.step(), 0.0);
     w.frame(sim, 1, true);
     w.finish(sim, "complete", 0.1);
   }

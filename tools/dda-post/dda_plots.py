@@ -306,33 +306,60 @@ def profile(out, site, dem, com):
     return ["png/profile.png"]
 
 
-def animation(out, site, size_px, dem, shade, summary):
-    from matplotlib.animation import PillowWriter
+def frame_footprints(gpkg):
+    """frame number -> list of (block, speed, [rings as N x 2 arrays]) from the frame_footprints layer."""
+    ds = ogr.Open(gpkg)
+    lyr = ds.GetLayerByName("frame_footprints")
+    out = {}
+    if lyr is None:
+        return out
+    for f in lyr:
+        g = f.GetGeometryRef()
+        polys = [g.GetGeometryRef(i) for i in range(g.GetGeometryCount())] if g.GetGeometryName() == "MULTIPOLYGON" else [g]
+        rings = [np.array(p.GetGeometryRef(0).GetPoints())[:, :2] for p in polys if p.GetGeometryCount()]
+        out.setdefault(f.GetField("frame"), []).append((f.GetField("block"), f.GetField("speed_m_s"), rings))
+    return out
 
-    frames = frames_from_blocks_csv(out)
+
+def animation(out, site, size_px, dem, shade, summary, gpkg):
+    from matplotlib.animation import PillowWriter
+    from matplotlib.collections import PolyCollection
+
+    rows = read_csv(os.path.join(out, "csv", "blocks.csv"))
+    frames = {}
+    for r in rows:
+        frames.setdefault(int(r["frame"]), (float(r["time_s"]), []))[1].append(
+            (r["block"], float(r["x_m"]), float(r["y_m"]), float(r["speed_m_s"])))
+    frames = sorted(frames.items())
     if len(frames) > 120:  # at most ~120 pictures, always the last
         idx = sorted(set(np.linspace(0, len(frames) - 1, 120).round().astype(int)))
         frames = [frames[i] for i in idx]
-    vtop = max(max(b[4] for b in f[1]) for f in frames) or 1.0
+    prints = frame_footprints(gpkg)
+    vtop = max(max(b[3] for b in f[1][1]) for f in frames) or 1.0
     fig = figure(min(size_px, 900), dem)
     ax = fig.add_subplot(111)
-    base_map(ax, dem, shade, site, "block centroids coloured by speed")
-    names = [b[0] for b in frames[0][1]]
-    sc = ax.scatter([b[1] for b in frames[0][1]], [b[2] for b in frames[0][1]], c=[b[4] for b in frames[0][1]],
-                    cmap="plasma", vmin=0, vmax=vtop, s=18, edgecolors="k", linewidths=0.3, zorder=5)
-    cb = fig.colorbar(sc, ax=ax, shrink=0.8)
+    base_map(ax, dem, shade, site, "block footprints coloured by speed, centroid paths")
+    names = [b[0] for b in frames[0][1][1]]
+    polys = PolyCollection([], cmap="plasma", edgecolors="k", linewidths=0.4, zorder=5)
+    polys.set_clim(0, vtop)
+    ax.add_collection(polys)
+    cb = fig.colorbar(polys, ax=ax, shrink=0.8)
     cb.set_label("block speed (m/s)", fontsize=8)
     label = ax.text(0.02, 0.95, "", transform=ax.transAxes, fontsize=9,
                     bbox=dict(facecolor="white", alpha=0.8, edgecolor="none"))
-    trails = {n: ax.plot([], [], "-", color="k", linewidth=0.5, alpha=0.6)[0] for n in names}
+    trails = {n: ax.plot([], [], "-", color="k", linewidth=0.5, alpha=0.6, zorder=6)[0] for n in names}
     hist = {n: [] for n in names}
     fig.tight_layout()
     tmp = os.path.join(out, "png", "animation.tmp%d.gif" % os.getpid())
     writer = PillowWriter(fps=10)
     with writer.saving(fig, tmp, dpi=fig.dpi):
-        for t, blocks in frames:
-            sc.set_offsets([[b[1], b[2]] for b in blocks])
-            sc.set_array(np.array([b[4] for b in blocks]))
+        for frame, (t, blocks) in frames:
+            verts, speeds = [], []
+            for _, v, rings in prints.get(frame, []):
+                verts += rings
+                speeds += [v] * len(rings)
+            polys.set_verts(verts)
+            polys.set_array(np.array(speeds))
             for b in blocks:
                 hist[b[0]].append((b[1], b[2]))
                 p = np.array(hist[b[0]])
@@ -374,7 +401,7 @@ def main():
     if os.path.exists(dem_path):
         written += profile(out, site, dem, com)
         if not a.no_animation:
-            written += animation(out, site, a.size, dem, shade, summary)
+            written += animation(out, site, a.size, dem, shade, summary, gpkg)
     for w in written:
         print(os.path.join(out, w))
 

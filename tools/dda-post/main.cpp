@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
                  "raster cell size (m), dividing the DEM cell exactly (default: the DEM cell, finer for blocks "
                  "smaller than 4 cells)")
       ->check(CLI::PositiveNumber);
+  app.add_flag("--frame-peaks", opt.frame_peaks,
+               "peak rasters from the written frames, even when the results hold dda-run's per-step peaks");
   app.add_flag("-q,--quiet", quiet, "no summary line on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     opt.vtk = !no_vtk;

@@ -14,6 +14,7 @@
 #include "io/blk.h"
 #include "io/results_writer.h"
 #include "io/run_control.h"
+#include "post/peak_accumulator.h"
 #include "sim/simulation.h"
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
@@ -105,6 +106,8 @@ int main(int argc, char** argv) {
     };
     write_frame(false);
     report_warnings();
+    dda::PeakAccumulator peaks = dda::make_peak_accumulator(sim);  // PEAKS HOOK 1/3: peaks over every step
+    dda::accumulate_peaks(peaks, sim, true);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     const auto t0 = Clock::now();
@@ -122,7 +125,7 @@ int main(int argc, char** argv) {
         }
         const dda::StepReport r = sim.step();
         check_finite_state(sim);
-        out.step(r);
+        out.step(r, dda::accumulate_peaks(peaks, sim, sim.finished()));  // PEAKS HOOK 2/3
         out.publish();  // the run has started well: from now on the results file is this run's
         report_warnings();
         const bool last = sim.finished();
@@ -145,6 +148,7 @@ int main(int argc, char** argv) {
     } catch (const dda::InputError& e) {
       if (tty_progress) std::cerr << "\n";
       if (!out.published()) throw;  // the interruption above
+      if (peaks.active) out.extra_line(dda::peaks_line(peaks));  // PEAKS HOOK 3/3 (before every finish)
       out.finish(sim, std::string("failed: ") + e.what(),
                  std::chrono::duration<double>(Clock::now() - t0).count());
       throw;
@@ -154,6 +158,7 @@ int main(int argc, char** argv) {
       if (tty_progress) std::cerr << "\n";
       const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
                                std::to_string(sim.time()) + " s): " + e.what();
+      if (peaks.active) out.extra_line(dda::peaks_line(peaks));  // PEAKS HOOK 3/3
       out.finish(sim, "failed: " + what, std::chrono::duration<double>(Clock::now() - t0).count());
       throw dda::InternalError(what + "; " + out_path + " holds the run up to there (status failed)");
     }
@@ -167,6 +172,7 @@ int main(int argc, char** argv) {
       else if (!sim.stop_reason().empty()) status = "stopped: " + sim.stop_reason();
     }
     if (interrupted || !strict_failure.empty()) write_frame(true);
+    if (peaks.active) out.extra_line(dda::peaks_line(peaks));  // PEAKS HOOK 3/3
     out.finish(sim, status, std::chrono::duration<double>(Clock::now() - t0).count());
     if (tty_progress_line) std::cerr << "\n";
     if (!strict_failure.empty())

@@ -1,0 +1,276 @@
+// Peak sampling shared by dda-post's rasters and dda-run's per-step accumulator
+// (docs/post-outputs.md, raster/ and "Peaks over every step").
+#include "post/peak_accumulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "post/post_process.h"
+#include "sim/simulation.h"
+
+namespace dda {
+namespace {
+
+// Line samples are taken again when a vertex has moved this fraction of a pixel in plan (half the
+// spacing of the 3 x 3 lines), or a block's largest vertex speed has changed by this fraction.
+constexpr double kMoveFraction = 1.0 / 6;
+constexpr double kSpeedChange = 0.02;
+constexpr double kSpeedFloor = 1.0;  // m/s: below it, changes count against 1 m/s
+constexpr double kPixelsPerBlock = 4;
+constexpr int kMaxSplit = 16;
+
+/// Terrain surface height (model z) at (x, y), on the OBT's two triangles per cell (diagonal from
+/// the lower-left to the upper-right corner); clamped to the grid outside it.
+double terrain_height(const Terrain& t, double x, double y) {
+  const ObtGrid& g = t.grid;
+  const double fx = std::clamp((x - g.x0) / g.cell_size, 0.0, static_cast<double>(g.ncols));
+  const double fy = std::clamp((y - g.y0) / g.cell_size, 0.0, static_cast<double>(g.nrows));
+  const int c = std::min(static_cast<int>(fx), g.ncols - 1), q = std::min(static_cast<int>(fy), g.nrows - 1);
+  const double u = fx - c, v = fy - q;
+  auto z = [&](int i, int j) { return t.z[static_cast<size_t>(c + i) * (g.nrows + 1) + (q + j)]; };
+  if (u >= v) return z(0, 0) + u * (z(1, 0) - z(0, 0)) + v * (z(1, 1) - z(1, 0));
+  return z(0, 0) + v * (z(0, 1) - z(0, 0)) + u * (z(1, 1) - z(0, 1));
+}
+
+void peak(double& p, double v) {
+  if (!(p >= v)) p = v;  // NaN = not yet
+}
+
+std::vector<BlockInstant> instants(const PeakAccumulator& acc, const Simulation& sim) {
+  std::vector<BlockInstant> out;
+  out.reserve(sim.blocks().size());
+  for (size_t b = 0; b < sim.blocks().size(); ++b) {
+    const BlockState& s = sim.blocks()[b];
+    out.push_back({&s.shape.vertices, &s.shape.faces, s.mass.centroid, s.velocity.head<3>(), s.velocity.segment<3>(3),
+                   acc.density[b]});
+  }
+  return out;
+}
+
+double vertex_speed(const BlockInstant& b, const Vec3& p) { return (b.v + b.w.cross(p - b.centroid)).norm(); }
+
+}  // namespace
+
+PeakGrid peak_grid(const ObtGrid& g, int split) {
+  PeakGrid p;
+  p.split = split;
+  p.cell = g.cell_size / split;
+  p.ncols = (g.ncols + 1) * split;
+  p.nrows = (g.nrows + 1) * split;
+  p.x_left = g.x0 - g.cell_size / 2;
+  p.y_top = g.y1() + g.cell_size / 2;
+  return p;
+}
+
+int default_raster_split(double dem_cell, const std::vector<const std::vector<Vec3>*>& start_vertices) {
+  double smallest = HUGE_VAL;  // plan size of the smallest block at the start
+  for (const std::vector<Vec3>* vs : start_vertices) {
+    Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+    for (const Vec3& p : *vs) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+    if (lo.x() <= hi.x()) smallest = std::min({smallest, hi.x() - lo.x(), hi.y() - lo.y()});
+  }
+  if (!(smallest > 0) || !std::isfinite(smallest)) return 1;
+  return std::clamp(static_cast<int>(std::ceil(kPixelsPerBlock * dem_cell / smallest - 1e-9)), 1, kMaxSplit);
+}
+
+PeakMaps::PeakMaps(const PeakGrid& g)
+    : grid(g),
+      thickness(g.size(), 0),
+      speed(g.size(), std::nan("")),
+      pressure(g.size(), std::nan("")),
+      energy(g.size(), std::nan("")),
+      arrival(g.size(), std::nan("")),
+      reach(g.size(), 0) {}
+
+InstantSample::InstantSample(size_t n) : thickness(n, 0), energy(n, 0), speed(n, 0), pressure(n, 0), seen(n, 0) {}
+
+void InstantSample::clear() {
+  for (size_t i : touched) {
+    thickness[i] = energy[i] = speed[i] = pressure[i] = 0;
+    seen[i] = 0;
+  }
+  touched.clear();
+}
+
+void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrain, const PeakGrid& g, int samples,
+                  InstantSample& out) {
+  // samples x samples vertical lines per pixel through the block polyhedron, the part above the
+  // terrain; point speeds from the rigid motion at the ends and the middle of each inside interval
+  // (|v|^2 is quadratic along a line, so Simpson's rule integrates it exactly and its largest
+  // value is at an end).
+  const double wt = 1.0 / (static_cast<double>(samples) * samples);
+  for (const BlockInstant& b : blocks) {
+    const std::vector<Vec3>& v = *b.vertices;
+    Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
+    for (const Vec3& p : v) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+    const int c0 = std::max(0, static_cast<int>(std::floor((lo.x() - g.x_left) / g.cell)));
+    const int c1 = std::min(g.ncols - 1, static_cast<int>(std::floor((hi.x() - g.x_left) / g.cell)));
+    const int r0 = std::max(0, static_cast<int>(std::floor((g.y_top - hi.y()) / g.cell)));
+    const int r1 = std::min(g.nrows - 1, static_cast<int>(std::floor((g.y_top - lo.y()) / g.cell)));
+    for (int row = r0; row <= r1; ++row)
+      for (int col = c0; col <= c1; ++col) {
+        const size_t i = static_cast<size_t>(row) * g.ncols + col;
+        double th = 0, ke = 0, vmax = -1;
+        for (int a = 0; a < samples; ++a)
+          for (int e = 0; e < samples; ++e) {
+            const double x = g.x_left + (col + (a + 0.5) / samples) * g.cell;
+            const double y = g.y_top - (row + (e + 0.5) / samples) * g.cell;
+            const double zt = terrain_height(terrain, x, y);
+            for (auto [z0, z1] : vertical_intervals(v, *b.faces, x, y)) {
+              z0 = std::max(z0, zt);
+              if (z1 <= z0) continue;
+              auto speed2 = [&](double z) { return (b.v + b.w.cross(Vec3(x, y, z) - b.centroid)).squaredNorm(); };
+              const double s0 = speed2(z0), sm = speed2(0.5 * (z0 + z1)), s1 = speed2(z1);
+              th += wt * (z1 - z0);
+              ke += wt * 0.5 * b.density * (z1 - z0) / 6 * (s0 + 4 * sm + s1);
+              vmax = std::max({vmax, std::sqrt(s0), std::sqrt(s1)});
+            }
+          }
+        if (vmax < 0) continue;  // no material over this pixel
+        if (!out.seen[i]) {
+          out.seen[i] = 1;
+          out.touched.push_back(i);
+        }
+        out.thickness[i] += th;
+        out.energy[i] += ke;
+        out.speed[i] = std::max(out.speed[i], vmax);
+        out.pressure[i] = std::max(out.pressure[i], 0.5 * b.density * vmax * vmax);
+      }
+  }
+}
+
+void add_lines(PeakMaps& m, const InstantSample& s, double time) {
+  for (size_t i : s.touched) {
+    if (!(s.thickness[i] > 0)) continue;
+    peak(m.thickness[i], s.thickness[i]);
+    peak(m.speed[i], s.speed[i]);
+    peak(m.pressure[i], s.pressure[i]);
+    peak(m.energy[i], s.energy[i]);
+    if (!(m.arrival[i] <= time)) m.arrival[i] = time;
+    m.reach[i] = 1;
+  }
+}
+
+double add_vertices(PeakMaps& m, const std::vector<BlockInstant>& blocks, double time) {
+  const PeakGrid& g = m.grid;
+  double vmax = 0;
+  for (const BlockInstant& b : blocks)
+    for (const Vec3& p0 : *b.vertices) {
+      const double s = vertex_speed(b, p0);
+      vmax = std::max(vmax, s);
+      if (g.ncols == 0) continue;
+      // a vertex on a pixel edge counts for the pixel on the block's side of it
+      const Vec3 p = p0 + 1e-9 * (b.centroid - p0);
+      const long col = static_cast<long>(std::floor((p.x() - g.x_left) / g.cell));
+      const long row = static_cast<long>(std::floor((g.y_top - p.y()) / g.cell));
+      if (col < 0 || row < 0 || col >= g.ncols || row >= g.nrows) continue;
+      const size_t i = static_cast<size_t>(row) * g.ncols + static_cast<size_t>(col);
+      peak(m.speed[i], s);
+      peak(m.pressure[i], 0.5 * b.density * s * s);
+      if (!(m.energy[i] >= 0)) m.energy[i] = 0;
+      if (!(m.arrival[i] <= time)) m.arrival[i] = time;
+      m.reach[i] = 1;
+    }
+  return vmax;
+}
+
+PeakAccumulator make_peak_accumulator(const Simulation& sim) {
+  PeakAccumulator acc;
+  for (const BlockState& b : sim.blocks()) acc.density.push_back(b.density);
+  acc.sampled_vertices.resize(sim.blocks().size());
+  acc.sampled_speed.assign(sim.blocks().size(), 0);
+  acc.sampled.resize(sim.blocks().size());
+  const std::optional<Terrain>& t = sim.scene().terrain;
+  if (!t) return acc;
+  std::vector<const std::vector<Vec3>*> start;
+  for (const BlockState& b : sim.blocks()) start.push_back(&b.shape.vertices);
+  acc.active = true;
+  acc.maps = PeakMaps(peak_grid(t->grid, default_raster_split(t->grid.cell_size, start)));
+  acc.scratch = InstantSample(acc.maps.grid.size());
+  acc.thickness_now.assign(acc.maps.grid.size(), 0);
+  acc.energy_now.assign(acc.maps.grid.size(), 0);
+  return acc;
+}
+
+namespace {
+
+double largest_vertex_speed(const BlockInstant& b) {
+  double s = 0;
+  for (const Vec3& p : *b.vertices) s = std::max(s, vertex_speed(b, p));
+  return s;
+}
+
+/// Line-samples block b again: replaces its contributions to the per-pixel sums and takes the
+/// peaks of the pixels it covers now.
+void resample_block(PeakAccumulator& acc, const Terrain& terrain, const std::vector<BlockInstant>& blocks, size_t b,
+                    double time) {
+  PeakMaps& m = acc.maps;
+  for (const PeakAccumulator::Contribution& c : acc.sampled[b]) {
+    acc.thickness_now[c.pixel] = std::max(0.0, acc.thickness_now[c.pixel] - c.thickness);
+    acc.energy_now[c.pixel] = std::max(0.0, acc.energy_now[c.pixel] - c.energy);
+  }
+  acc.sampled[b].clear();
+  InstantSample& s = acc.scratch;
+  s.clear();
+  sample_lines({blocks[b]}, terrain, m.grid, kPeakSamples, s);
+  for (size_t i : s.touched) {
+    if (!(s.thickness[i] > 0)) continue;
+    acc.sampled[b].push_back({i, s.thickness[i], s.energy[i]});
+    acc.thickness_now[i] += s.thickness[i];
+    acc.energy_now[i] += s.energy[i];
+    peak(m.thickness[i], acc.thickness_now[i]);
+    peak(m.energy[i], acc.energy_now[i]);
+    peak(m.speed[i], s.speed[i]);
+    peak(m.pressure[i], s.pressure[i]);
+    if (!(m.arrival[i] <= time)) m.arrival[i] = time;
+    m.reach[i] = 1;
+  }
+  acc.sampled_vertices[b] = *blocks[b].vertices;
+  acc.sampled_speed[b] = largest_vertex_speed(blocks[b]);
+  ++acc.line_samples;
+}
+
+}  // namespace
+
+double accumulate_peaks(PeakAccumulator& acc, const Simulation& sim, bool force) {
+  const std::vector<BlockInstant> blocks = instants(acc, sim);
+  const double vmax = add_vertices(acc.maps, blocks, sim.time());
+  ++acc.steps;
+  if (!acc.active) return vmax;
+  const double move2 = std::pow(kMoveFraction * acc.maps.grid.cell, 2);
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    bool due = force || acc.sampled_vertices[b].empty();
+    const std::vector<Vec3>& now = *blocks[b].vertices;
+    const std::vector<Vec3>& then = acc.sampled_vertices[b];
+    double s = 0;
+    for (size_t k = 0; k < now.size() && !due; ++k) {
+      due = (now[k] - then[k]).head<2>().squaredNorm() > move2;
+      s = std::max(s, vertex_speed(blocks[b], now[k]));
+    }
+    due = due || std::abs(s - acc.sampled_speed[b]) > kSpeedChange * std::max(acc.sampled_speed[b], kSpeedFloor);
+    if (due) resample_block(acc, *sim.scene().terrain, blocks, b, sim.time());
+  }
+  return vmax;
+}
+
+std::string peaks_line(const PeakAccumulator& acc) {
+  nlohmann::json j;
+  const PeakGrid& g = acc.maps.grid;
+  j["type"] = "peaks";
+  j["split"] = g.split;
+  j["cell_size"] = g.cell;
+  j["ncols"] = g.ncols;
+  j["nrows"] = g.nrows;
+  j["steps"] = acc.steps;
+  j["line_samples"] = acc.line_samples;
+  nlohmann::json px = nlohmann::json::array();
+  const PeakMaps& m = acc.maps;
+  for (size_t i = 0; i < g.size(); ++i)
+    if (m.reach[i])
+      px.push_back({i, m.thickness[i], m.speed[i], m.pressure[i], m.energy[i], m.arrival[i]});
+  j["pixels"] = px;
+  return j.dump();
+}
+
+}  // namespace dda

@@ -97,6 +97,20 @@ TEST_CASE("paper-complex: 36 blocks run 26.4 s down the slope to its foot, no bl
   for (const ResultsBlockInfo& b : r.blocks) blocks += b.volume;
   INFO("raster volume " << volume << " m3, blocks " << blocks << " m3");
   CHECK(std::abs(volume / blocks - 1) < 0.005);
+  // peaks over every step (dda-run's peaks line): the peak speed map's largest value is the
+  // largest speed of any block vertex in the per-step record
+  double record = 0, mapped = 0;
+  for (const ResultsStep& st : r.steps) record = std::max(record, st.max_speed);
+  ds = GDALOpen((out / "post" / "raster" / "peak_speed.tif").c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  band = GDALGetRasterBand(ds, 1);
+  REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, 53 * 4, 32 * 4, z.data(), 53 * 4, 32 * 4, GDT_Float64, 0, 0) == CE_None);
+  const double nodata = GDALGetRasterNoDataValue(band, nullptr);
+  GDALClose(ds);
+  for (double t : z)
+    if (t != nodata) mapped = std::max(mapped, t);
+  CHECK(record > 30);
+  CHECK(mapped == Approx(record).epsilon(1e-12));
   // the GeoPackage: one trajectory per block, in the CRS
   GDALDatasetH v = GDALOpenEx((out / "post" / "vector" / "landslide.gpkg").c_str(), GDAL_OF_VECTOR, nullptr, nullptr,
                               nullptr);

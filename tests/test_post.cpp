@@ -416,6 +416,17 @@ TEST_CASE("post: library call on a translated box", "[post]") {
     OGR_F_Destroy(f);
     CHECK(OGR_L_GetFeatureCount(layer("trajectory_points"), TRUE) == 2 * kFrames);
     CHECK(OGR_L_GetFeatureCount(layer("start_footprints"), TRUE) == 2);
+    OGRLayerH ff = layer("frame_footprints");  // every block at every frame (--every 1)
+    CHECK(OGR_L_GetFeatureCount(ff, TRUE) == 2 * kFrames);
+    OGR_L_SetAttributeFilter(ff, "block = 'A' AND frame = 10");
+    f = OGR_L_GetNextFeature(ff);
+    REQUIRE(f);
+    CHECK(OGR_G_Area(OGR_F_GetGeometryRef(f)) == Approx(16));
+    OGREnvelope env;
+    OGR_G_GetEnvelope(OGR_F_GetGeometryRef(f), &env);
+    CHECK(env.MinX == Approx(500000 + 2 + 4.5));  // A moved by kT
+    CHECK(env.MinY == Approx(4000000 + 2 + 6.5));
+    OGR_F_Destroy(f);
     OGRLayerH fin = layer("final_footprints");
     CHECK(OGR_L_GetFeatureCount(fin, TRUE) == 2);
     f = OGR_L_GetNextFeature(fin);
@@ -506,7 +517,7 @@ TEST_CASE("post: the results' per-step peaks line is preferred to the frames; --
   write_scene(blk);
   // the fixture's grid: 21 x 21 DEM pixels split 2 x 2 (B is 2 m wide); pixel 0 is the top-left
   const json peaks = {{"type", "peaks"}, {"split", 2}, {"cell_size", 0.5}, {"ncols", 42}, {"nrows", 42},
-                      {"steps", 11}, {"line_samples", 3},
+                      {"steps", 11}, {"line_samples", 3}, {"full_samples", 1},
                       {"pixels", {{0, 0.5, 12.5, 1000.0, 20.0, 0.3}, {43, 0.0, 1.0, 2.0, 0.0, 0.4}}}};
   insert_before_end(res, peaks.dump());
   const std::string post = bin("dda-post") + " '" + res + "' --scene '" + blk + "' --no-vtk --no-png -o ";
@@ -521,7 +532,7 @@ TEST_CASE("post: the results' per-step peaks line is preferred to the frames; --
   CHECK(read_tif(dir / "o/raster/reach.tif").z[43] == 1);
   CHECK(read_tif(dir / "o/raster/peak_thickness.tif").z[0] == 0.5);
   const json s = json::parse(slurp(dir / "o/summary.json"));
-  CHECK(s["overall"]["deposit_raster"]["peaks_over"] == "every step (11 states, 3 line samples)");
+  CHECK(s["overall"]["deposit_raster"]["peaks_over"] == "every step (11 states, 1 samplings of all blocks, 3 block samplings)");
   CHECK(read_tif(dir / "o/raster/deposit_thickness.tif").at_model(8, 10) == Approx(1));  // the last frame's
 
   const Run f = run(post + "'" + dir / "of" + "' --frame-peaks", dir);

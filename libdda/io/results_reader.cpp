@@ -203,6 +203,8 @@ ResultsPeaks read_peaks(const json& j, const Results& r) {
               " is not the terrain's pixels split " + std::to_string(p.split) + " x " + std::to_string(p.split));
   p.steps = static_cast<long>(integer(member(j, "steps", ""), "steps", 0, kMaxLong));
   p.line_samples = static_cast<long>(integer(member(j, "line_samples", ""), "line_samples", 0, kMaxLong));
+  if (j.contains("full_samples"))
+    p.full_samples = static_cast<long>(integer(j["full_samples"], "full_samples", 0, kMaxLong));
   const json& px = array_at(j, "pixels", "");
   const long long n = static_cast<long long>(p.ncols) * p.nrows;
   if (static_cast<long long>(px.size()) > n) throw Bad("pixels: more than the grid has");

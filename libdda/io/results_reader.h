@@ -63,7 +63,7 @@ struct ResultsWarning {
 struct ResultsPeaks {
   int split = 0, ncols = 0, nrows = 0;
   double cell_size = 0;
-  long steps = 0, line_samples = 0;
+  long steps = 0, line_samples = 0, full_samples = 0;
   struct Pixel {
     long index = 0;
     double thickness = 0, speed = 0, pressure = 0, energy = 0, arrival = 0;

@@ -180,7 +180,7 @@ PeakAccumulator make_peak_accumulator(const Simulation& sim) {
   for (const BlockState& b : sim.blocks()) acc.density.push_back(b.density);
   acc.sampled_vertices.resize(sim.blocks().size());
   acc.sampled_speed.assign(sim.blocks().size(), 0);
-  acc.sampled.resize(sim.blocks().size());
+  acc.full_vertices.resize(sim.blocks().size());
   const std::optional<Terrain>& t = sim.scene().terrain;
   if (!t) return acc;
   std::vector<const std::vector<Vec3>*> start;
@@ -188,8 +188,7 @@ PeakAccumulator make_peak_accumulator(const Simulation& sim) {
   acc.active = true;
   acc.maps = PeakMaps(peak_grid(t->grid, default_raster_split(t->grid.cell_size, start)));
   acc.scratch = InstantSample(acc.maps.grid.size());
-  acc.thickness_now.assign(acc.maps.grid.size(), 0);
-  acc.energy_now.assign(acc.maps.grid.size(), 0);
+
   return acc;
 }
 
@@ -201,34 +200,32 @@ double largest_vertex_speed(const BlockInstant& b) {
   return s;
 }
 
-/// Line-samples block b again: replaces its contributions to the per-pixel sums and takes the
-/// peaks of the pixels it covers now.
+/// Line-samples block b again: the peaks of speed, pressure, arrival and reach over the pixels
+/// it covers (maxima and a minimum, so blocks may be sampled at different steps).
 void resample_block(PeakAccumulator& acc, const Terrain& terrain, const std::vector<BlockInstant>& blocks, size_t b,
                     double time) {
   PeakMaps& m = acc.maps;
-  for (const PeakAccumulator::Contribution& c : acc.sampled[b]) {
-    acc.thickness_now[c.pixel] = std::max(0.0, acc.thickness_now[c.pixel] - c.thickness);
-    acc.energy_now[c.pixel] = std::max(0.0, acc.energy_now[c.pixel] - c.energy);
-  }
-  acc.sampled[b].clear();
   InstantSample& s = acc.scratch;
   s.clear();
   sample_lines({blocks[b]}, terrain, m.grid, kPeakSamples, s);
   for (size_t i : s.touched) {
     if (!(s.thickness[i] > 0)) continue;
-    acc.sampled[b].push_back({i, s.thickness[i], s.energy[i]});
-    acc.thickness_now[i] += s.thickness[i];
-    acc.energy_now[i] += s.energy[i];
-    peak(m.thickness[i], acc.thickness_now[i]);
-    peak(m.energy[i], acc.energy_now[i]);
     peak(m.speed[i], s.speed[i]);
     peak(m.pressure[i], s.pressure[i]);
     if (!(m.arrival[i] <= time)) m.arrival[i] = time;
     m.reach[i] = 1;
+    if (!(m.energy[i] >= 0)) m.energy[i] = 0;
   }
   acc.sampled_vertices[b] = *blocks[b].vertices;
   acc.sampled_speed[b] = largest_vertex_speed(blocks[b]);
   ++acc.line_samples;
+}
+
+bool moved(const std::vector<Vec3>& now, const std::vector<Vec3>& then, double move2) {
+  if (then.size() != now.size()) return true;
+  for (size_t k = 0; k < now.size(); ++k)
+    if ((now[k] - then[k]).head<2>().squaredNorm() > move2) return true;
+  return false;
 }
 
 }  // namespace
@@ -238,18 +235,29 @@ double accumulate_peaks(PeakAccumulator& acc, const Simulation& sim, bool force)
   const double vmax = add_vertices(acc.maps, blocks, sim.time());
   ++acc.steps;
   if (!acc.active) return vmax;
+  const Terrain& terrain = *sim.scene().terrain;
   const double move2 = std::pow(kMoveFraction * acc.maps.grid.cell, 2);
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    bool due = force || acc.sampled_vertices[b].empty();
-    const std::vector<Vec3>& now = *blocks[b].vertices;
-    const std::vector<Vec3>& then = acc.sampled_vertices[b];
-    double s = 0;
-    for (size_t k = 0; k < now.size() && !due; ++k) {
-      due = (now[k] - then[k]).head<2>().squaredNorm() > move2;
-      s = std::max(s, vertex_speed(blocks[b], now[k]));
+  // Thickness and kinetic energy per area add up over the blocks over a pixel: they are taken
+  // from all blocks at once, when any vertex has moved 1/6 pixel since the last such sampling.
+  bool all = force || acc.full_samples == 0;
+  for (size_t b = 0; b < blocks.size() && !all; ++b) all = moved(*blocks[b].vertices, acc.full_vertices[b], move2);
+  if (all) {
+    acc.scratch.clear();
+    sample_lines(blocks, terrain, acc.maps.grid, kPeakSamples, acc.scratch);
+    add_lines(acc.maps, acc.scratch, sim.time());
+    ++acc.full_samples;
+    acc.line_samples += static_cast<long>(blocks.size());
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      acc.full_vertices[b] = acc.sampled_vertices[b] = *blocks[b].vertices;
+      acc.sampled_speed[b] = largest_vertex_speed(blocks[b]);
     }
-    due = due || std::abs(s - acc.sampled_speed[b]) > kSpeedChange * std::max(acc.sampled_speed[b], kSpeedFloor);
-    if (due) resample_block(acc, *sim.scene().terrain, blocks, b, sim.time());
+    return vmax;
+  }
+  // Speeds inside the blocks: one block at a time, when its speed has changed by 2 %.
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    const double s = largest_vertex_speed(blocks[b]);
+    if (std::abs(s - acc.sampled_speed[b]) > kSpeedChange * std::max(acc.sampled_speed[b], kSpeedFloor))
+      resample_block(acc, terrain, blocks, b, sim.time());
   }
   return vmax;
 }
@@ -264,6 +272,7 @@ std::string peaks_line(const PeakAccumulator& acc) {
   j["nrows"] = g.nrows;
   j["steps"] = acc.steps;
   j["line_samples"] = acc.line_samples;
+  j["full_samples"] = acc.full_samples;
   nlohmann::json px = nlohmann::json::array();
   const PeakMaps& m = acc.maps;
   for (size_t i = 0; i < g.size(); ++i)

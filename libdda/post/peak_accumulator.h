@@ -73,24 +73,20 @@ constexpr int kPeakSamples = 3;
 
 /// Peaks over every step of a run, owned by the caller (dda-run). Plain data.
 ///
-/// Every state adds the block vertices (add_vertices). The line sampling of a block is redone
-/// only when it has changed since its last one: a vertex moved more than 1/6 pixel in plan (half
-/// the spacing of the lines) or its largest vertex speed changed by more than 2 % (of at least
-/// 1 m/s). Thickness and kinetic energy per area add up over blocks: each pixel keeps the sum of
-/// the blocks' latest line samples, and its peak is taken whenever a block's sample changes it.
+/// Every state adds the block vertices (add_vertices). All blocks are line-sampled together
+/// (thickness and kinetic energy per area, which add up over the blocks over a pixel, and the
+/// rest) when a block vertex has moved more than 1/6 pixel in plan since the last such sampling
+/// (half the spacing of the lines). In between, a block alone is line-sampled again for the
+/// speeds inside it (speed, pressure, arrival, reach) when its largest vertex speed has changed
+/// by more than 2 % (of at least 1 m/s) since its last sampling.
 struct PeakAccumulator {
   bool active = false;  ///< false without terrain: only the step's largest vertex speed is computed
   PeakMaps maps;
   std::vector<double> density;                       ///< per block, at the start
-  std::vector<std::vector<Vec3>> sampled_vertices;   ///< per block: its vertices at its last line sample
+  std::vector<std::vector<Vec3>> full_vertices;      ///< per block: its vertices at the last sampling of all
+  std::vector<std::vector<Vec3>> sampled_vertices;   ///< per block: its vertices at its last sampling
   std::vector<double> sampled_speed;                 ///< per block: its largest vertex speed then
-  struct Contribution {
-    size_t pixel;
-    double thickness, energy;
-  };
-  std::vector<std::vector<Contribution>> sampled;    ///< per block: what its last line sample adds per pixel
-  std::vector<double> thickness_now, energy_now;     ///< per pixel: the sums of the blocks' latest samples
-  long steps = 0, line_samples = 0;                  ///< states fed; block line samplings done
+  long steps = 0, full_samples = 0, line_samples = 0;  ///< states fed; samplings of all; block samplings
   InstantSample scratch;
 };
 

@@ -88,7 +88,8 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
       reach.z[i] = 1;
     }
     dep.peaks_over = "every step (" + std::to_string(r.peaks.steps) + " states, " +
-                     std::to_string(r.peaks.line_samples) + " line samples)";
+                     std::to_string(r.peaks.full_samples) + " samplings of all blocks, " +
+                     std::to_string(r.peaks.line_samples) + " block samplings)";
   } else {
     PeakMaps m(g);
     for (const ResultsFrame& f : r.frames) {

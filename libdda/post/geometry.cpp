@@ -22,13 +22,24 @@ std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t
 std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3>& vertices,
                                                          const std::vector<std::vector<int>>& faces, double x,
                                                          double y) {
+  std::vector<std::pair<double, int>> cross;
+  std::vector<std::pair<double, double>> out;
+  vertical_intervals(vertices, faces, x, y, cross, out);
+  return out;
+}
+
+void vertical_intervals(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces, double x,
+                        double y, std::vector<std::pair<double, int>>& cross,
+                        std::vector<std::pair<double, double>>& out) {
+  cross.clear();
+  out.clear();
   // A vertical line exactly through a vertex or an edge would be counted twice or not at all;
   // shift it by a tiny amount that no model geometry is aligned with.
   x += 1.1e-7 * (1 + std::abs(x));
   y += 0.7e-7 * (1 + std::abs(y));
   // Each triangle of a fan (signed, so non-convex planar faces work) crossed by the line is a
   // crossing at height z: into the solid where it faces down, out of it where it faces up.
-  std::vector<std::pair<double, int>> cross;  // (z, +1 in / -1 out)
+  // cross: (z, +1 in / -1 out)
   for (const auto& face : faces) {
     if (face.size() < 3) continue;
     const Vec3& a = vertices[static_cast<size_t>(face[0])];
@@ -46,7 +57,6 @@ std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3
     }
   }
   std::sort(cross.begin(), cross.end());
-  std::vector<std::pair<double, double>> out;
   int depth = 0;
   double lo = 0;
   for (const auto& [z, s] : cross) {
@@ -54,7 +64,6 @@ std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3
     if (depth > 0 && depth + s == 0) out.emplace_back(lo, z);
     depth += s;
   }
-  return out;
 }
 
 double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces,

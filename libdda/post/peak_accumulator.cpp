@@ -117,7 +117,8 @@ void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrai
             const double x = g.x_left + (col + (a + 0.5) / samples) * g.cell;
             const double y = g.y_top - (row + (e + 0.5) / samples) * g.cell;
             const double zt = terrain_height(terrain, x, y);
-            for (auto [z0, z1] : vertical_intervals(v, *b.faces, x, y)) {
+            vertical_intervals(v, *b.faces, x, y, out.cross, out.intervals);
+            for (auto [z0, z1] : out.intervals) {
               z0 = std::max(z0, zt);
               if (z1 <= z0) continue;
               auto speed2 = [&](double z) { return (b.v + b.w.cross(Vec3(x, y, z) - b.centroid)).squaredNorm(); };

@@ -52,6 +52,8 @@ struct InstantSample {
   std::vector<double> thickness, energy, speed, pressure;
   std::vector<char> seen;
   std::vector<size_t> touched;  // pixels with material, each once
+  std::vector<std::pair<double, int>> cross;       // vertical_intervals' buffers
+  std::vector<std::pair<double, double>> intervals;
   explicit InstantSample(size_t n = 0);
   void clear();
 };

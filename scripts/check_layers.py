@@ -18,6 +18,7 @@ LAYERS = [
     ["assembly", "contact", "cut", "io"],  # DDA terms; contact detection; block cutting; file formats
     ["solve", "terrain"],           # the global system; terrain from DEM / OBJ and cut requests
     ["sim"],                        # the time step and the run's checks
+    ["peaks"],                      # peak-intensity maps accumulated over every step of a run
     ["run", "post"],                # a whole run as a library call, checkpoints; results to rasters, vectors, plots, VTK
 ]
 LAYER_OF = {folder: i for i, row in enumerate(LAYERS) for folder in row}

@@ -162,6 +162,7 @@ void ResultsWriter::step(const ResultsStep& r) {
   s["max_penetration"] = r.max_penetration;
   s["max_displacement"] = r.max_displacement;
   s["contacts"] = {r.open, r.locked, r.sliding};
+  if (r.max_speed >= 0) s["max_speed"] = r.max_speed;  // -1: not computed (no per-step peaks)
   line(s.dump(), false);
 }
 

@@ -36,6 +36,8 @@ class ResultsWriter {
   void step(const ResultsStep& s);
   /// One output time; block vertices only where `blocks[].vertices` are given.
   void frame(const ResultsFrame& f);
+  /// A line written by another part (the `peaks` line of peaks/peak_accumulator.h); flushed.
+  void extra_line(const std::string& json_line) { line(json_line, true); }
   /// A warning about the run (docs/results-format.md `warning`); flushed at once.
   void warning(const RunWarning& w);
   /// Last line (status "complete", "interrupted" or "failed: ..."); publishes the file.

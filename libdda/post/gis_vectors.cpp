@@ -60,8 +60,8 @@ OGRGeometry* footprint(const std::vector<Vec3>& v, const std::vector<std::vector
   return u ? u : parts.clone();
 }
 
-void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std::string& crs_wkt,
-                  const std::string& tmp, const std::string& path) {
+void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std::vector<size_t>& sel,
+                  const std::string& crs_wkt, const std::string& tmp, const std::string& path) {
   {
     GdalDataset ds(drv.Create(tmp.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
     if (!ds) throw InputError(path + ": cannot create (" + CPLGetLastErrorMsg() + ")");
@@ -108,6 +108,22 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
       add_feature(*start, OGRGeometryFactory::forceToMultiPolygon(f0), {{"block", r.blocks[b].name}}, {}, path);
       add_feature(*fin, OGRGeometryFactory::forceToMultiPolygon(f1), {{"block", r.blocks[b].name}}, {}, path);
     }
+    // every block's footprint at each selected frame (--every), for animations and QGIS's
+    // temporal controller
+    OGRLayer* ff = make_layer(*ds, "frame_footprints", wkbMultiPolygon, srs_ptr,
+                              {{"block", OFTString}, {"frame", OFTInteger}, {"time_s", OFTReal}, {"speed_m_s", OFTReal}},
+                              path);
+    if (ds->StartTransaction() != OGRERR_NONE) throw InputError(path + ": cannot start a transaction");
+    for (size_t f : sel)
+      for (size_t b = 0; b < nb; ++b)
+        add_feature(*ff,
+                    OGRGeometryFactory::forceToMultiPolygon(
+                        footprint(frame_vertices(r, r.frames[f], b), r.blocks[b].faces, o)),
+                    {{"block", r.blocks[b].name}},
+                    {{"frame", static_cast<double>(r.frames[f].frame)}, {"time_s", r.frames[f].time},
+                     {"speed_m_s", t.speed[b][f]}},
+                    path);
+    if (ds->CommitTransaction() != OGRERR_NONE) throw InputError(path + ": cannot write frame_footprints");
     OGRLayer* dep = make_layer(*ds, "deposit_outline", wkbMultiPolygon, srs_ptr, {{"area_m2", OFTReal}}, path);
     if (nb) {
       OGRGeometry* u = all_final.UnionCascaded();
@@ -154,14 +170,14 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
 
 }  // namespace
 
-void write_vectors(const Results& r, const Tracks& t, const std::string& crs_wkt, const std::string& path,
-                   PostReport& rep) {
+void write_vectors(const Results& r, const Tracks& t, const std::vector<size_t>& sel, const std::string& crs_wkt,
+                   const std::string& path, PostReport& rep) {
   gdal_register();
   GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GPKG");
   if (!drv) throw InputError(path + ": GDAL has no GeoPackage driver");
   if (!OGRGeometryFactory::haveGEOS()) throw InputError(path + ": GDAL is built without GEOS: cannot union footprints");
   AtomicFiles files(path);
-  write_layers(*drv, r, t, crs_wkt, files.temporary(), path);
+  write_layers(*drv, r, t, sel, crs_wkt, files.temporary(), path);
   files.commit();
   rep.written.push_back(path);
 }

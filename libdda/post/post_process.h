@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "geom/vertical_lines.h"
 #include "io/results_reader.h"
 #include "model/scene.h"
 
@@ -25,6 +26,7 @@ struct PostOptions {
   std::string python = "/usr/bin/python3";  ///< the interpreter with python3-matplotlib and python3-gdal
   std::string site;           ///< site name in the pictures' titles (empty: the results' folder name)
   double cell_size = 0;       ///< raster cell (m), must divide the DEM cell; 0: automatic (raster_split)
+  bool frame_peaks = false;   ///< peak rasters from the written frames even if the results hold per-step peaks
 };
 
 struct PostReport {
@@ -43,17 +45,6 @@ PostReport post_process(const PostOptions& options);
 /// rebuilt rigidly from the start vertices: x = c(t) + R(rotation(t)) (x0 - c0). The small strain
 /// part of the motion is not in the results and is left out of a rebuilt shape.
 std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t block);
-
-/// Inside intervals (z_low, z_high), ascending, of the closed polyhedron on the vertical line
-/// through (x, y).
-std::vector<std::pair<double, double>> vertical_intervals(const std::vector<Vec3>& vertices,
-                                                         const std::vector<std::vector<int>>& faces, double x,
-                                                         double y);
-
-/// Thickness of material of the closed polyhedron (vertices, faces) on the vertical line through
-/// (x, y), counted only above z = zmin: the total length of the inside intervals above zmin.
-double vertical_thickness(const std::vector<Vec3>& vertices, const std::vector<std::vector<int>>& faces,
-                          double x, double y, double zmin);
 
 /// Plan-view outline of a closed polyhedron: edges (vertex index pairs) between a face seen from
 /// above (normal z > 0) and one that is not; their projection bounds the footprint.

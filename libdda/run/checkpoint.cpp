@@ -17,7 +17,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: the per-step peaks
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -52,6 +52,7 @@ struct Writer {
   void i64(const long& v, const char* = "") { raw(static_cast<std::int64_t>(v)); }
   void u64(const std::uint64_t& v) { raw(v); }
   void f64(const double& v) { raw(v); }
+  void f64_or_nan(const double& v) { raw(v); }
   template <class M>
   void mat(const M& m) { out.append(reinterpret_cast<const char*>(m.data()), sizeof(double) * static_cast<size_t>(m.size())); }
   void str(const std::string& v, const char*) {
@@ -110,6 +111,10 @@ class Reader {
   void f64(double& v) {
     v = raw<double>();
     if (!std::isfinite(v)) fail("a number is not finite");
+  }
+  void f64_or_nan(double& v) {  // NaN = "not yet" in the peak maps; infinities are still refused
+    v = raw<double>();
+    if (std::isinf(v)) fail("a number is infinite");
   }
   template <class M>
   void mat(M& m) {
@@ -212,6 +217,30 @@ void walk_tracked(IO& io, T& points, const char* what) {
   }
 }
 
+template <class IO, class A>
+void walk_peaks(IO& io, A& a) {  // PeakAccumulator, const or not; its grid comes from the scene
+  io.element("peaks");
+  io.flag(a.active);
+  io.i64(a.steps, "peak steps");
+  io.i64(a.full_samples, "peak samplings");
+  io.i64(a.line_samples, "peak block samplings");
+  io.count(a.density, 8, "peak densities");
+  for (auto& d : a.density) io.f64(d);
+  io.count(a.sampled_speed, 8, "peak block speeds");
+  for (auto& v : a.sampled_speed) io.f64(v);
+  io.count(a.full_vertices, 8, "peak sampling poses");
+  for (auto& pose : a.full_vertices) walk_points(io, pose, "vertices");
+  io.count(a.sampled_vertices, 8, "peak block poses");
+  for (auto& pose : a.sampled_vertices) walk_points(io, pose, "vertices");
+  auto& m = a.maps;
+  for (auto* v : {&m.thickness, &m.speed, &m.pressure, &m.energy, &m.arrival}) {
+    io.count(*v, 8, "peak pixels");
+    for (auto& x : *v) io.f64_or_nan(x);
+  }
+  io.count(m.reach, 1, "peak reach");
+  for (auto& x : m.reach) io.flag(x);
+}
+
 template <class IO, class C>
 void walk(IO& io, C& c) {
   io.element("run");  // what the run was
@@ -297,6 +326,7 @@ void walk(IO& io, C& c) {
   io.flag(s.solver.valid);
   io.count(s.solver.blocks, 144 * 8, "preconditioner blocks");
   for (auto& m : s.solver.blocks) io.mat(m);
+  walk_peaks(io, c.peaks);
   io.element("");
 }
 

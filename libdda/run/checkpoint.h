@@ -1,7 +1,8 @@
 #pragma once
 // Checkpoints of a run (docs/checkpoint-format.md): the full state of a Simulation (blocks,
 // velocities, stresses and rotations, contact records and their history, the time-step
-// controller, energy accounts, counters, warnings, the detector's and solver's memory), where
+// controller, energy accounts, counters, warnings, the detector's and solver's memory, the
+// per-step peaks), where
 // the run loop is (frame schedule, results file length), and what the run was (scene digest,
 // run control, results header). Binary, versioned, checksummed; written atomically
 // (AtomicOutput), read with every size checked against the bytes present before it is
@@ -11,6 +12,7 @@
 
 #include "io/run_control.h"
 #include "model/scene.h"
+#include "peaks/peak_accumulator.h"
 #include "sim/simulation_state.h"
 
 namespace dda {
@@ -34,6 +36,8 @@ struct Checkpoint {
   std::string results_header;      // the results file's first line (without its newline)
   RunProgress progress;
   SimulationState state;
+  /// The per-step peaks so far (all but its scratch; the grid is checked against the scene's).
+  PeakAccumulator peaks;
 };
 
 /// FNV-1a (64 bit) of some bytes: the scene file's identity in a checkpoint.

@@ -8,6 +8,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "peaks/peak_accumulator.h"
 #include "sim/results_records.h"
 #include "util/error.h"
 
@@ -61,6 +62,27 @@ void check_finite_state(const Simulation& sim) {
   }
 }
 
+// The per-step peaks of a checkpoint onto a fresh accumulator of this scene (its grid and scratch):
+// the saved state must fit that grid and the blocks.
+void restore_peaks(PeakAccumulator& fresh, const PeakAccumulator& saved, size_t nblocks, const std::string& name) {
+  const size_t n = fresh.maps.grid.size();
+  auto fits = [&](size_t got) { return got == n; };
+  const PeakMaps& m = saved.maps;
+  if (saved.active != fresh.active || !fits(m.thickness.size()) || !fits(m.speed.size()) || !fits(m.pressure.size()) ||
+      !fits(m.energy.size()) || !fits(m.arrival.size()) || !fits(m.reach.size()))
+    throw InputError(name + ": peaks: the per-step peak maps do not fit this scene's raster grid (" + std::to_string(n) +
+                     " pixels)");
+  if (saved.density.size() != nblocks || saved.sampled_speed.size() != nblocks || saved.full_vertices.size() != nblocks ||
+      saved.sampled_vertices.size() != nblocks)
+    throw InputError(name + ": peaks: per-block state for another number of blocks than the scene's " +
+                     std::to_string(nblocks));
+  InstantSample scratch = std::move(fresh.scratch);
+  const PeakGrid grid = fresh.maps.grid;
+  fresh = saved;
+  fresh.maps.grid = grid;
+  fresh.scratch = std::move(scratch);
+}
+
 }  // namespace
 
 std::string default_checkpoint_path(const std::string& results_path) { return results_path + ".ckpt"; }
@@ -102,11 +124,19 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
   };
   if (!resume) write_frame(false);
   report_warnings();
+  // Peak-intensity maps over every step (the results' `peaks` line; dda-post prefers it to frames).
+  PeakAccumulator peaks = make_peak_accumulator(sim);
+  if (resume) restore_peaks(peaks, resume->peaks, scene.blocks.size(), "checkpoint");
+  else accumulate_peaks(peaks, sim, true);
 
   RunSummary sum;
   const auto t0 = Clock::now();
   const double wall_before = prog.wall_seconds;
   auto wall = [&] { return wall_before + seconds_since(t0); };
+  auto finish = [&](const std::string& end_status) {
+    if (peaks.active) results.extra_line(peaks_line(peaks));
+    results.finish(results_end(sim, end_status, wall()));
+  };
   auto write_checkpoint_now = [&] {
     const auto c0 = Clock::now();
     Checkpoint c;
@@ -120,6 +150,8 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
     c.progress.results_bytes = results.flush();
     c.progress.wall_seconds = wall();
     c.state = sim.state();
+    c.peaks = peaks;
+    c.peaks.scratch = InstantSample();
     sum.checkpoint_bytes = write_checkpoint(c, options.checkpoint_file);
     ++sum.checkpoints;
     sum.checkpoint_seconds += seconds_since(c0);
@@ -147,7 +179,9 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
       }
       const StepReport r = sim.step();
       check_finite_state(sim);
-      results.step(results_step(r));
+      ResultsStep record = results_step(r);
+      record.max_speed = accumulate_peaks(peaks, sim, sim.finished());
+      results.step(record);
       results.publish();  // the run has started well: from now on the results file is this run's
       report_warnings();
       const bool last = sim.finished();
@@ -158,14 +192,14 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
     }
   } catch (const InputError& e) {
     if (!results.published()) throw;
-    results.finish(results_end(sim, std::string("failed: ") + e.what(), wall()));
+    finish(std::string("failed: ") + e.what());
     throw;
   } catch (const std::exception& e) {
     // Inputs were checked before the run: a failure now (the solver meeting a matrix that is
     // not positive definite, say) is a numerical breakdown.
     const std::string what = "numerical breakdown in step " + std::to_string(sim.steps_done() + 1) + " (t = " +
                              std::to_string(sim.time()) + " s): " + e.what();
-    results.finish(results_end(sim, "failed: " + what, wall()));
+    finish("failed: " + what);
     fill(RunOutcome::Breakdown, "failed: " + what);
     sum.message = what;
     return sum;
@@ -189,7 +223,7 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
     }
   }
   if (interrupted || !strict_failure.empty()) write_frame(true);
-  results.finish(results_end(sim, status, wall()));
+  finish(status);
   // A finished run's checkpoint is of no more use (an interrupted or failed one's is kept).
   if (checkpoints && (outcome == RunOutcome::Complete || outcome == RunOutcome::Stopped))
     std::remove(options.checkpoint_file.c_str());

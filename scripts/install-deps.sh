@@ -10,7 +10,8 @@ set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
       libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib python3-pil
-      zlib1g-dev time bc)
+      zlib1g-dev time bc
+      help2man dpkg-dev binutils)  # man pages from --help; cpack -G DEB (dpkg-shlibdeps); readelf
 TOOL_PKGS=(blender python3-vtk9 python3-qgis xvfb xauth)
 FUZZ_PKGS=(clang libclang-rt-dev)  # libclang-rt-dev: libFuzzer and the sanitizer runtimes of clang
 for a in "$@"; do

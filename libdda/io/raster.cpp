@@ -3,6 +3,7 @@
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <cpl_string.h>
+#include <cpl_vsi.h>
 #include <gdal.h>
 #include <gdal_alg.h>
 #include <gdal_utils.h>
@@ -407,7 +408,11 @@ void check_read_options(const RasterReadOptions& opt) {
 
 /// ESRI ASCII grids: GDAL's AAIGrid driver silently accepts truncated files and junk, so check the
 /// text ourselves first, with line numbers.
-AsciiLayout prevalidate_ascii(const std::string& path) {
+AsciiLayout prevalidate_ascii(const std::string& path, const std::string* bytes) {
+  if (bytes) {  // standard input, already read
+    if (looks_like_ascii_grid(bytes->substr(0, 255))) return validate_ascii_grid_impl(*bytes, path);
+    return AsciiLayout{};
+  }
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw InputError(path + ": cannot open file for reading");
   char head[256] = {0};
@@ -669,19 +674,51 @@ void fill_or_refuse_holes(const std::string& path, const RasterReadOptions& opt,
 
 }  // namespace
 
-Raster read_raster(const std::string& path, const RasterReadOptions& opt, std::vector<std::string>* notes) {
-  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+namespace {
+
+/// A raster given as "-": standard input read whole and handed to GDAL as a /vsimem/ file.
+/// (/vsistdin/ can seek back only within its first MiB, and the ESRI ASCII pre-validation needs
+/// the text too, so stdin is read once, here.) Removed from /vsimem/ when this goes.
+class StdinRaster {
+ public:
+  StdinRaster() : bytes_(read_all("-")) {
+    if (bytes_.empty()) throw InputError("<stdin>: empty: no raster on standard input");
+    char name[96];
+    std::snprintf(name, sizeof name, "/vsimem/dda-stdin-%ld-%p", static_cast<long>(::getpid()),
+                  static_cast<const void*>(this));
+    path_ = name;
+    VSIFCloseL(VSIFileFromMemBuffer(path_.c_str(), reinterpret_cast<GByte*>(bytes_.data()),
+                                    static_cast<vsi_l_offset>(bytes_.size()), FALSE));
+  }
+  ~StdinRaster() { VSIUnlink(path_.c_str()); }
+  StdinRaster(const StdinRaster&) = delete;
+  StdinRaster& operator=(const StdinRaster&) = delete;
+  const std::string& path() const { return path_; }
+  const std::string& bytes() const { return bytes_; }
+
+ private:
+  std::string bytes_, path_;
+};
+
+}  // namespace
+
+Raster read_raster(const std::string& input, const RasterReadOptions& opt, std::vector<std::string>* notes) {
+  const bool from_stdin = input == "-";
+  const std::string path = from_stdin ? "<stdin>" : input;  // the name in messages
+  if (struct stat st {}; !from_stdin && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
     throw InputError(path + ": is a directory, not a raster file");
   gdal_register();
   GdalErrors errs;
   const Note note = [&](const std::string& s) {
     if (notes) notes->push_back(s);
   };
-  if (!file_exists(path)) throw InputError(path + ": no such file");
+  if (!from_stdin && !file_exists(path)) throw InputError(path + ": no such file");
   check_read_options(opt);
-  const AsciiLayout layout = prevalidate_ascii(path);
+  std::optional<StdinRaster> in;
+  if (from_stdin) in.emplace();
+  const AsciiLayout layout = prevalidate_ascii(path, in ? &in->bytes() : nullptr);
 
-  GdalDataset src = gdal_open(path, GDAL_OF_RASTER);
+  GdalDataset src = gdal_open(in ? in->path() : path, GDAL_OF_RASTER);
   if (!src) throw InputError(path + ": not a raster GDAL can read (" + errs.last() + ")");
   GDALDatasetH ds = gdal_handle(src);
   if (GDALGetRasterCount(ds) < 1) throw InputError(path + ": raster has no band");

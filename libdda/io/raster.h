@@ -42,7 +42,8 @@ struct Raster {
   double centre_y(int row) const { return y_top - (row + 0.5) * cell_size; }
 };
 
-/// Reads band 1 of `path`, reprojecting / resampling / cropping / filling as asked. Throws
+/// Reads band 1 of `path` ("-": standard input, read whole; named "<stdin>" in messages; it has no
+/// sidecar files such as a .prj, so give its CRS with `s_srs`), reprojecting / resampling / cropping / filling as asked. Throws
 /// dda::InputError "path: what" or "path:line: what" (ESRI ASCII grids are pre-validated with line
 /// numbers). Human-readable notes about what was done implicitly (reprojection of a geographic
 /// raster, square resampling, filled holes, missing CRS) are appended to `notes`.

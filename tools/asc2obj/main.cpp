@@ -16,18 +16,27 @@ int main(int argc, char** argv) {
       "Wavefront OBJ (paper section 4.2). Pixel centres become the top vertices; OBJ coordinates are\n"
       "model coordinates (map - origin, see '# dda-origin'). Also writes <output>.grid.json.",
       "asc2obj"};
-  std::string input, output, sidecar, origin = "auto";
+  std::string input, output, output_opt, sidecar, origin = "auto";
   std::vector<double> crop;
   dda::RasterReadOptions ropt;
   double base_depth = -1;
   bool quiet = false, no_sidecar = false;
-  app.add_option("input", input, "DEM raster (any GDAL raster format; .asc is checked strictly)")->required();
-  app.add_option("output", output, "OBJ file to write, '-' = standard output")->required();
+  app.add_option("input", input,
+                 "DEM raster (any GDAL raster format; .asc is checked strictly); '-' = standard input (no .prj "
+                 "beside it: give --s-srs)")
+      ->required();
+  CLI::Option* out_pos = app.add_option("output", output, "OBJ file to write, '-' = standard output (or -o)");
+  app.add_option("-o,--output", output_opt, "the same as the positional OUTPUT (the style of the other tools)")
+      ->excludes(out_pos);
+  app.callback([&] {
+    if (output.empty()) output = output_opt;
+    if (output.empty()) throw CLI::RequiredError("OUTPUT (positional or -o)");
+  });
   app.add_option("--crop", crop, "keep the pixels whose centres lie in this closed box (map coordinates of the output CRS)")
       ->expected(4)
       ->type_name("XMIN YMIN XMAX YMAX");
   app.add_option("--cell-size", ropt.cell_size, "resample to square cells of this size (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(dda::positive_number());
   app.add_option("--resampling", ropt.resampling, "resampling for --cell-size/--t-srs (default bilinear)")
       ->check(CLI::IsMember({"near", "bilinear", "cubic"}));
   app.add_option("--t-srs", ropt.t_srs, "reproject to this metric CRS (EPSG:xxxx, WKT, PROJ string)");
@@ -35,11 +44,13 @@ int main(int argc, char** argv) {
   app.add_flag("--fill-nodata", ropt.fill_nodata, "fill NODATA holes (GDALFillNodata) instead of refusing");
   app.add_option("--base-depth", base_depth, "flat base this far below the lowest point (m; default "
                                              "max(10% of relief, 1 cell))")
-      ->check(CLI::PositiveNumber);
+      ->check(dda::positive_number());
   app.add_option("--origin", origin, "model origin: auto (zero if map coordinates are already below 8 km, "
                                      "else centre), centre, zero")
       ->check(CLI::IsMember({"auto", "centre", "center", "zero"}));
-  app.add_option("--sidecar", sidecar, "grid sidecar path (default <output>.grid.json; none for '-')");
+  app.add_option("--sidecar", sidecar,
+                 "grid sidecar path (default <output>.grid.json; none for '-': the OBJ's '# dda-' comments "
+                 "carry the grid and georeference)");
   app.add_flag("--no-sidecar", no_sidecar, "do not write the grid sidecar");
   app.add_flag("-q,--quiet", quiet, "no notes on stderr");
   return dda::run_tool(app, argc, argv, [&] {
@@ -83,7 +94,7 @@ int main(int argc, char** argv) {
       side->stream() << dda::format_grid_sidecar(s);
     }
     dda::AtomicOutput out(output);
-    dda::write_obt_obj(obt.terrain, obt.geo, out.stream(), input);
+    dda::write_obt_obj(obt.terrain, obt.geo, out.stream(), input == "-" ? "<stdin>" : input);
     if (side) side->commit();
     out.commit();
     if (!quiet && output != "-")

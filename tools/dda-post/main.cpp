@@ -17,17 +17,17 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", opt.outdir, "output directory (created)")->required();
   app.add_option("--scene", opt.scene, "BLK of the run: terrain for the rasters, the picture and vtk/terrain.vtp");
   app.add_option("--every", opt.every, "VTK frames and blocks.csv rows: every Nth frame (the last always)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(dda::positive_number())->capture_default_str();
   app.add_flag("--no-vtk", no_vtk, "do not write vtk/");
   app.add_flag("--no-png", no_png, "no pictures (png/)");
   app.add_option("--site", opt.site, "site name in the pictures' titles (default: the results file's folder)");
   app.add_flag("--map-coords", opt.map_coords, "VTK points in map coordinates (origin added; see the precision note)");
   app.add_option("--png-size", opt.png_max_size, "width of the map pictures (pixels)")
-      ->check(CLI::Range(64, 20000))->capture_default_str();
+      ->check(dda::number_in_range(64, 20000))->capture_default_str();
   app.add_option("--cell-size", opt.cell_size,
                  "raster cell size (m), dividing the DEM cell exactly (default: the DEM cell, finer for blocks "
                  "smaller than 4 cells)")
-      ->check(CLI::PositiveNumber);
+      ->check(dda::positive_number());
   app.add_flag("-q,--quiet", quiet, "no summary line on stderr");
   return dda::run_tool(app, argc, argv, [&] {
     opt.vtk = !no_vtk;

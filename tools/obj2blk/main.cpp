@@ -57,9 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--format", o.read.format_hint, "format (file extension) of a file read from stdin; default obj");
   app.add_option("--terrain-object", o.terrain_object, "name of the terrain object (default: the one named terrain*, or the only one)");
   app.add_option("--cell-size", o.recovery.cell_size, "cell size when the file has no grid descriptor (default: from the top edges)")
-      ->check(CLI::PositiveNumber);
+      ->check(dda::positive_number());
   app.add_option("--tolerance", o.recovery.tolerance, "how far a top vertex may be from its grid node, in cells (default 1e-3)")
-      ->check(CLI::Range(1e-9, 0.49));
+      ->check(dda::number_in_range(1e-9, 0.49));
   app.add_flag("--resample", o.recovery.resample, "re-sample an edited top surface onto the grid by vertical ray casting");
   app.add_option("--material", materials, "NAME=density,E,nu: properties of the usemtl material NAME (kg/m^3, Pa, -); repeatable");
   app.add_option("--default-material", default_material, "density,E,nu for blocks without a --material (default 2500,5e9,0.3)");

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -260,11 +261,19 @@ ResultsWarning read_warning(const json& j, const Results& r) {
 
 }  // namespace
 
-Results read_results(const std::string& path) {
+Results read_results(const std::string& file) {
+  // "-": standard input, read line by line as a pipe delivers it (dda-run ... -o - | dda-post -).
+  const bool from_stdin = file == "-";
+  const std::string path = from_stdin ? "<stdin>" : file;  // the name in messages
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a directory, not a results file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the results file");
+  if (!from_stdin && std::filesystem::is_directory(path, ec))
+    throw InputError(path + ": is a directory, not a results file");
+  std::ifstream in_file;
+  if (!from_stdin) {
+    in_file.open(path, std::ios::binary);
+    if (!in_file) throw InputError(path + ": cannot open the results file");
+  }
+  std::istream& in = from_stdin ? std::cin : in_file;
   Results r;
   long line = 0;
   bool have_header = false;

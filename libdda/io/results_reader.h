@@ -7,6 +7,7 @@
 
 namespace dda {
 
+/// `path` "-" reads standard input (named "<stdin>" in messages).
 /// Throws InputError "path:line: what" for a file that is not a results file or is corrupt
 /// before its last line (a truncated last line is ignored).
 Results read_results(const std::string& path);

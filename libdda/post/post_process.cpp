@@ -62,6 +62,9 @@ std::vector<size_t> selected_frames(size_t n, int every) {
 
 namespace {
 
+/// The results input as messages name it: "<stdin>" for "-".
+std::string results_name(const PostOptions& opt) { return opt.results == "-" ? "<stdin>" : opt.results; }
+
 void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_t>& sel, const std::string& dir,
                 PostReport& rep) {
   const Vec3 o = r.origin;
@@ -178,7 +181,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
   const Vec3 o = r.origin;
   const size_t nb = r.blocks.size(), nf = r.frames.size();
   json s;
-  s["results_file"] = opt.results;
+  s["results_file"] = results_name(opt);
   s["scene_file"] = opt.scene.empty() ? json(nullptr) : json(opt.scene);
   s["status"] = r.complete ? "complete" : "interrupted";
   s["end_status"] = r.complete ? json(r.status) : json(nullptr);
@@ -325,15 +328,15 @@ PostReport post_process(const PostOptions& opt) {
   PostReport rep;
   const Results r = read_results(opt.results);
   if (!r.complete)
-    rep.warnings.push_back(opt.results + ": no end line: the run was interrupted; post-processing the " +
+    rep.warnings.push_back(results_name(opt) + ": no end line: the run was interrupted; post-processing the " +
                            std::to_string(r.frames.size()) + " frames written");
   else if (r.status != "complete")
-    rep.warnings.push_back(opt.results + ": the run ended with status '" + r.status + "'");
-  if (r.frames.empty()) rep.warnings.push_back(opt.results + ": no frames: only the summary and the tables are written");
+    rep.warnings.push_back(results_name(opt) + ": the run ended with status '" + r.status + "'");
+  if (r.frames.empty()) rep.warnings.push_back(results_name(opt) + ": no frames: only the summary and the tables are written");
   // The run's own warnings come first in what the engineer reads: they say whether to trust it.
   for (const ResultsWarning& w : r.warnings) {
     std::ostringstream os;
-    os << opt.results << ": dda-run warned at t = " << w.time << " s (step " << w.step << "): " << w.code << ": "
+    os << results_name(opt) << ": dda-run warned at t = " << w.time << " s (step " << w.step << "): " << w.code << ": "
        << w.message;
     rep.warnings.push_back(os.str());
   }
@@ -350,11 +353,11 @@ PostReport post_process(const PostOptions& opt) {
       const ObtGrid& g = scene->terrain->grid;
       if (g.ncols != r.terrain_ncols || g.nrows != r.terrain_nrows || std::abs(g.x0 - r.terrain_x0) > 1e-6 ||
           std::abs(g.y0 - r.terrain_y0) > 1e-6 || std::abs(g.cell_size - r.terrain_cell_size) > 1e-9)
-        rep.warnings.push_back(opt.scene + ": terrain grid differs from the one in " + opt.results +
+        rep.warnings.push_back(opt.scene + ": terrain grid differs from the one in " + results_name(opt) +
                                ": is it the scene of this run?");
     }
     if ((scene->geo.origin - r.origin).norm() > 1e-6)
-      rep.warnings.push_back(opt.scene + ": georeference origin differs from the one in " + opt.results +
+      rep.warnings.push_back(opt.scene + ": georeference origin differs from the one in " + results_name(opt) +
                              "; the results' origin is used for the blocks");
   }
   const Terrain* terrain = scene && scene->terrain ? &*scene->terrain : nullptr;

@@ -37,8 +37,14 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(ZLIB REQUIRED)
 
+# Installed layout (cmake --install, the Debian package): bin/ finds lib/ relative to itself, so
+# the tree can be moved anywhere (RUNPATH $ORIGIN/../lib; the build tree keeps absolute paths).
+include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
 add_subdirectory(libdda)
 add_subdirectory(tools)
+include(cmake/install.cmake)
 option(DDA_BUILD_BENCH "Build the benchmark programs in bench/" ON)
 if(DDA_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -5,6 +5,8 @@
 #
 #   contours2dem.sh IN.gpkg OUT.tif [--attr ELEV] [--cell-size 10] [--layer NAME]
 #                   [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q]
+#   IN '-': standard input, for a single-file format (GeoPackage, GeoJSON, FlatGeobuf, ...; not a
+#   Shapefile); OUT '-': a GeoTIFF on standard output (contours2dem.sh c.gpkg - | asc2obj - -).
 #
 # Interpolation: GDAL's linear gridding (Delaunay triangulation of all contour vertices, linear inside
 # each triangle; gdal_grid -a linear). Measured on the Maunga Whau DEM (tests/test_contours.cpp):
@@ -23,7 +25,7 @@
 set -u
 prog=contours2dem
 usage() {
-  echo "$prog: usage error: $1 (usage: $prog IN OUT.tif|OUT.asc [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q])" >&2
+  echo "$prog: usage error: $1 (usage: $prog IN|- OUT.tif|OUT.asc|- [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q])" >&2
   exit 2
 }
 fail() {
@@ -34,7 +36,9 @@ in="" out="" attr="" cell=10 layer="" extent="" quiet=0 gap=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --help|-h)
-      sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
+      # the header comment, up to its first line of code (a fixed line range cut it short or
+      # printed the 'set -u' after it as the header grew)
+      awk 'NR == 1 { next } /^#/ { sub(/^# ?/, ""); print; next } { exit }' "$0"
       exit 0 ;;
     --version) echo "$prog (landslide-dda) 0.1.0"; exit 0 ;;
     --attr) [ $# -ge 2 ] || usage "--attr needs a value"
@@ -45,7 +49,7 @@ while [ $# -gt 0 ]; do
     --max-gap) [ $# -ge 2 ] || usage "--max-gap needs a value"; gap="$2"; shift 2 ;;
     --extent) [ $# -ge 5 ] || usage "--extent needs 4 values"; extent="$2 $3 $4 $5"; shift 5 ;;
     -q|--quiet) quiet=1; shift ;;
-    -*) usage "unknown option $1" ;;
+    -?*) usage "unknown option $1" ;;
     *) if [ -z "$in" ]; then in="$1"; elif [ -z "$out" ]; then out="$1"; else usage "extra argument $1"; fi; shift ;;
   esac
 done
@@ -57,26 +61,38 @@ echo "$gap" | grep -Eq '^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$' || usage "--max-gap
 case "$out" in
   *.tif|*.tiff|*.TIF|*.TIFF) fmt=GTiff ;;
   *.asc|*.ASC) fmt=AAIGrid ;;
-  *) usage "OUT must end in .tif or .asc" ;;
+  -) fmt=GTiff ;;
+  *) usage "OUT must end in .tif or .asc, or be - (a GeoTIFF on standard output)" ;;
 esac
-[ -e "$in" ] || fail "$in: no such file"
+if [ "$out" = - ]; then dir=${TMPDIR:-/tmp}; else dir=$(dirname -- "$out"); fi
+[ -d "$dir" ] && [ -w "$dir" ] || fail "$out: output directory does not exist or is not writable"
+tmp=$(mktemp -d "$dir/.contours2dem.XXXXXX") || fail "$out: cannot create a temporary directory"
+trap 'rm -rf "$tmp"' EXIT INT TERM
+name=$in  # the input's name in messages
+if [ "$in" = - ]; then
+  name="<stdin>"
+  in="$tmp/stdin"
+  cat > "$in" || fail "<stdin>: cannot read standard input"
+  [ -s "$in" ] || fail "<stdin>: empty: no contours on standard input"
+fi
+[ -e "$in" ] || fail "$name: no such file"
 info=$(ogrinfo -ro -so -al ${layer:+"$layer"} "$in" 2>&1 >/dev/null | head -1)
 if [ -n "$layer" ]; then
-  summary=$(ogrinfo -ro -so "$in" "$layer" 2>/dev/null) || fail "$in: no layer '$layer' (or not a vector file OGR can read)"
+  summary=$(ogrinfo -ro -so "$in" "$layer" 2>/dev/null) || fail "$name: no layer '$layer' (or not a vector file OGR can read)"
 else
-  summary=$(ogrinfo -ro -so -al "$in" 2>/dev/null) || fail "$in: not a vector file OGR can read${info:+ ($info)}"
+  summary=$(ogrinfo -ro -so -al "$in" 2>/dev/null) || fail "$name: not a vector file OGR can read${info:+ ($info)}"
   nlayers=$(printf '%s\n' "$summary" | grep -c '^Layer name:')
-  [ "$nlayers" -ge 1 ] || fail "$in: no vector layer"
+  [ "$nlayers" -ge 1 ] || fail "$name: no vector layer"
   layer=$(printf '%s\n' "$summary" | sed -n 's/^Layer name: //p' | head -1)
-  [ "$nlayers" -eq 1 ] || { [ $quiet = 1 ] || echo "$prog: note: $in: $nlayers layers, using '$layer' (choose with --layer)" >&2; }
+  [ "$nlayers" -eq 1 ] || { [ $quiet = 1 ] || echo "$prog: note: $name: $nlayers layers, using '$layer' (choose with --layer)" >&2; }
   summary=$(ogrinfo -ro -so "$in" "$layer" 2>/dev/null)
 fi
 count=$(printf '%s\n' "$summary" | sed -n 's/^Feature Count: //p' | head -1)
-[ -n "$count" ] && [ "$count" -gt 0 ] || fail "$in: layer '$layer' has no features"
+[ -n "$count" ] && [ "$count" -gt 0 ] || fail "$name: layer '$layer' has no features"
 attributes=$(printf '%s\n' "$summary" | sed -n 's/^\([A-Za-z_][A-Za-z0-9_]*\): \(Integer\|Integer64\|Real\|String\|Date\).*/\1/p' | tr '\n' ' ' | sed 's/ $//')
 if [ -n "$attr" ]; then
   printf '%s\n' "$summary" | grep -Eq "^$attr: (Integer|Integer64|Real)" ||
-    fail "$in: layer '$layer': no numeric attribute '$attr' (attributes: ${attributes:-none})"
+    fail "$name: layer '$layer': no numeric attribute '$attr' (attributes: ${attributes:-none})"
 else
   # Without --attr the elevations are the vertices' Z: refuse lines that have none (they would
   # grid to a flat 0 m DEM). A layer of unknown type (DXF) is judged by its first feature.
@@ -88,14 +104,14 @@ else
     *) has_z=0 ;;
   esac
   [ "$has_z" = 1 ] ||
-    fail "$in: layer '$layer': the contour lines are 2-D (no Z coordinates), so their elevation must come from an attribute: pass --attr NAME (attributes: ${attributes:-none})"
+    fail "$name: layer '$layer': the contour lines are 2-D (no Z coordinates), so their elevation must come from an attribute: pass --attr NAME (attributes: ${attributes:-none})"
 fi
 if printf '%s\n' "$summary" | grep -Eq '^(GEOGCRS|GEOGCS)\['; then
-  fail "$in: layer '$layer' is in a geographic CRS (degrees); reproject it to a metric CRS first (ogr2ogr -t_srs EPSG:xxxx)"
+  fail "$name: layer '$layer' is in a geographic CRS (degrees); reproject it to a metric CRS first (ogr2ogr -t_srs EPSG:xxxx)"
 fi
 if [ -z "$extent" ]; then
   extent=$(printf '%s\n' "$summary" | sed -n 's/^Extent: (\([^,]*\), \([^)]*\)) - (\([^,]*\), \([^)]*\)).*/\1 \2 \3 \4/p' | head -1)
-  [ -n "$extent" ] || fail "$in: layer '$layer' has no extent"
+  [ -n "$extent" ] || fail "$name: layer '$layer' has no extent"
 fi
 # Pixel edges on multiples of the cell size, covering the extent.
 set -- $(echo "$extent" | awk -v c="$cell" '{
@@ -107,16 +123,12 @@ set -- $(echo "$extent" | awk -v c="$cell" '{
   if (nx < 2) { nx = 2; x1 = x0 + 2 * c }
   if (ny < 2) { ny = 2; y1 = y0 + 2 * c }
   printf "%.10g %.10g %.10g %.10g %d %d\n", x0, y0, x1, y1, nx, ny }')
-[ $# -eq 6 ] || fail "$in: cannot compute the grid extent"
+[ $# -eq 6 ] || fail "$name: cannot compute the grid extent"
 x0=$1 y0=$2 x1=$3 y1=$4 nx=$5 ny=$6
-dir=$(dirname -- "$out")
-[ -d "$dir" ] && [ -w "$dir" ] || fail "$out: output directory does not exist or is not writable"
-tmp=$(mktemp -d "$dir/.contours2dem.XXXXXX") || fail "$out: cannot create a temporary directory"
-trap 'rm -rf "$tmp"' EXIT INT TERM
-[ $quiet = 1 ] || echo "$prog: $in -> $out: $nx x $ny pixels of $cell, linear gridding of layer '$layer'" >&2
+[ $quiet = 1 ] || echo "$prog: $name -> $out: $nx x $ny pixels of $cell, linear gridding of layer '$layer'" >&2
 err=$(gdal_grid -q -l "$layer" ${attr:+-zfield "$attr"} -a linear:radius=0:nodata=-9999 \
   -txe "$x0" "$x1" -tye "$y1" "$y0" -outsize "$nx" "$ny" -ot Float64 -of GTiff \
-  "$in" "$tmp/grid.tif" 2>&1) || fail "$in: gdal_grid failed: $(echo "$err" | head -1)"
+  "$in" "$tmp/grid.tif" 2>&1) || fail "$name: gdal_grid failed: $(echo "$err" | head -1)"
 # Support: the linear gridding extrapolates over long Delaunay triangles where the convex hull
 # spans a gap in the contours (a data edge that is not convex, a missing sheet): errors of several
 # contour intervals there. With --max-gap M, pixels farther than M from every contour line are set
@@ -124,18 +136,22 @@ err=$(gdal_grid -q -l "$layer" ${attr:+-zfield "$attr"} -a linear:radius=0:nodat
 # floors) far from any line (docs/obt-obj-format.md has the figures).
 if awk "BEGIN{exit !($gap > 0)}"; then
   err=$(gdal_rasterize -q -l "$layer" -burn 1 -init 0 -te "$x0" "$y0" "$x1" "$y1" -ts "$nx" "$ny" -ot Byte \
-    "$in" "$tmp/lines.tif" 2>&1) || fail "$in: gdal_rasterize failed: $(echo "$err" | head -1)"
+    "$in" "$tmp/lines.tif" 2>&1) || fail "$name: gdal_rasterize failed: $(echo "$err" | head -1)"
   err=$(gdal_proximity.py -q "$tmp/lines.tif" "$tmp/dist.tif" -values 1 -distunits GEO -ot Float32 2>&1) ||
-    fail "$in: gdal_proximity failed: $(echo "$err" | head -1)"
+    fail "$name: gdal_proximity failed: $(echo "$err" | head -1)"
   err=$(gdal_calc.py --quiet -A "$tmp/grid.tif" -B "$tmp/dist.tif" --calc="where(B > $gap, -9999, A)" \
     --NoDataValue=-9999 --type=Float64 --outfile "$tmp/clipped.tif" 2>&1) ||
-    fail "$in: gdal_calc failed: $(echo "$err" | head -1)"
+    fail "$name: gdal_calc failed: $(echo "$err" | head -1)"
   mv -f "$tmp/clipped.tif" "$tmp/grid.tif"
 fi
 if [ "$fmt" = GTiff ]; then
   err=$(gdal_translate -q -ot Float32 -co COMPRESS=DEFLATE "$tmp/grid.tif" "$tmp/dem.tif" 2>&1) ||
     fail "$out: gdal_translate failed: $(echo "$err" | head -1)"
-  mv -f "$tmp/dem.tif" "$out" || fail "$out: cannot write"
+  if [ "$out" = - ]; then
+    cat "$tmp/dem.tif" || fail "<stdout>: cannot write"
+  else
+    mv -f "$tmp/dem.tif" "$out" || fail "$out: cannot write"
+  fi
 else
   err=$(gdal_translate -q -of AAIGrid -co DECIMAL_PRECISION=3 "$tmp/grid.tif" "$tmp/dem.asc" 2>&1) ||
     fail "$out: gdal_translate failed: $(echo "$err" | head -1)"

@@ -46,3 +46,11 @@ add_test(NAME "structure: names cited in docs exist in the code"
   COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check_doc_names.py ${PROJECT_SOURCE_DIR})
 set_tests_properties("structure: libdda folders include only downwards" "structure: names cited in docs exist in the code"
   PROPERTIES LABELS "structure;nosan")
+
+# cmake --install into a prefix that is then moved (RUNPATH $ORIGIN/../lib, readelf -d), and
+# cpack -G DEB unpacked with dpkg-deb -x: the installed tools run (docs/install.md). Needs
+# readelf, dpkg-deb, dpkg-shlibdeps and help2man (scripts/install-deps.sh): "slow", fails without them.
+add_test(NAME "install: cmake --install is relocatable and cpack -G DEB installs running tools"
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties("install: cmake --install is relocatable and cpack -G DEB installs running tools"
+  PROPERTIES LABELS "slow;install;nosan" TIMEOUT 300)

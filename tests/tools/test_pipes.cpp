@@ -163,3 +163,29 @@ TEST_CASE("tool options: an unknown option is named as unknown, and a range mess
   CHECK(sh(kBin + "/asc2obj " + dem, errf) == 2);
   CHECK(dda_test::file_content(errf).find("OUTPUT (positional or -o) is required") != std::string::npos);
 }
+
+TEST_CASE("pipes: contours2dem.sh - - reads contours on stdin and writes a GeoTIFF on stdout that asc2obj - reads",
+          "[pipes][contours]") {
+  const fs::path d = dda_test::scratch_dir("pipes_contours");
+  const fs::path errf = d / "err.txt";
+  const std::string c = kSrc + "/samples/maunga-whau-contours/contours.gpkg";
+  const std::string tool = "sh " + kSrc + "/scripts/contours2dem.sh";
+  const std::string crop = " --crop 1756100 5916100 1756770 5916510";
+  REQUIRE(sh(tool + " - - --attr ELEV -q < " + c + " | " + kBin + "/asc2obj - - -q" + crop + " > pipe.obj", errf) == 0);
+  REQUIRE(sh(tool + " " + c + " dem.tif --attr ELEV -q && " + kBin + "/asc2obj dem.tif file.obj -q --no-sidecar" + crop, errf) == 0);
+  const auto diff = differing_lines(dda_test::file_content(d / "pipe.obj"), dda_test::file_content(d / "file.obj"));
+  REQUIRE(diff.size() == 1);
+  CHECK(diff[0] == "# source: <stdin> | # source: dem.tif");
+  CHECK(sh(tool + " - - < /dev/null", errf) == 1);
+  CHECK(dda_test::file_content(errf) == "contours2dem: error: <stdin>: empty: no contours on standard input\n");
+}
+
+TEST_CASE("contours2dem.sh --help prints its whole header and no code (it printed the 'set -u' line)", "[pipes][contours]") {
+  const fs::path d = dda_test::scratch_dir("contours_help");
+  REQUIRE(sh("sh " + kSrc + "/scripts/contours2dem.sh --help > help.txt", d / "err.txt") == 0);
+  const std::string help = dda_test::file_content(d / "help.txt");
+  CHECK(help.find("set -u") == std::string::npos);
+  CHECK(help.find("prog=") == std::string::npos);
+  CHECK(help.find("Exit codes: 0 ok") != std::string::npos);  // the header's last line
+  CHECK(help.rfind("contours2dem: contour lines", 0) == 0);
+}

@@ -160,6 +160,8 @@ TEST_CASE("tool options: an unknown option is named as unknown, and a range mess
   REQUIRE(sh(kBin + "/asc2obj " + dem + " -o a.obj -q && " + kBin + "/asc2obj " + dem + " b.obj -q", errf) == 0);
   CHECK(dda_test::file_content(d / "a.obj") != "");
   CHECK(differing_lines(dda_test::file_content(d / "a.obj"), dda_test::file_content(d / "b.obj")).size() == 1);  // o terrain@...
+  CHECK(sh(kBin + "/asc2obj " + dem + " c.obj -o d.obj", errf) == 2);
+  CHECK(dda_test::file_content(errf).find("given twice") != std::string::npos);
   CHECK(sh(kBin + "/asc2obj " + dem, errf) == 2);
   CHECK(dda_test::file_content(errf).find("OUTPUT (positional or -o) is required") != std::string::npos);
 }

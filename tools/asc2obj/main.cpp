@@ -25,15 +25,18 @@ int main(int argc, char** argv) {
                  "DEM raster (any GDAL raster format; .asc is checked strictly); '-' = standard input (no .prj "
                  "beside it: give --s-srs)")
       ->required();
-  CLI::Option* out_pos = app.add_option("output", output, "OBJ file to write, '-' = standard output (or -o)");
-  app.add_option("-o,--output", output_opt, "the same as the positional OUTPUT (the style of the other tools)")
-      ->excludes(out_pos);
+  app.add_option("output", output, "OBJ file to write, '-' = standard output (or -o)");
+  app.add_option("-o,--output", output_opt, "the same as the positional OUTPUT (the style of the other tools)");
   app.callback([&] {
+    if (!output.empty() && !output_opt.empty())
+      throw CLI::ValidationError("OUTPUT", "given twice ('" + output + "' and -o '" + output_opt +
+                                               "'): give it as the second positional or as -o, not both");
     if (output.empty()) output = output_opt;
     if (output.empty()) throw CLI::RequiredError("OUTPUT (positional or -o)");
   });
   app.add_option("--crop", crop, "keep the pixels whose centres lie in this closed box (map coordinates of the output CRS)")
       ->expected(4)
+      ->allow_extra_args(false)  // exactly 4: the positionals after it stay positionals
       ->type_name("XMIN YMIN XMAX YMAX");
   app.add_option("--cell-size", ropt.cell_size, "resample to square cells of this size (m)")
       ->check(dda::positive_number());

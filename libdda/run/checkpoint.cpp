@@ -221,6 +221,7 @@ template <class IO, class A>
 void walk_peaks(IO& io, A& a) {  // PeakAccumulator, const or not; its grid comes from the scene
   io.element("peaks");
   io.flag(a.active);
+  io.i32(a.maps.grid.split);  // chosen from the blocks at the start: not rebuilt from later shapes
   io.i64(a.steps, "peak steps");
   io.i64(a.full_samples, "peak samplings");
   io.i64(a.line_samples, "peak block samplings");

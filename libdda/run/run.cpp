@@ -64,7 +64,14 @@ void check_finite_state(const Simulation& sim) {
 
 // The per-step peaks of a checkpoint onto a fresh accumulator of this scene (its grid and scratch):
 // the saved state must fit that grid and the blocks.
-void restore_peaks(PeakAccumulator& fresh, const PeakAccumulator& saved, size_t nblocks, const std::string& name) {
+void restore_peaks(PeakAccumulator& fresh, const PeakAccumulator& saved, const Scene& scene, const std::string& name) {
+  const size_t nblocks = scene.blocks.size();
+  if (fresh.active && saved.active) {  // the grid of the start's split (the blocks have moved since)
+    if (saved.maps.grid.split < 1 || saved.maps.grid.split > 64)
+      throw InputError(name + ": peaks: raster split " + std::to_string(saved.maps.grid.split) + " out of range [1, 64]");
+    fresh.maps = PeakMaps(peak_grid(scene.terrain->grid, saved.maps.grid.split));
+    fresh.scratch = InstantSample(fresh.maps.grid.size());
+  }
   const size_t n = fresh.maps.grid.size();
   auto fits = [&](size_t got) { return got == n; };
   const PeakMaps& m = saved.maps;
@@ -126,7 +133,7 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
   report_warnings();
   // Peak-intensity maps over every step (the results' `peaks` line; dda-post prefers it to frames).
   PeakAccumulator peaks = make_peak_accumulator(sim);
-  if (resume) restore_peaks(peaks, resume->peaks, scene.blocks.size(), "checkpoint");
+  if (resume) restore_peaks(peaks, resume->peaks, scene, "checkpoint");
   else accumulate_peaks(peaks, sim, true);
 
   RunSummary sum;

@@ -162,19 +162,17 @@ TEST_CASE("dda-run --restart refuses a checkpoint that does not fit its files, n
   REQUIRE(dda_test::run_tool_binary("asc2obj", src + "dem.asc " + (d / "t.obj").string() + " -q", d).exit_code == 0);
   REQUIRE(dda_test::run_tool_binary("obj2blk", (d / "t.obj").string() + " --blocks " + src + "blocks.obj -o " +
                                                    (d / "s.blk").string(), d).exit_code == 0);
-  std::ofstream(d / "r.ctl") << "time_step 5e-4\nsteps 4000\ncheckpoint_interval 100\n";
+  std::ofstream(d / "r.ctl") << "time_step 5e-4\nsteps 40000\ncheckpoint_interval 100\n";
   const std::string s = (d / "s.blk").string(), r = (d / "r.ctl").string(), out = (d / "r.ddr").string();
-  // a run killed soon after its first checkpoint (of 40) leaves one to restart from
-  const pid_t p = start_dda_run({s, r, "-q", "-o", out}, d / "p.err");
-  REQUIRE(wait_past_checkpoint(p, out, out + ".ckpt"));
-  ::kill(p, SIGKILL);
-  int sig = 0;
-  wait_exit(p, &sig);
+  // A run that --strict ends at its first warning (the energy check at t = 0.86 s) keeps its
+  // checkpoints (a complete one would delete them): a checkpoint to restart from, with no race
+  // between a kill and the end of a short run.
+  REQUIRE(dda_test::run_tool_binary("dda-run", s + " " + r + " -q --strict -o " + out, d).exit_code == 1);
   REQUIRE(fs::exists(out + ".ckpt"));
   const std::string ckpt = out + ".ckpt";
   auto restart = [&](const std::string& args) { return dda_test::run_tool_binary("dda-run", "--restart " + ckpt + " -q " + args, d); };
 
-  std::ofstream(d / "other.ctl") << "time_step 4e-4\nsteps 4000\ncheckpoint_interval 100\n";
+  std::ofstream(d / "other.ctl") << "time_step 4e-4\nsteps 40000\ncheckpoint_interval 100\n";
   dda_test::ToolRun t = restart(s + " " + (d / "other.ctl").string());
   CHECK(t.exit_code == 1);
   CHECK(t.err.find(ckpt + ": the run control differs from the one the run started with") != std::string::npos);
@@ -209,6 +207,9 @@ TEST_CASE("dda-run --restart refuses a checkpoint that does not fit its files, n
   // the checkpoint as it is continues the run
   t = restart("");
   CHECK(t.exit_code == 0);
-  CHECK(content(out).find("\"status\":\"complete\"") != std::string::npos);
+  // to its end: complete, or stopped where the cube slides off the terrain (off_terrain stop)
+  const std::string done = content(out);
+  CHECK((done.find("\"status\":\"complete\"") != std::string::npos ||
+         done.find("\"status\":\"stopped: ") != std::string::npos));
   fs::remove_all(d);
 }

@@ -24,6 +24,11 @@ json vec(const V& v) {
 }  // namespace
 
 ResultsWriter::ResultsWriter(const std::string& path) : path_(path) {
+  if (path == "-") {  // standard output (a pipe into dda-post -, say): published from the start
+    out_.open("/dev/stdout", std::ios::binary | std::ios::app);
+    if (!out_) throw InputError("<stdout>: cannot write the results to standard output");
+    return;
+  }
   struct stat st;
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (exists && S_ISDIR(st.st_mode)) throw InputError(path + ": is a directory (give a file name for the results)");

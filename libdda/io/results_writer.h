@@ -17,8 +17,8 @@ namespace dda {
 
 class ResultsWriter {
  public:
-  /// Creates the temporary (or opens a device such as /dev/null directly); throws InputError if
-  /// it cannot be opened.
+  /// Creates the temporary (or opens a device such as /dev/null directly; "-" = standard
+  /// output, written as it goes); throws InputError if it cannot be opened.
   explicit ResultsWriter(const std::string& path);
   /// Continues the results file at `path` (a run restarted from a checkpoint): truncates it to
   /// `length` bytes (what the run had written at the checkpoint) and writes on from there,

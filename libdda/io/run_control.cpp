@@ -173,6 +173,21 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     rc.vertices_every = static_cast<int>(v);
   }};
 
+  keys["stop_at_rest"] = Key{1, 2, [&](const Args& a, long line) {
+    // "off", or R T: kinetic energy below R x its peak for T seconds of simulated time
+    if (a.size() == 1) {
+      if (a[0] != "off") throw input_error(name, line, "stop_at_rest takes 'off' or RATIO SECONDS (e.g. 1e-3 1)");
+      rc.rest_ratio = rc.rest_time = 0;
+      return;
+    }
+    const double r = num(a, line, "stop_at_rest", 0), t = num(a, line, "stop_at_rest", 1);
+    if (!(r > 0 && r < 1))
+      throw input_error(name, line, "stop_at_rest: the ratio to the peak kinetic energy must be in (0, 1) (got " + excerpt(a[0]) + ")");
+    if (!(t > 0 && t <= kMaxEndTime))
+      throw input_error(name, line, "stop_at_rest: the time at rest must be in (0, " + fmt(kMaxEndTime) + "] s (got " + excerpt(a[1]) + ")");
+    rc.rest_ratio = r;
+    rc.rest_time = t;
+  }};
   keys["checkpoint_interval"] = Key{1, 2, [&](const Args& a, long line) {
     // N or "N steps": every N accepted steps; "T s": every T seconds of simulated time.
     const std::string unit = a.size() == 2 ? a[1] : "steps";
@@ -264,6 +279,7 @@ std::string format_run_control(const RunControl& rc) {
   o << "output_interval " << rc.output_interval << "\n";
   if (rc.output_time_interval > 0) o << "output_time_interval " << fmt(rc.output_time_interval) << "\n";
   o << "vertices_every " << rc.vertices_every << "\n";
+  if (rc.rest_ratio > 0) o << "stop_at_rest " << fmt(rc.rest_ratio) << " " << fmt(rc.rest_time) << "\n";
   if (rc.checkpoint_steps > 0) o << "checkpoint_interval " << rc.checkpoint_steps << "\n";
   if (rc.checkpoint_time > 0) o << "checkpoint_interval " << fmt(rc.checkpoint_time) << " s\n";
   return o.str();

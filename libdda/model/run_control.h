@@ -45,6 +45,10 @@ struct RunControl {
   long output_interval = 100;           // steps between result frames (0 = only first and last)
   double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval
   int vertices_every = 1;               // write block vertices every n-th frame (0 = first and last only)
+  // stop_at_rest R T: the run ends (status "stopped: at rest ...") once the kinetic energy has
+  // stayed below R times its peak so far for T seconds of simulated time; R = 0: off
+  double rest_ratio = 0;
+  double rest_time = 0;                 // s
   // checkpoints (run/checkpoint.h): every so many steps or simulated seconds; both 0 = none
   long checkpoint_steps = 0;
   double checkpoint_time = 0;           // s

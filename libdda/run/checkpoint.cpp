@@ -17,7 +17,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 2;  // 2: the per-step peaks
+constexpr std::uint32_t kVersion = 2;  // 2: the per-step peaks and stop_at_rest
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -260,6 +260,8 @@ void walk(IO& io, C& c) {
   io.f64(p.next_checkpoint_time);
   io.u64(p.warnings_reported);
   io.f64(p.wall_seconds);
+  io.f64(p.peak_kinetic);
+  io.f64(p.rest_since);
   io.element("simulation");
   auto& s = c.state;
   io.f64(s.time);

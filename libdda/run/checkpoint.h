@@ -26,6 +26,8 @@ struct RunProgress {
   double next_checkpoint_time = 0;  // s, the checkpoint_interval ... s schedule
   std::uint64_t warnings_reported = 0;  // warnings already in the results file
   double wall_seconds = 0;          // wall time of the run up to the checkpoint (s)
+  double peak_kinetic = 0;          // J, largest kinetic energy so far (run control stop_at_rest)
+  double rest_since = -1;           // s, since when it has been below stop_at_rest's share; -1: not
 };
 
 struct Checkpoint {

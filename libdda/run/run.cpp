@@ -2,6 +2,7 @@
 // strict mode, interruption, checkpoints and the end status.
 #include "run/run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,6 +61,20 @@ void check_finite_state(const Simulation& sim) {
       throw std::runtime_error("block " + sim.scene().blocks[i].name +
                                ": displacement, velocity or stress is not a finite number");
   }
+}
+
+// Run control stop_at_rest: whether the kinetic energy has now stayed below its share of the peak
+// so far for the time asked (the landslide has stopped). The state is in `prog` (checkpointed).
+bool rest_reached(const RunControl& rc, const Simulation& sim, RunProgress& prog) {
+  if (!(rc.rest_ratio > 0)) return false;
+  const double ke = sim.energies().kinetic;
+  prog.peak_kinetic = std::max(prog.peak_kinetic, ke);
+  if (!(prog.peak_kinetic > 0) || ke > rc.rest_ratio * prog.peak_kinetic) {
+    prog.rest_since = -1;
+    return false;
+  }
+  if (prog.rest_since < 0) prog.rest_since = sim.time();
+  return sim.time() - prog.rest_since >= rc.rest_time * (1 - 1e-12);
 }
 
 // The per-step peaks of a checkpoint onto a fresh accumulator of this scene (its grid and scratch):
@@ -176,6 +191,7 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
   };
 
   std::string status = "complete";
+  bool at_rest = false;
   try {
     while (!sim.finished() && strict_failure.empty()) {
       if (options.interrupt && options.interrupt->load()) {
@@ -186,16 +202,18 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
       }
       const StepReport r = sim.step();
       check_finite_state(sim);
+      at_rest = rest_reached(rc, sim, prog);
+      const bool last = sim.finished() || at_rest;
       ResultsStep record = results_step(r);
-      record.max_speed = accumulate_peaks(peaks, sim, sim.finished());
+      record.max_speed = accumulate_peaks(peaks, sim, last);
       results.step(record);
       results.publish();  // the run has started well: from now on the results file is this run's
       report_warnings();
-      const bool last = sim.finished();
-      if (frame_due(rc, sim, prog.next_frame_time)) write_frame(last);
+      if (frame_due(rc, sim, prog.next_frame_time) || at_rest) write_frame(last);
       if (checkpoints && !last && strict_failure.empty() && checkpoint_due(rc, sim, prog.next_checkpoint_time))
         write_checkpoint_now();
       if (cb.on_step) cb.on_step(r, sim);
+      if (at_rest) break;
     }
   } catch (const InputError& e) {
     if (!results.published()) throw;
@@ -226,6 +244,13 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
       outcome = RunOutcome::Strict;
     } else if (!sim.stop_reason().empty()) {
       status = "stopped: " + sim.stop_reason();
+      outcome = RunOutcome::Stopped;
+    } else if (at_rest) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "stopped: at rest: kinetic energy below %g of its peak (%.6g J) since t = %.6g s, for %g s",
+                    rc.rest_ratio, prog.peak_kinetic, prog.rest_since, rc.rest_time);
+      status = why;
       outcome = RunOutcome::Stopped;
     }
   }

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <vector>
@@ -229,4 +230,34 @@ TEST_CASE("run(): an output_time_interval far below the step gives a frame per s
     CHECK(s.frames == 6);  // frame 0 and one after each step
   }
   fs::remove_all(d);
+}
+
+TEST_CASE("run(): stop_at_rest ends the run once a sliding block has stopped (Coulomb friction: v0^2 / (2 g tan phi))",
+          "[run]") {
+  // A cube launched at 1 m/s on flat ground with phi = 20 deg decelerates at g tan(phi) = 3.57 m/s^2
+  // and stops at t = v0 / (g tan phi) = 0.28 s; at rest for 0.2 s the run ends at about 0.48 s,
+  // long before end_time 5 s, with a last frame and status "stopped: at rest".
+  const fs::path d = dda_test::scratch_dir("run_rest");
+  Scene scene = cube_scene();
+  scene.blocks[0].velocity = Vec3(1, 0, 0);
+  const RunControl rc = control("time_step 5e-4\nend_time 5\noutput_interval 200\nstop_at_rest 1e-3 0.2\n");
+  RunOptions opt;
+  opt.scene_file = "cube.blk";
+  opt.control_file = "r.ctl";
+  RunSummary s;
+  {
+    ResultsWriter out((d / "r.ddr").string());
+    s = run(scene, rc, out, opt);
+  }
+  CHECK(s.outcome == RunOutcome::Stopped);
+  CHECK(s.status.rfind("stopped: at rest", 0) == 0);
+  const double t_stop = 1.0 / (9.81 * std::tan(20 * M_PI / 180));
+  CHECK(s.time > t_stop + 0.2 - 0.05);
+  CHECK(s.time < t_stop + 0.2 + 0.1);
+  const Results r = read_results((d / "r.ddr").string());
+  REQUIRE(!r.frames.empty());
+  CHECK(r.frames.back().step == s.steps);  // the last step has its frame
+  CHECK(r.frames.back().has_vertices());
+  const double travel = r.frames.back().blocks[0].centroid.x() - 1.0;
+  CHECK(travel == Approx(1.0 / (2 * 9.81 * std::tan(20 * M_PI / 180))).epsilon(0.05));  // 0.137 m
 }

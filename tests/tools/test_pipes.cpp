@@ -191,3 +191,65 @@ TEST_CASE("contours2dem.sh --help prints its whole header and no code (it printe
   CHECK(help.find("Exit codes: 0 ok") != std::string::npos);  // the header's last line
   CHECK(help.rfind("contours2dem: contour lines", 0) == 0);
 }
+
+TEST_CASE("pipes: the whole chain asc2obj | obj2blk | cutblocks | dda-run -o - | dda-post - gives the Makefile's results",
+          "[pipes]") {
+  // maunga-whau (pipelines/maunga-whau.mk): a real DEM, a cut landslide, a run to results.
+  const fs::path d = dda_test::scratch_dir("pipes_chain");
+  const fs::path errf = d / "err.txt";
+  REQUIRE(make_target("maunga-whau", d / "out", "results.ddr", errf) == 0);
+  const std::string s = kSrc + "/samples/maunga-whau/";
+  const std::string chain =
+      kBin + "/asc2obj - - -q --s-srs " + s + "dem.prj < " + s + "dem.asc | " + kBin +
+      "/obj2blk - -o - --default-material 2500,5e9,0.3 --friction-angle 15 --cohesion 0 --normal-stiffness 2e10 | " +
+      kBin + "/cutblocks - --source 1756216 5916326 1756244 5916354 --depth 5 --rim-fraction 0.7 --on-top "
+             "--material rock --material-values 2500,5e9,0.3 -o - | tee site.blk | " +
+      kBin + "/dda-run - " + s + "run.ctl -o - -q | tee results.ddr | " + kBin + "/dda-post - -o post --site s --no-png -q";
+  REQUIRE(sh(chain, errf) == 0);
+  INFO(dda_test::file_content(errf));
+  CHECK(dda_test::file_content(d / "site.blk") == dda_test::file_content(d / "out/site.blk"));
+  // The results differ only in the header's scene file (<stdin>) and the end line's timings.
+  const auto diff = differing_lines(dda_test::file_content(d / "results.ddr"), dda_test::file_content(d / "out/results.ddr"));
+  REQUIRE(diff.size() == 2);
+  CHECK(diff[0].find("\"scene_file\":\"<stdin>\"") != std::string::npos);
+  CHECK(diff[1].find("\"type\":\"end\"") != std::string::npos);
+  CHECK(dda_test::file_content(d / "results.ddr").find("\"status\":\"complete\"") != std::string::npos);
+  // dda-post followed the stream to its end: the same summary as from the Makefile's file.
+  REQUIRE(sh(kBin + "/dda-post out/results.ddr -o from_file --site s --no-png -q", errf) == 0);
+  for (const std::string& l :
+       differing_lines(dda_test::file_content(d / "post/summary.txt"), dda_test::file_content(d / "from_file/summary.txt")))
+    CHECK((l.find("<stdin>") != std::string::npos || l.find("wall") != std::string::npos));
+}
+
+TEST_CASE("dda-run: '-' as the results streams to standard output; '-' for both inputs or with a restart is a usage error",
+          "[pipes]") {
+  const fs::path d = dda_test::scratch_dir("pipes_run");
+  const fs::path errf = d / "err.txt";
+  REQUIRE(make_target("paper-simple", d / "out", "site.blk", errf) == 0);
+  std::ofstream(d / "r.ctl") << "time_step 5e-4\nsteps 200\n";
+  REQUIRE(sh(kBin + "/dda-run out/site.blk r.ctl -o - -q > stream.ddr", errf) == 0);
+  REQUIRE(sh(kBin + "/dda-run out/site.blk r.ctl -o file.ddr -q", errf) == 0);
+  const auto diff = differing_lines(dda_test::file_content(d / "stream.ddr"), dda_test::file_content(d / "file.ddr"));
+  REQUIRE(diff.size() == 1);  // the end line's timings
+  CHECK(diff[0].find("\"type\":\"end\"") != std::string::npos);
+  CHECK(!fs::exists(d / "-"));
+  CHECK(sh(kBin + "/dda-run - - -o x.ddr < r.ctl", errf) == 2);
+  CHECK(dda_test::file_content(errf).find("standard input") != std::string::npos);
+  CHECK(sh(kBin + "/dda-run --restart x.ckpt -o -", errf) == 2);
+  std::ofstream(d / "ck.ctl") << "time_step 5e-4\nsteps 200\ncheckpoint_interval 50\n";
+  CHECK(sh(kBin + "/dda-run out/site.blk ck.ctl -o - -q > /dev/null", errf) == 1);
+  CHECK(dda_test::file_content(errf).find("checkpoint_interval needs a results file") != std::string::npos);
+}
+
+TEST_CASE("dda-run: progress into a file is a plain line at a time, not carriage returns (a make log stays readable)",
+          "[pipes]") {
+  const fs::path d = dda_test::scratch_dir("pipes_progress");
+  const fs::path errf = d / "err.txt";
+  REQUIRE(make_target("paper-simple", d / "out", "site.blk", errf) == 0);
+  std::ofstream(d / "r.ctl") << "time_step 5e-4\nsteps 400\n";
+  REQUIRE(sh(kBin + "/dda-run out/site.blk r.ctl -o r.ddr", errf) == 0);
+  const std::string log = dda_test::file_content(errf);
+  CHECK(log.find('\r') == std::string::npos);
+  CHECK(log.find("dda-run: step 400/400") != std::string::npos);  // the last step's line, ended by a newline
+  CHECK(log.find("ETA") != std::string::npos);
+}

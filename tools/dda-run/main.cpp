@@ -9,11 +9,13 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <unistd.h>
 
 #include "io/blk.h"
 #include "run/checkpoint.h"
@@ -39,32 +41,43 @@ std::string fmt_seconds(double s) {
   return buf;
 }
 
-// The progress line on stderr (at most four times a second) and the warnings, which end it.
+// Progress on stderr. On a terminal one line rewritten with '\r' at most four times a second;
+// into a file or a pipe (a make log) a plain line every 5 s, so that the log stays readable.
+// The ETA comes from the recent pace (an exponential average over about 10 s of wall time), not
+// from the start's: dt cuts and impacts change the pace during a run. Warnings end the line.
 class Progress {
  public:
-  Progress(bool on, const dda::RunControl& rc) : on_(on), rc_(rc) {}
+  Progress(bool on, bool terminal, const dda::RunControl& rc) : on_(on), terminal_(terminal), rc_(rc) {}
   void step(const dda::StepReport& r, const dda::Simulation& sim) {
     if (!on_) return;
     const auto now = Clock::now();
-    if (!started_) {  // rate and ETA count from this process's first step (a restart's too)
+    const double frac = fraction(sim);
+    if (!started_) {  // rates count from this process's first step (a restart's too)
       started_ = true;
       t0_ = last_ = now;
       steps0_ = sim.steps_done();
-      frac0_ = fraction(sim);
+      last_frac_ = frac;
     }
     const bool last = sim.finished();
-    if (std::chrono::duration<double>(now - last_).count() <= 0.25 && !last) return;
+    const double since = std::chrono::duration<double>(now - last_).count();
+    if (since <= (terminal_ ? 0.25 : 5.0) && !last) return;
+    if (since > 0) {
+      const double pace = (frac - last_frac_) / since;  // fraction of the run per second, recently
+      pace_ = have_pace_ ? pace_ + (pace - pace_) * (1 - std::exp(-since / kPaceSeconds)) : pace;
+      have_pace_ = true;
+    }
     last_ = now;
+    last_frac_ = frac;
     const double wall = std::chrono::duration<double>(now - t0_).count();
     const double rate = wall > 0 ? (sim.steps_done() - steps0_) / wall : 0;
-    const double done = fraction(sim) - frac0_;
-    const double eta = done > 0 ? wall * (1 - fraction(sim)) / done : 0;
+    const std::string eta = have_pace_ && pace_ > 0 ? fmt_seconds((1 - frac) / pace_) : std::string("?");
     char buf[200];
-    std::snprintf(buf, sizeof buf, "\rdda-run: step %ld%s  t = %.4f s  dt = %.2e s  %.0f steps/s  ETA %s   ",
-                  sim.steps_done(), rc_.steps > 0 ? ("/" + std::to_string(rc_.steps)).c_str() : "", sim.time(), r.dt,
-                  rate, fmt_seconds(eta).c_str());
+    std::snprintf(buf, sizeof buf, "%sdda-run: step %ld%s  t = %.4f s  dt = %.2e s  %.0f steps/s  ETA %s%s",
+                  terminal_ ? "\r" : "", sim.steps_done(),
+                  rc_.steps > 0 ? ("/" + std::to_string(rc_.steps)).c_str() : "", sim.time(), r.dt, rate, eta.c_str(),
+                  terminal_ ? "   " : "\n");
     std::cerr << buf << std::flush;
-    line_ = true;
+    line_ = terminal_;
   }
   void warning(const dda::RunWarning& w) {
     end_line();
@@ -77,16 +90,17 @@ class Progress {
 
  private:
   using Clock = std::chrono::steady_clock;
+  static constexpr double kPaceSeconds = 10;
   double fraction(const dda::Simulation& sim) const {
     const double f = rc_.steps > 0 ? double(sim.steps_done()) / rc_.steps : sim.time() / rc_.end_time;
     return std::min(1.0, std::max(f, 0.0));
   }
-  bool on_;
+  bool on_, terminal_;
   const dda::RunControl& rc_;
-  bool started_ = false, line_ = false;
+  bool started_ = false, line_ = false, have_pace_ = false;
   Clock::time_point t0_, last_;
   long steps0_ = 0;
-  double frac0_ = 0;
+  double last_frac_ = 0, pace_ = 0;
 };
 
 }  // namespace
@@ -97,10 +111,12 @@ int main(int argc, char** argv) {
                "dda-run"};
   std::string blk_path, ctl_path, out_path, checkpoint_path, restart_path;
   bool quiet = false, strict = false;
-  app.add_option("scene", blk_path, "scene file (.blk); with --restart, default: the checkpoint's");
-  app.add_option("control", ctl_path, "run control file (docs/run-control.md); with --restart, default: the checkpoint's");
+  app.add_option("scene", blk_path, "scene file (.blk, '-' = standard input); with --restart, default: the checkpoint's");
+  app.add_option("control", ctl_path,
+                 "run control file (docs/run-control.md, '-' = standard input); with --restart, default: the checkpoint's");
   app.add_option("-o,--output", out_path,
-                 "results file, JSON Lines (docs/results-format.md); default results.ddr, with --restart the checkpoint's");
+                 "results file, JSON Lines (docs/results-format.md), '-' = standard output (e.g. into dda-post -); "
+                 "default results.ddr, with --restart the checkpoint's");
   app.add_option("--checkpoint", checkpoint_path,
                  "where checkpoints go when the run control sets checkpoint_interval (default: <results>.ckpt; "
                  "docs/checkpoint-format.md)");
@@ -112,6 +128,10 @@ int main(int argc, char** argv) {
   app.callback([&] {
     if (restart_path.empty() && (blk_path.empty() || ctl_path.empty()))
       throw CLI::RequiredError("scene and control (or --restart CHECKPOINT)");
+    if (blk_path == "-" && ctl_path == "-")
+      throw CLI::ValidationError("control", "the scene already comes from standard input: give the run control as a file");
+    if (!restart_path.empty() && out_path == "-")
+      throw CLI::ValidationError("-o", "a restart continues a results file; standard output cannot be cut back and continued");
   });
   return dda::run_tool(app, argc, argv, [&] {
     // 1. read and check everything before the results file is created (or, restarting, cut back)
@@ -131,9 +151,13 @@ int main(int argc, char** argv) {
     const dda::Scene scene = dda::parse_blk(blk_text, blk_path);
     const dda::RunControl rc = dda::read_run_control(ctl_path);
     dda::validate_scene_for_run(scene, rc, blk_path);
+    if (out_path == "-" && (rc.checkpoint_steps > 0 || rc.checkpoint_time > 0))
+      throw dda::InputError(ctl_path + ": checkpoint_interval needs a results file (-o FILE): a restart cuts the file "
+                            "back to the checkpoint, which standard output cannot be");
+    auto shown = [](const std::string& p, const char* stream) { return p == "-" ? std::string(stream) : p; };
     dda::RunOptions opt;
-    opt.scene_file = blk_path;
-    opt.control_file = ctl_path;
+    opt.scene_file = shown(blk_path, "<stdin>");
+    opt.control_file = shown(ctl_path, "<stdin>");
     opt.scene_digest = dda::content_digest(blk_text);
     opt.strict = strict;
     opt.interrupt = &g_interrupted;
@@ -148,7 +172,7 @@ int main(int argc, char** argv) {
     const std::unique_ptr<dda::ResultsWriter> out =
         checkpoint ? std::make_unique<dda::ResultsWriter>(out_path, checkpoint->progress.results_bytes)
                    : std::make_unique<dda::ResultsWriter>(out_path);
-    Progress progress(!quiet, rc);
+    Progress progress(!quiet, ::isatty(STDERR_FILENO) == 1, rc);
     dda::RunCallbacks cb;
     cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
     cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };

@@ -253,3 +253,13 @@ TEST_CASE("dda-run: progress into a file is a plain line at a time, not carriage
   CHECK(log.find("dda-run: step 400/400") != std::string::npos);  // the last step's line, ended by a newline
   CHECK(log.find("ETA") != std::string::npos);
 }
+
+TEST_CASE("cutblocks: standard input is named <stdin> in its errors, and --in-place with '-' is a usage error", "[pipes]") {
+  const fs::path d = dda_test::scratch_dir("pipes_cut");
+  const fs::path errf = d / "err.txt";
+  CHECK(sh("printf 'garbage\\n' | " + kBin + "/cutblocks - --source 0 0 1 1 --depth 1 -o x.blk", errf) == 1);
+  CHECK(dda_test::file_content(errf).find("<stdin>:1:") != std::string::npos);
+  CHECK(!fs::exists(d / "x.blk"));
+  CHECK(sh(kBin + "/cutblocks - --in-place --source 0 0 1 1 --depth 1 < /dev/null", errf) == 2);
+  CHECK(dda_test::file_content(errf).find("standard input") != std::string::npos);
+}

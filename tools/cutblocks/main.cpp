@@ -73,6 +73,10 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", quiet, "no summary on stderr");
   bool in_place = false;
   app.add_flag("--in-place", in_place, "write the result over the input BLK (without it, -o naming the input is refused)");
+  app.callback([&] {
+    if (in_place && in == "-")
+      throw CLI::ValidationError("--in-place", "the input is standard input, which cannot be written over: give -o OUT");
+  });
   return dda::run_tool(app, argc, argv, [&] {
     const auto t0 = std::chrono::steady_clock::now();
     if (!in_place) dda::refuse_overwrite(out, {in});

@@ -4,7 +4,7 @@
 # (paper Fig. 6: contour map -> ASCII raster).
 #
 #   contours2dem.sh IN.gpkg OUT.tif [--attr ELEV] [--cell-size 10] [--layer NAME]
-#                   [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q]
+#                   [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [--gaps mark|clip|keep] [-q]
 #   IN '-': standard input, for a single-file format (GeoPackage, GeoJSON, FlatGeobuf, ...; not a
 #   Shapefile); OUT '-': a GeoTIFF on standard output (contours2dem.sh c.gpkg - | asc2obj - -).
 #
@@ -13,9 +13,14 @@
 # contours at h = 10 m -> RMSE 0.12 h, max 0.70 h; h = 5 m -> RMSE 0.15 h, max 0.80 h, inside the
 # contours' convex hull. Summits and crater floors come out flat at the innermost contour level (the
 # true surface there lies between that level and the next, so the error there stays below h).
-# Pixels outside the convex hull of the contour vertices are NODATA (-9999); with --max-gap M (map
-# units; default 0 = off) also pixels farther than M from every contour line, so that a gap in the
-# data (a non-convex data edge) is not extrapolated over long triangles.
+# Pixels outside the convex hull of the contour vertices are NODATA (-9999). Gaps in the data that
+# reach its edge (a non-convex data edge, a missing sheet: pixels farther than 3 cells from every
+# contour line whose far region connects to the outside of the hull) are extrapolated over long
+# triangles, errors of several intervals; regions the lines enclose (summits, crater floors) are
+# flat interiors within one interval, and are not gaps. --gaps mark (default) writes the support
+# mask OUT-stem.support.tif beside the DEM (1 supported, 0 gap, 255 outside the hull) and says how
+# many pixels are gaps; --gaps clip sets them to NODATA; --gaps keep does neither. --max-gap M (map
+# units) sets every pixel farther than M from every line to NODATA, gap or flat interior.
 #
 # --attr: the elevation attribute; without it the Z coordinate of the vertices is used (DXF); 2-D
 #   lines without --attr are refused, listing the layer's attributes.
@@ -25,14 +30,14 @@
 set -u
 prog=contours2dem
 usage() {
-  echo "$prog: usage error: $1 (usage: $prog IN|- OUT.tif|OUT.asc|- [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [-q])" >&2
+  echo "$prog: usage error: $1 (usage: $prog IN|- OUT.tif|OUT.asc|- [--attr NAME] [--cell-size M] [--layer NAME] [--extent XMIN YMIN XMAX YMAX] [--max-gap M] [--gaps mark|clip|keep] [-q])" >&2
   exit 2
 }
 fail() {
   echo "$prog: error: $1" >&2
   exit 1
 }
-in="" out="" attr="" cell=10 layer="" extent="" quiet=0 gap=""
+in="" out="" attr="" cell=10 layer="" extent="" quiet=0 gap="" gaps=mark
 while [ $# -gt 0 ]; do
   case "$1" in
     --help|-h)
@@ -47,6 +52,8 @@ while [ $# -gt 0 ]; do
     --cell-size) [ $# -ge 2 ] || usage "--cell-size needs a value"; cell="$2"; shift 2 ;;
     --layer) [ $# -ge 2 ] || usage "--layer needs a value"; layer="$2"; shift 2 ;;
     --max-gap) [ $# -ge 2 ] || usage "--max-gap needs a value"; gap="$2"; shift 2 ;;
+    --gaps) [ $# -ge 2 ] || usage "--gaps needs mark, clip or keep"
+      case "$2" in mark|clip|keep) gaps="$2" ;; *) usage "--gaps '$2': expected mark, clip or keep" ;; esac; shift 2 ;;
     --extent) [ $# -ge 5 ] || usage "--extent needs 4 values"; extent="$2 $3 $4 $5"; shift 5 ;;
     -q|--quiet) quiet=1; shift ;;
     -?*) usage "unknown option $1" ;;
@@ -134,15 +141,81 @@ err=$(gdal_grid -q -l "$layer" ${attr:+-zfield "$attr"} -a linear:radius=0:nodat
 # contour intervals there. With --max-gap M, pixels farther than M from every contour line are set
 # to NODATA. Off by default: a distance rule also removes flat interior pixels (summits, crater
 # floors) far from any line (docs/obt-obj-format.md has the figures).
-if awk "BEGIN{exit !($gap > 0)}"; then
+# The gaps that reach the data's edge (--gaps): pixels farther than 3 cells from every contour line
+# whose far region connects to the outside of the hull (or the raster border). A far region that
+# the lines enclose (a summit plateau, a crater floor) is a flat interior whose interpolated level
+# is within one interval of the truth: not a gap.
+if awk "BEGIN{exit !($gap > 0)}" || [ "$gaps" != keep ]; then
   err=$(gdal_rasterize -q -l "$layer" -burn 1 -init 0 -te "$x0" "$y0" "$x1" "$y1" -ts "$nx" "$ny" -ot Byte \
     "$in" "$tmp/lines.tif" 2>&1) || fail "$name: gdal_rasterize failed: $(echo "$err" | head -1)"
   err=$(gdal_proximity.py -q "$tmp/lines.tif" "$tmp/dist.tif" -values 1 -distunits GEO -ot Float32 2>&1) ||
     fail "$name: gdal_proximity failed: $(echo "$err" | head -1)"
+fi
+if awk "BEGIN{exit !($gap > 0)}"; then
   err=$(gdal_calc.py --quiet -A "$tmp/grid.tif" -B "$tmp/dist.tif" --calc="where(B > $gap, -9999, A)" \
     --NoDataValue=-9999 --type=Float64 --outfile "$tmp/clipped.tif" 2>&1) ||
     fail "$name: gdal_calc failed: $(echo "$err" | head -1)"
   mv -f "$tmp/clipped.tif" "$tmp/grid.tif"
+elif [ "$gaps" != keep ]; then
+  py=/usr/bin/python3; [ -x "$py" ] || py=python3
+  note=$("$py" - "$tmp/grid.tif" "$tmp/dist.tif" "$(awk "BEGIN{print 3 * $cell}")" "$gaps" "$tmp/support.tif" 2>&1 <<'PY'
+import sys
+import numpy as np
+from osgeo import gdal
+grid_path, dist_path, far_m, mode, support_path = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4], sys.argv[5]
+ds = gdal.Open(grid_path, gdal.GA_Update)
+band = ds.GetRasterBand(1)
+z = band.ReadAsArray()
+dist_ds = gdal.Open(dist_path)  # kept open while its band is read (GDAL's Python bindings)
+dist = dist_ds.GetRasterBand(1).ReadAsArray()
+outside = z == -9999
+far = (dist > far_m) & ~outside
+# Far pixels connected (4-neighbours, through far pixels) to the outside of the hull or the border.
+edge = np.zeros_like(far)
+edge[0, :] = edge[-1, :] = True
+edge[:, 0] = edge[:, -1] = True
+grow = outside | edge
+reach = np.zeros_like(far)
+reach[1:, :] |= grow[:-1, :]
+reach[:-1, :] |= grow[1:, :]
+reach[:, 1:] |= grow[:, :-1]
+reach[:, :-1] |= grow[:, 1:]
+reach = (reach | edge) & far
+while True:
+    nxt = reach.copy()
+    nxt[1:, :] |= reach[:-1, :]
+    nxt[:-1, :] |= reach[1:, :]
+    nxt[:, 1:] |= reach[:, :-1]
+    nxt[:, :-1] |= reach[:, 1:]
+    nxt &= far
+    if (nxt == reach).all():
+        break
+    reach = nxt
+n = int(reach.sum())
+share = f"{n} pixels ({100.0 * n / max(1, int((~outside).sum())):.1f} %) lie in a gap of the contours at the data's edge (farther than {far_m:g} m from every line)"
+if mode == "clip":
+    if n:
+        z[reach] = -9999
+        band.WriteArray(z)
+    print(share + ": set to NODATA" if n else "")
+else:
+    support = np.where(outside, 255, np.where(reach, 0, 1)).astype(np.uint8)
+    out = gdal.GetDriverByName("GTiff").Create(support_path, z.shape[1], z.shape[0], 1, gdal.GDT_Byte, ["COMPRESS=DEFLATE"])
+    out.SetGeoTransform(ds.GetGeoTransform())
+    out.SetProjection(ds.GetProjection())
+    sb = out.GetRasterBand(1)
+    sb.WriteArray(support)
+    sb.SetNoDataValue(255)
+    sb.SetDescription("support: 1 = between contour lines, 0 = gap at the data's edge (extrapolated)")
+    out = None
+    print(share + ": marked 0 in the support mask beside the DEM (*.support.tif); --gaps clip sets them to NODATA" if n else "")
+ds = None
+PY
+) || fail "$name: the gap check failed: $(echo "$note" | tail -1)"
+  [ $quiet = 1 ] || [ -z "$note" ] || echo "$prog: $name: $note" >&2
+fi
+if [ -e "$tmp/support.tif" ] && [ "$out" != - ]; then
+  mv -f "$tmp/support.tif" "${out%.*}.support.tif" || fail "${out%.*}.support.tif: cannot write"
 fi
 if [ "$fmt" = GTiff ]; then
   err=$(gdal_translate -q -ot Float32 -co COMPRESS=DEFLATE "$tmp/grid.tif" "$tmp/dem.tif" 2>&1) ||

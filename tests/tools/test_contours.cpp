@@ -196,3 +196,38 @@ TEST_CASE("contours2dem --max-gap: a gap in the contours inside their hull becom
   CHECK(std::fabs(value(tmp / "all.tif") - truth) > 30);  // 105 m from the nearest contour: 80 m off
   CHECK(value(tmp / "gap.tif") == -9999);
 }
+
+TEST_CASE("contours2dem: a gap at the data's edge is marked 0 in the support mask (or cut with --gaps clip), while "
+          "flat interiors the lines enclose stay supported", "[contours]") {
+  // The issue: errors near a data edge of several intervals where the interior stays within h.
+  TempDir tmp;
+  const std::string orig = src("samples/maunga-whau/dem.asc");
+  const std::string c = tmp / "c.gpkg", cl = tmp / "cl.gpkg";
+  REQUIRE(run("gdal_contour -q -a ELEV -i 10 '" + orig + "' '" + c + "'", tmp).code == 0);
+  REQUIRE(run("ogr2ogr -q -nlt MULTILINESTRING -clipsrc 'POLYGON((1756000 5916000,1756870 5916000,1756870 5916610,"
+              "1756500 5916610,1756500 5916250,1756000 5916250,1756000 5916000))' '" + cl + "' '" + c + "'", tmp).code == 0);
+  const std::string tool = src("scripts/contours2dem.sh");
+  const Run marked = run(tool + " '" + cl + "' '" + tmp / "l.tif" + "' --attr ELEV", tmp);
+  REQUIRE(marked.code == 0);
+  CHECK(marked.err.find("lie in a gap of the contours at the data's edge") != std::string::npos);
+  REQUIRE(run(tool + " -q '" + cl + "' '" + tmp / "clip.tif" + "' --attr ELEV --gaps clip", tmp).code == 0);
+  REQUIRE(run(tool + " -q '" + c + "' '" + tmp / "full.tif" + "' --attr ELEV", tmp).code == 0);
+  auto value = [&](const std::string& f, double x, double y) {
+    const Run r = run("gdallocationinfo -valonly -geoloc '" + f + "' " + std::to_string(x) + " " + std::to_string(y) +
+                      " > '" + tmp / "v.txt" + "'", tmp);
+    REQUIRE(r.code == 0);
+    return std::stod(slurp(tmp / "v.txt"));
+  };
+  // 105 m from the nearest contour in the removed quarter: a gap, 80 m off in the DEM.
+  CHECK(value(tmp / "l.support.tif", 1756195, 5916355) == 0);
+  CHECK(value(tmp / "l.tif", 1756195, 5916355) != -9999);  // marked, not cut
+  CHECK(value(tmp / "clip.tif", 1756195, 5916355) == -9999);
+  // The summit (the DEM's highest pixel) and the crater are inside closed contours: supported.
+  const dda::Raster a = dda::read_raster(orig, {});
+  int best = 0;
+  for (int i = 1; i < a.ncols * a.nrows; ++i)
+    if (a.z[static_cast<size_t>(i)] > a.z[static_cast<size_t>(best)]) best = i;
+  const double sx = a.x_left + (best % a.ncols + 0.5) * a.cell_size, sy = a.y_top - (best / a.ncols + 0.5) * a.cell_size;
+  CHECK(value(tmp / "full.support.tif", sx, sy) == 1);
+  CHECK(value(tmp / "l.support.tif", 1756700, 5916150) == 1);  // between lines in the kept part
+}

@@ -174,15 +174,20 @@ TEST_CASE("contours2dem through the pipeline: a site with Z contours and an empt
   CHECK(exists(out + "/dem.tif"));
 }
 
+/// Maunga Whau's 10 m contours (c.gpkg) and the same with the north-west quarter (with the summit)
+/// removed (cl.gpkg): an L-shaped data area, a gap inside the contours' hull.
+static void l_shaped_contours(const TempDir& tmp, const std::string& orig, const std::string& c, const std::string& cl) {
+  REQUIRE(run("gdal_contour -q -a ELEV -i 10 '" + orig + "' '" + c + "'", tmp).code == 0);
+  REQUIRE(run("ogr2ogr -q -nlt MULTILINESTRING -clipsrc 'POLYGON((1756000 5916000,1756870 5916000,1756870 5916610,"
+              "1756500 5916610,1756500 5916250,1756000 5916250,1756000 5916000))' '" + cl + "' '" + c + "'", tmp).code == 0);
+}
+
 TEST_CASE("contours2dem --max-gap: a gap in the contours inside their hull becomes NODATA instead of an "
           "extrapolation many intervals off", "[contours]") {
   TempDir tmp;
   const std::string orig = src("samples/maunga-whau/dem.asc");
   const std::string c = tmp / "c.gpkg", cl = tmp / "cl.gpkg";
-  REQUIRE(run("gdal_contour -q -a ELEV -i 10 '" + orig + "' '" + c + "'", tmp).code == 0);
-  // The north-west quarter (with the summit) removed: an L-shaped data area.
-  REQUIRE(run("ogr2ogr -q -nlt MULTILINESTRING -clipsrc 'POLYGON((1756000 5916000,1756870 5916000,1756870 5916610,"
-              "1756500 5916610,1756500 5916250,1756000 5916250,1756000 5916000))' '" + cl + "' '" + c + "'", tmp).code == 0);
+  l_shaped_contours(tmp, orig, c, cl);
   const std::string tool = src("scripts/contours2dem.sh");
   REQUIRE(run(tool + " -q '" + cl + "' '" + tmp / "all.tif" + "' --attr ELEV", tmp).code == 0);
   REQUIRE(run(tool + " -q '" + cl + "' '" + tmp / "gap.tif" + "' --attr ELEV --max-gap 20", tmp).code == 0);
@@ -203,9 +208,7 @@ TEST_CASE("contours2dem: a gap at the data's edge is marked 0 in the support mas
   TempDir tmp;
   const std::string orig = src("samples/maunga-whau/dem.asc");
   const std::string c = tmp / "c.gpkg", cl = tmp / "cl.gpkg";
-  REQUIRE(run("gdal_contour -q -a ELEV -i 10 '" + orig + "' '" + c + "'", tmp).code == 0);
-  REQUIRE(run("ogr2ogr -q -nlt MULTILINESTRING -clipsrc 'POLYGON((1756000 5916000,1756870 5916000,1756870 5916610,"
-              "1756500 5916610,1756500 5916250,1756000 5916250,1756000 5916000))' '" + cl + "' '" + c + "'", tmp).code == 0);
+  l_shaped_contours(tmp, orig, c, cl);
   const std::string tool = src("scripts/contours2dem.sh");
   const Run marked = run(tool + " '" + cl + "' '" + tmp / "l.tif" + "' --attr ELEV", tmp);
   REQUIRE(marked.code == 0);

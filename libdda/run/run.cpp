@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "peaks/peak_accumulator.h"
+#include "sim/energy.h"
 #include "sim/results_records.h"
 #include "util/error.h"
 
@@ -67,7 +68,8 @@ void check_finite_state(const Simulation& sim) {
 // so far for the time asked (the landslide has stopped). The state is in `prog` (checkpointed).
 bool rest_reached(const RunControl& rc, const Simulation& sim, RunProgress& prog) {
   if (!(rc.rest_ratio > 0)) return false;
-  const double ke = sim.energies().kinetic;
+  double ke = 0;  // kinetic only: the other energies (strain needs E^-1 per block) are not wanted each step
+  for (const BlockState& b : sim.blocks()) ke += kinetic_energy(b);
   prog.peak_kinetic = std::max(prog.peak_kinetic, ke);
   if (!(prog.peak_kinetic > 0) || ke > rc.rest_ratio * prog.peak_kinetic) {
     prog.rest_since = -1;

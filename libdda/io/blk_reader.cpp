@@ -26,6 +26,10 @@ namespace {
 using namespace blk_syntax;
 using Tokens = std::vector<std::string_view>;
 
+/// The fastest initial speed of a block's point that a BLK may ask for (m/s): ten times the
+/// fastest rock avalanches, far below the speed of sound in rock (about 5 km/s).
+constexpr double kMaxInitialSpeed = 1000;
+
 void split(std::string_view s, Tokens& out) {
   out.clear();
   const char* p = s.data();
@@ -329,6 +333,26 @@ class Parser {
     }
   }
 
+  /// An initial motion no landslide or rockfall has (a typo in the units, or 1e30): the run would
+  /// only report a breakdown later. Bound: points of the block at most kMaxInitialSpeed from rest.
+  void check_initial_motion(const Block& b, const std::string& sec, const long motion_line[2]) const {
+    const double v = b.velocity.norm();
+    if (motion_line[0] && v > kMaxInitialSpeed)
+      fail_at(motion_line[0], sec + ": initial speed " + format_double(v) + " m/s is above " +
+                                  format_double(kMaxInitialSpeed) + " m/s (the fastest rock avalanches move at about 100 m/s); check the units (m/s)");
+    if (!motion_line[1]) return;
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& x : b.shape.vertices) mean += x;
+    mean /= static_cast<double>(b.shape.vertices.size());
+    double radius = 0;
+    for (const Vec3& x : b.shape.vertices) radius = std::max(radius, (x - mean).norm());
+    const double w = b.angular_velocity.norm();
+    if (w * radius > kMaxInitialSpeed)
+      fail_at(motion_line[1], sec + ": initial angular velocity " + format_double(w) + " rad/s moves the block's corners at " +
+                                  format_double(w * radius) + " m/s, above " + format_double(kMaxInitialSpeed) +
+                                  " m/s; check the units (rad/s, not degrees or rpm)");
+  }
+
   void block() {
     const long opened = line_;
     Block b;
@@ -336,6 +360,7 @@ class Parser {
     const std::string sec = "block " + q(b.name);
     new_block_name(b.name, opened);
     Keys keys{{"material", "vertices", "faces"}, {"velocity", "angular_velocity"}};
+    long motion_line[2] = {0, 0};  // lines of `velocity` and `angular_velocity`, checked once the shape is known
     for (;;) {
       next_in(sec, opened);
       const int k = section_key(keys, sec, opened);
@@ -345,6 +370,7 @@ class Parser {
           fail(q(tok_[0]) + " needs BLK version 2 (the first line says version " + std::to_string(version_) + ")");
         expect_values(3, k == 3 ? "numbers (vx vy vz, m/s)" : "numbers (wx wy wz, rad/s)");
         (k == 3 ? b.velocity : b.angular_velocity) = vec3(1);
+        motion_line[k - 3] = line_;
       } else if (k == 0) {
         expect_values(1, "name");
         b.material = material_index(tok_[1]);
@@ -378,6 +404,7 @@ class Parser {
       }
     }
     if (auto d = find_defect(b.shape)) fail_at(opened, sec + ": " + *d);
+    check_initial_motion(b, sec, motion_line);
     scene_.blocks.push_back(std::move(b));
   }
 

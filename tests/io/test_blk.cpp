@@ -385,3 +385,22 @@ TEST_CASE("BLK version 2: initial block velocities round trip; version 1 files r
   CHECK(e.find("'velocity' needs BLK version 2") != std::string::npos);
   CHECK(e.rfind("t.blk:", 0) == 0);
 }
+
+TEST_CASE("BLK: an initial motion no landslide has (1e30 m/s, or corners above 1000 m/s) is refused at its line; 100 m/s is read",
+          "[blk]") {
+  Scene s = make_scene();
+  s.blocks[0].velocity = Vec3(100, 0, 0);  // a fast rock avalanche: fine
+  CHECK(parse_blk(to_text(s), "fast.blk").blocks[0].velocity.x() == 100);
+  s.blocks[0].velocity = Vec3(1e30, 0, 0);
+  std::string text = to_text(s);
+  std::string e = error_of(text);
+  const size_t line = 1 + static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(text.find("velocity 1e+30")), '\n'));
+  CHECK(e.rfind("t.blk:" + std::to_string(line) + ":", 0) == 0);
+  CHECK(e.find("initial speed 1e+30 m/s is above 1000 m/s") != std::string::npos);
+  // Spin: 1e4 rad/s on a block about a metre across moves its corners at several km/s.
+  s.blocks[0].velocity = Vec3::Zero();
+  s.blocks[0].angular_velocity = Vec3(0, 0, 1e4);
+  e = error_of(to_text(s));
+  CHECK(e.find("initial angular velocity 10000 rad/s moves the block's corners at") != std::string::npos);
+  CHECK(e.find("check the units (rad/s") != std::string::npos);
+}

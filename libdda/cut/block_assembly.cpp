@@ -13,6 +13,7 @@
 
 #include "cut/block_check.h"
 #include "cut/pinched_edges.h"
+#include "util/error.h"
 
 namespace dda::mass_cut {
 namespace {
@@ -397,7 +398,9 @@ std::vector<int> check_blocks(MassCutResult& res, MassCutOptions::Check check, b
       }
       std::fclose(fo);
     }
-    throw std::runtime_error("cutblocks: internal error: block " + std::to_string(b + 1) + " is not a valid polyhedron (" + *d + ")");
+    throw InternalError("cut block " + std::to_string(b + 1) + " is not a valid polyhedron (" + *d +
+                        "); rerun with DDA_CUT_DEBUG=block.obj to save it, and report it with the inputs; "
+                        "moving a joint set's spacing or origin by a few millimetres avoids it");
   }
   return invalid;
 }

@@ -99,7 +99,9 @@ void assemble_blocks(const mass_cut::Pieces& pieces, mass_cut::BlockMerger& merg
     for (int p = 0; p < pieces.count(); ++p) root_of_block[static_cast<size_t>(bf.of_piece[static_cast<size_t>(p)])] = merger.root(p);
     for (int b : invalid) {
       if (!merger.merge_into_neighbour(merger.root(root_of_block[static_cast<size_t>(b)])))
-        throw std::runtime_error("cutblocks: internal error: " + first_defect + ", and it has no neighbour to merge into");
+        throw InternalError("the mass cutter: " + first_defect +
+                            ", and it has no neighbour to merge into; report it with the inputs; moving a joint "
+                            "set's spacing or origin by a few millimetres avoids it");
       ++res.invalid_merged;
     }
   }

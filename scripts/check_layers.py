@@ -20,6 +20,7 @@ LAYERS = [
     ["sim"],                        # the time step and the run's checks
     ["peaks"],                      # peak-intensity maps accumulated over every step of a run
     ["run", "post"],                # a whole run as a library call, checkpoints; results to rasters, vectors, plots, VTK
+    ["sweep"],                      # hazard sweeps: sweep files, scenario tables and inputs, probability maps
 ]
 LAYER_OF = {folder: i for i, row in enumerate(LAYERS) for folder in row}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([a-z_]+)/[^"]+"')

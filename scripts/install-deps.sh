@@ -6,6 +6,8 @@
 #                                              # (Blender, ParaView with pvpython, QGIS), for the
 #                                              # tests labelled "slow" that drive them
 #   bash scripts/install-deps.sh --with-fuzz   # also clang + libFuzzer for scripts/fuzz.sh
+#   bash scripts/install-deps.sh --with-slurm  # also Slurm and MUNGE, for the sweep tests' local
+#                                              # cluster (scripts/slurm-local.sh); in --with-tools too
 set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
@@ -15,12 +17,14 @@ PKGS=(build-essential cmake git make pkg-config
 # python3-paraview (pvpython, with VTK's Python modules) conflicts with python3-vtk9 in Debian 12:
 # the slow VTK tests run VTK's readers under pvpython, so python3-vtk9 is not needed.
 TOOL_PKGS=(blender paraview python3-paraview python3-qgis xvfb xauth)
+SLURM_PKGS=(slurm-wlm munge)  # slurmctld, slurmd, sbatch...; munged (docs/sweep.md)
 FUZZ_PKGS=(clang libclang-rt-dev)  # libclang-rt-dev: libFuzzer and the sanitizer runtimes of clang
 for a in "$@"; do
   case "$a" in
-    --with-tools) PKGS+=("${TOOL_PKGS[@]}") ;;
+    --with-tools) PKGS+=("${TOOL_PKGS[@]}" "${SLURM_PKGS[@]}") ;;
+    --with-slurm) PKGS+=("${SLURM_PKGS[@]}") ;;
     --with-fuzz) PKGS+=("${FUZZ_PKGS[@]}") ;;
-    -h|--help) sed -n '2,9p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "install-deps: unknown option '$a' (see --help)" >&2; exit 2 ;;
   esac
 done

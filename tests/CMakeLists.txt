@@ -8,7 +8,7 @@ target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohma
 target_compile_definitions(dda_tests PRIVATE
   DDA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DDA_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
-foreach(t asc2obj obj2blk dda-run dda-post cutblocks)
+foreach(t asc2obj obj2blk dda-run dda-post cutblocks dda-sweep)
   if(TARGET ${t})
     add_dependencies(dda_tests ${t})
   endif()

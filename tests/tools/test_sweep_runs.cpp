@@ -47,7 +47,9 @@ struct LocalSlurm {
     REQUIRE(r.code == 0);  // no Slurm (slurm-wlm, munge) is a failure, not a skip
     env = "SLURM_CONF='" + (dir / "slurm.conf").string() + "' ";
   }
-  ~LocalSlurm() { sh("sh scripts/slurm-local.sh stop '" + dir.string() + "'", scratch); }
+  ~LocalSlurm() {
+    std::system(("cd '" + std::string(DDA_SOURCE_DIR) + "' && sh scripts/slurm-local.sh stop '" + dir.string() + "' > /dev/null 2>&1").c_str());
+  }
   // waits until Slurm has no job left (at most `seconds`)
   bool wait_idle(int seconds) const {
     for (int i = 0; i < seconds * 2; ++i) {
@@ -222,8 +224,31 @@ TEST_CASE("sweep: the probability that a block on a 30 degree plane reaches a ce
   CHECK(std::abs(p - share) <= 1.0 / 20 + 1.0 / 80);
   CHECK(p_at(1001.5, 5001.5) == 1);  // the source: always
   CHECK(p_at(1000.2, 5001.5) == 0);  // upslope: never
-  // and the joined table says the same: the runs whose friction is below phi_crit moved more than 1 m
-  const std::string joined = dda_test::file_content(d / "out/sweep/merged/scenarios_results.csv");
-  CHECK(joined.rfind("scenario,friction,status,", 0) == 0);
+  // the joined table: each run's travel against the closed form (plan travel of the centre of mass
+  // s cos 30 while it slides, none once friction holds)
+  std::ifstream joined(d / "out/sweep/merged/scenarios_results.csv");
+  std::string line;
+  std::getline(joined, line);
+  REQUIRE(line.rfind("scenario,friction,status,", 0) == 0);
+  int col = 0, below = 0, rows = 0;
+  {
+    std::istringstream h(line);
+    for (std::string f; std::getline(h, f, ',') && f != "com_horizontal_travel_m";) ++col;
+  }
+  while (std::getline(joined, line)) {
+    std::vector<std::string> f;
+    std::istringstream l(line);
+    for (std::string x; std::getline(l, x, ',');) f.push_back(x);
+    REQUIRE(f.size() > size_t(col));
+    const double phi = std::stod(f[1]), travel = std::stod(f[col]);
+    const double a = 9.81 * (0.5 - std::cos(M_PI / 6) * std::tan(phi * M_PI / 180));
+    const double expect = a > 0 ? 0.5 * a * 4 * std::cos(M_PI / 6) : 0;
+    INFO("friction " << phi << " deg: travel " << travel << " m, closed form " << expect << " m");
+    CHECK(travel == Approx(expect).epsilon(0.02).margin(1e-3));
+    below += phi < phi_crit;
+    ++rows;
+  }
+  CHECK(rows == 20);
+  CHECK(p == Approx(below / 20.0));  // the map's share is the share of frictions below the critical angle
   fs::remove_all(d);
 }

@@ -3,7 +3,7 @@
 
 A backticked token that looks like a code name -- `snake_case_name`, `name()` / `name(args)`,
 `Type::member`, `CamelCase` of a C++ type -- must occur as a whole word somewhere in the sources
-(libdda/, tools/, tests/, scripts/, fuzz/, bench/, verification/, pipelines/, Makefile.pipeline,
+(libdda/, tools/, tests/, scripts/, fuzz/, bench/, verification/, pipelines/, Makefile.pipeline, Makefile.sweep,
 CMakeLists.txt). Run-control keys and JSON fields pass because the parsers and writers spell them.
 A cited name that does not exist is a stale doc: rename it, or cite what the code calls it.
 Usage: check_doc_names.py [REPO]   (exit 0 = every name found, 1 = one line per missing name).
@@ -13,7 +13,7 @@ import re
 import sys
 
 SOURCE_DIRS = ["libdda", "tools", "tests", "scripts", "fuzz", "bench", "verification", "pipelines", "cmake"]
-SOURCE_FILES = ["Makefile.pipeline", "CMakeLists.txt"]
+SOURCE_FILES = ["Makefile.pipeline", "Makefile.sweep", "CMakeLists.txt"]
 SUFFIXES = {".h", ".cpp", ".py", ".sh", ".mk", ".cmake", ".txt", ".ctl", ""}
 TICKED = re.compile(r"`([^`\n]+)`")
 CALL = re.compile(r"^(?:dda::)?([A-Za-z_][A-Za-z0-9_]*(?:::[A-Za-z_][A-Za-z0-9_]*)*)\(.*\)$")
@@ -23,6 +23,8 @@ CAMEL = re.compile(r"^[A-Z][a-z0-9]+(?:[A-Z][a-z0-9]*)+$")
 # Names of other programs' code that the docs cite on purpose, with where they come from.
 EXTERNAL = {
     "DefaultMaterial": "assimp's AI_DEFAULT_MATERIAL_NAME",
+    "DependencyNeverSatisfied": "Slurm's pending reason of a job whose afterok dependency failed",
+    "MaxArraySize": "a slurm.conf parameter",
 }
 
 

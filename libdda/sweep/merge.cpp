@@ -25,7 +25,10 @@ SweepStatus sweep_status(const ScenarioTable& t, const std::string& runs) {
   std::error_code ec;
   for (const std::string& id : t.ids) {
     const fs::path d = fs::path(runs) / id;
-    if (fs::exists(d / "done", ec)) s.done.push_back(id);
+    if (fs::exists(d / "done", ec) && fs::exists(d / "inputs", ec) &&
+        fs::last_write_time(d / "done", ec) < fs::last_write_time(d / "inputs", ec))
+      s.stale.push_back(id);
+    else if (fs::exists(d / "done", ec)) s.done.push_back(id);
     else if (fs::exists(d / "log", ec)) s.failed.push_back(id);
     else s.not_run.push_back(id);
   }
@@ -146,6 +149,7 @@ MergeReport merge_sweep(const SweepSpec& spec, const ScenarioTable& table, const
   const SweepStatus st = sweep_status(table, opt.runs_dir);
   rep.missing = st.failed;
   rep.missing.insert(rep.missing.end(), st.not_run.begin(), st.not_run.end());
+  rep.missing.insert(rep.missing.end(), st.stale.begin(), st.stale.end());
   if (st.done.empty()) throw InputError(opt.runs_dir + ": no scenario is done (no <id>/done): nothing to merge");
   if (!rep.missing.empty() && !opt.allow_missing) {
     std::string list;
@@ -153,7 +157,8 @@ MergeReport merge_sweep(const SweepSpec& spec, const ScenarioTable& table, const
     throw InputError(opt.runs_dir + ": " + std::to_string(rep.missing.size()) + " of " + std::to_string(table.ids.size()) +
                      " scenarios are not done (" + list + (rep.missing.size() > 10 ? " ..." : "") + "; " +
                      std::to_string(st.failed.size()) +
-                     " have a log: failed or unfinished): run them again, or merge the rest with --allow-missing");
+                     " have a log: failed or unfinished; " + std::to_string(st.stale.size()) +
+                     " are older than their inputs): run them again, or merge the rest with --allow-missing");
   }
   std::vector<Map> maps;
   maps.push_back({"probability_reach.tif", "probability that the cell is reached", "reach.tif", 0.5, {}});

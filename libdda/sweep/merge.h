@@ -15,6 +15,7 @@ namespace dda {
 /// finished), log, and post/ (dda-post's summary.json and raster/).
 struct SweepStatus {
   std::vector<std::string> done, failed, not_run;  ///< failed: a log but no done marker
+  std::vector<std::string> stale;  ///< a done marker older than the scenario's inputs (they changed since)
 };
 SweepStatus sweep_status(const ScenarioTable& table, const std::string& runs_dir);
 

@@ -286,5 +286,12 @@ TEST_CASE("sweep: merge gives per cell the share of runs reached and above each 
   r.z.assign(4, 0);
   dda::write_raster(r, (d / t.ids[1] / "post" / "raster" / "reach.tif").string(), "GTiff");
   CHECK_THROWS_WITH(dda::merge_sweep(s, t, opt), Catch::Contains("s0002/post/raster/reach.tif: not on the grid of"));
+
+  // a scenario whose inputs changed after it was done is stale: to be run again, not merged
+  std::ofstream(d / t.ids[3] / "inputs") << "changed\n";
+  fs::last_write_time(d / t.ids[3] / "inputs", fs::last_write_time(d / t.ids[3] / "done") + std::chrono::seconds(5));
+  const dda::SweepStatus st2 = dda::sweep_status(t, d.string());
+  CHECK(st2.stale == std::vector<std::string>{"s0004"});
+  CHECK(st2.done.size() == 3);
   fs::remove_all(d);
 }

@@ -146,9 +146,13 @@ TEST_CASE("sweep: a Slurm array killed halfway and submitted again runs only the
   std::map<std::string, fs::file_time_type> stamp;
   for (const std::string& id : first) stamp[id] = fs::last_write_time(runs / id / "results.ddr");
 
-  sub = sh(slurm.env + make_cmd(d / "batch", "SCHEDULER=slurm SWEEP_THROTTLE=2 sweep"), d);
+  // again, in chunks of 3 scenarios a task
+  size_t tasks_before = 0;
+  for (const auto& e : fs::directory_iterator(sl)) tasks_before += e.path().filename().string().rfind("task-", 0) == 0;
+  sub = sh(slurm.env + make_cmd(d / "batch", "SCHEDULER=slurm SWEEP_THROTTLE=2 SWEEP_CHUNK=3 sweep"), d);
   REQUIRE(sub.code == 0);
-  CHECK(sub.out.find("sweep: " + std::to_string(20 - first.size()) + " scenarios as array job") != std::string::npos);
+  const size_t missing = 20 - first.size();
+  CHECK(sub.out.find("sweep: " + std::to_string(missing) + " scenarios as array job") != std::string::npos);
   REQUIRE(slurm.wait_idle(900));
   REQUIRE(lines_of(sl / "jobs.txt").size() == 2);
   // the second submission's list: exactly the scenarios that were not done
@@ -159,6 +163,9 @@ TEST_CASE("sweep: a Slurm array killed halfway and submitted again runs only the
   CHECK(second.size() == 20 - first.size());
   for (const std::string& id : second) CHECK(first.count(id) == 0);
   CHECK(done_ids(runs).size() == 20);
+  size_t tasks_after = 0;
+  for (const auto& e : fs::directory_iterator(sl)) tasks_after += e.path().filename().string().rfind("task-", 0) == 0;
+  CHECK(tasks_after - tasks_before == (missing + 2) / 3);
   for (const auto& [id, t] : stamp) {
     INFO(id);
     CHECK(fs::last_write_time(runs / id / "results.ddr") == t);  // not run again
@@ -250,5 +257,40 @@ TEST_CASE("sweep: the probability that a block on a 30 degree plane reaches a ce
   }
   CHECK(rows == 20);
   CHECK(p == Approx(below / 20.0));  // the map's share is the share of frictions below the critical angle
+  fs::remove_all(d);
+}
+
+TEST_CASE("sweep: a scenario that fails keeps its log and is listed by sweep-status, and make -k runs the others",
+          "[sweep]") {
+  const fs::path d = dda_test::scratch_dir("sweep_fail");
+  // two of the four LHS draws of this choice give obj2blk a friction angle it cannot read
+  std::ofstream(d / "f.sweep") << "scenarios 4\nseed 3\nparam friction obj2blk --friction-angle choice 12 steep\n";
+  std::ofstream(d / "short.ctl") << "time_step 5e-4\nsteps 100\ngravity -9.8\noff_terrain continue\n";
+  const std::string vars = "SWEEP_FILE='" + (d / "f.sweep").string() + "' RUN_CTL='" + (d / "short.ctl").string() + "'";
+  const Shell r = sh(make_cmd(d / "out", vars + " -k sweep"), d);
+  CHECK(r.code != 0);
+  CHECK(r.out.find("failed in obj2blk (log: ") != std::string::npos);
+  const fs::path runs = d / "out/sweep/runs";
+  int failed = 0;
+  for (const auto& e : fs::directory_iterator(runs)) {
+    const std::string args = dda_test::file_content(e.path() / "obj2blk.args");
+    const bool bad = args.find("steep") != std::string::npos;
+    INFO(e.path().filename().string());
+    CHECK(fs::exists(e.path() / "done") == !bad);
+    if (bad) {
+      ++failed;
+      CHECK(dda_test::file_content(e.path() / "log").find("obj2blk: ") != std::string::npos);
+    }
+  }
+  CHECK(failed == 2);
+  const Shell st = sh(make_cmd(d / "out", vars + " sweep-status"), d);
+  CHECK(st.out.find("sweep: 2 of 4 scenarios done, 2 failed or unfinished, 0 not run") != std::string::npos);
+  CHECK(st.out.find("failed or unfinished: s000") != std::string::npos);
+  // the merge refuses to pretend; --allow-missing merges the two done ones
+  CHECK(sh(make_cmd(d / "out", vars + " sweep-merge"), d).code != 0);
+  const Shell m = sh(make_cmd(d / "out", vars + " SWEEP_MERGE_OPTS='--allow-missing --no-png' sweep-merge"), d);
+  INFO(m.out);
+  CHECK(m.code == 0);
+  CHECK(m.out.find("merged 2 of 4 scenarios (2 left out)") != std::string::npos);
   fs::remove_all(d);
 }

@@ -66,10 +66,11 @@ int main(int argc, char** argv) {
   inputs->add_option("--run-ctl", run_ctl, "the site's run control (RUN_CTL)")->required();
   inputs->add_option("-o,--output", out, "the scenario's folder (created)")->required();
 
-  CLI::App* status = app.add_subcommand("status", "count the scenarios done, failed (a log, no done marker) and not run");
+  CLI::App* status = app.add_subcommand(
+      "status", "count the scenarios done, failed (a log, no done marker), not run, and done before their inputs changed");
   status->add_option("table", table, "scenario table")->required();
   status->add_option("--runs", runs, "folder of the scenario folders")->required();
-  status->add_option("--todo", todo, "write the ids not done (failed and not run), one a line, into this file");
+  status->add_option("--todo", todo, "write the ids not done (failed, not run, older than their inputs), one a line, into this file");
   status->add_flag("-q,--quiet", quiet, "print nothing (with --todo)");
 
   CLI::App* merge = app.add_subcommand(
@@ -130,7 +131,8 @@ int main(int argc, char** argv) {
       }
       if (!quiet) {
         std::cout << "sweep: " << s.done.size() << " of " << t.ids.size() << " scenarios done, " << s.failed.size()
-                  << " failed or unfinished, " << s.not_run.size() << " not run\n";
+                  << " failed or unfinished, " << s.not_run.size() << " not run"
+                  << (s.stale.empty() ? "" : ", " + std::to_string(s.stale.size()) + " older than their inputs") << "\n";
         for (const std::string& id : s.failed)
           std::cout << "  failed or unfinished: " << id << " (log: " << (fs::path(runs) / id / "log").string() << ")\n";
       }

@@ -38,6 +38,7 @@ case "$loaded" in *"=> $p/bin/../$libdir/libdda"*) ;; *) fail "moved asc2obj doe
 [ -s "$p/include/dda/geom/polyhedron.h" ] || fail "headers not installed in include/dda/"
 [ -s "$p/share/doc/landslide-dda/README.md" ] && [ -s "$p/share/doc/landslide-dda/asc2obj.md" ] || fail "docs not installed"
 [ -s "$p/share/landslide-dda/dda_plots.py" ] || fail "dda_plots.py not installed"
+[ -s "$p/share/landslide-dda/sweep_plots.py" ] || fail "sweep_plots.py not installed"
 
 (cd "$tmp" && cpack -G DEB -B "$tmp/pkg" --config "$build/CPackConfig.cmake" > "$tmp/cpack.log" 2>&1) ||
   fail "cpack -G DEB: $(grep -i error "$tmp/cpack.log" | head -2)"

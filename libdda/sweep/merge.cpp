@@ -285,7 +285,9 @@ MergeReport merge_sweep(const SweepSpec& spec, const ScenarioTable& table, const
       char buf[4096];
       for (size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) text.append(buf, n);
       if (::pclose(p) == 0) {
-        rep.written.push_back((fs::path(opt.outdir) / "runout_cdf.png").string());
+        std::istringstream printed(text);  // the script prints the files it wrote
+        for (std::string l; std::getline(printed, l);)
+          if (l.rfind(opt.outdir, 0) == 0) rep.written.push_back(l);
       } else {
         while (!text.empty() && text.back() == '\n') text.pop_back();
         rep.warnings.push_back(opt.plot_script + ": the CDF plot failed (" + text.substr(text.rfind('\n') + 1) +

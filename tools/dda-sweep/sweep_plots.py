@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""CDF plot of a merged sweep (docs/sweep.md): reads OUTDIR/distribution.csv (quantity,value,cdf),
-writes OUTDIR/runout_cdf.png: the empirical CDFs of the run-out distance and the travel angle.
-Run by `dda-sweep merge` with /usr/bin/python3; usage: sweep_plots.py OUTDIR"""
+"""Pictures of a merged sweep (docs/sweep.md): OUTDIR/runout_cdf.png, the empirical CDFs of the
+run-out distance and the travel angle (from OUTDIR/distribution.csv: quantity,value,cdf), and a
+map per probability raster, OUTDIR/png/<raster>.png (with python3-gdal; skipped without it).
+Run by `dda-sweep merge` with /usr/bin/python3; prints the files it wrote.
+Usage: sweep_plots.py OUTDIR"""
 import csv
 import os
 import sys
@@ -34,7 +36,47 @@ def main():
     fig.tight_layout()
     path = os.path.join(out, "runout_cdf.png")
     fig.savefig(path, dpi=100)
+    plt.close(fig)
     print(path)
+    maps(out)
+
+
+def maps(out):
+    try:
+        from osgeo import gdal
+    except ImportError:
+        return
+    os.makedirs(os.path.join(out, "png"), exist_ok=True)
+    for name in sorted(os.listdir(out)):
+        if not (name.startswith("probability_") and name.endswith(".tif")):
+            continue
+        ds = gdal.Open(os.path.join(out, name))
+        band = ds.GetRasterBand(1)
+        z = band.ReadAsArray()
+        x0, dx, _, y0, _, dy = ds.GetGeoTransform()
+        extent = [x0, x0 + dx * ds.RasterXSize, y0 + dy * ds.RasterYSize, y0]
+        fig, ax = plt.subplots(figsize=(7, 6))
+        shown = z.astype(float)
+        shown[shown <= 0] = float("nan")  # never: transparent
+        im = ax.imshow(shown, extent=extent, vmin=0, vmax=1, cmap="inferno_r", interpolation="nearest")
+        fig.colorbar(im, ax=ax, label="probability", shrink=0.8)
+        ax.set_title(band.GetDescription() or name, fontsize=9)
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.ticklabel_format(useOffset=False, style="plain")
+        ax.tick_params(axis="x", labelrotation=30)
+        rows, cols = (z > 0).nonzero()
+        if len(rows):  # the part ever reached, with a margin of a quarter of its size
+            xa, xb = x0 + dx * cols.min(), x0 + dx * (cols.max() + 1)
+            yb, ya = y0 + dy * rows.min(), y0 + dy * (rows.max() + 1)
+            m = 0.25 * max(xb - xa, yb - ya) + 2 * dx
+            ax.set_xlim(max(extent[0], xa - m), min(extent[1], xb + m))
+            ax.set_ylim(max(extent[2], ya - m), min(extent[3], yb + m))
+        fig.tight_layout()
+        path = os.path.join(out, "png", name[:-4] + ".png")
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        print(path)
 
 
 if __name__ == "__main__":

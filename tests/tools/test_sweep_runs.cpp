@@ -15,6 +15,8 @@
 #include <string>
 #include <thread>
 
+#include <signal.h>
+
 #include <gdal_priv.h>
 
 #include "../tool_test_util.h"
@@ -47,9 +49,21 @@ struct LocalSlurm {
     REQUIRE(r.code == 0);  // no Slurm (slurm-wlm, munge) is a failure, not a skip
     env = "SLURM_CONF='" + (dir / "slurm.conf").string() + "' ";
   }
-  ~LocalSlurm() {
+  ~LocalSlurm() { stop(); }
+  // stops its daemons by their pid files in `dir` (call it before removing the scratch folder);
+  // true when none of the three is left running
+  bool stop() {
+    if (stopped) return true;
+    stopped = true;
+    std::vector<pid_t> pids;
+    for (const char* f : {"slurmd.pid", "slurmctld.pid", "munged.pid"})
+      if (fs::exists(dir / f)) pids.push_back(static_cast<pid_t>(std::stol(dda_test::file_content(dir / f))));
     std::system(("cd '" + std::string(DDA_SOURCE_DIR) + "' && sh scripts/slurm-local.sh stop '" + dir.string() + "' > /dev/null 2>&1").c_str());
+    bool gone = pids.size() == 3;
+    for (pid_t p : pids) gone = gone && ::kill(p, 0) != 0;
+    return gone;
   }
+  bool stopped = false;
   // waits until Slurm has no job left (at most `seconds`)
   bool wait_idle(int seconds) const {
     for (int i = 0; i < seconds * 2; ++i) {
@@ -119,6 +133,7 @@ TEST_CASE("sweep: 20 paper-simple scenarios as a Slurm job array on a local clus
   REQUIRE(fs::exists(d / "batch/sweep/merged/merge.json"));
   CHECK(dda_test::file_content(d / "local/sweep/scenarios.csv") == dda_test::file_content(d / "batch/sweep/scenarios.csv"));
   check_same_maps(d / "local/sweep/merged", d / "batch/sweep/merged");
+  CHECK(slurm.stop());  // munged, slurmctld and slurmd of this test are gone
   fs::remove_all(d);
 }
 
@@ -173,6 +188,7 @@ TEST_CASE("sweep: a Slurm array killed halfway and submitted again runs only the
   CHECK(fs::exists(d / "batch/sweep/merged/probability_reach.tif"));
   const Shell status = sh(make_cmd(d / "batch", "sweep-status"), d);
   CHECK(status.out.find("sweep: 20 of 20 scenarios done, 0 failed") != std::string::npos);
+  CHECK(slurm.stop());  // munged, slurmctld and slurmd of this test are gone
   fs::remove_all(d);
 }
 

@@ -2,6 +2,8 @@
 //
 // The reader is a line-oriented state machine: top-level keywords open sections, sections hold
 // "key values" lines and counted data lines, and every error is reported as "name:line: what".
+// It is one concept, the BLK grammar with its checks: each section's keys and their ranges sit
+// beside the code that reads them, so that a message can name the line that is wrong.
 #include "io/blk.h"
 
 #include <algorithm>

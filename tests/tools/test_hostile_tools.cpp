@@ -145,22 +145,21 @@ TEST_CASE("dda-run: a numerical breakdown is an internal error (exit 3) and the 
   REQUIRE(tool("asc2obj", src + "dem.asc " + (d / "t.obj").string() + " -q", d).exit_code == 0);
   REQUIRE(tool("obj2blk", (d / "t.obj").string() + " --blocks " + src + "blocks.obj -o " + (d / "s.blk").string(), d)
               .exit_code == 0);
-  // A cube thrown at 1e30 m/s (the run control's ranges refuse a time step the scene cannot run,
-  // so the breakdown comes from the scene): its first step is forced at the smallest dt, the
-  // second meets a matrix that is not positive definite.
+  // A cube pushed by a point load of 1e300 N (the BLK reader refuses absurd initial velocities,
+  // and the run control's ranges refuse a time step the scene cannot run, so the breakdown comes
+  // from the load): its first step moves it ~1e290 m, the second meets numbers that are not finite.
   std::string blk = content(d / "s.blk");
-  REQUIRE(blk.compare(0, 20, "landslide-dda-blk 1\n") == 0);
-  blk.replace(0, 20, "landslide-dda-blk 2\n");
-  const size_t cube = blk.find("block cube\n  material default\n");
+  const size_t cube = blk.find("block cube\n  material default\n  vertices 8\n    ");
   REQUIRE(cube != std::string::npos);
-  blk.insert(cube + std::string("block cube\n  material default\n").size(), "  velocity 1e30 0 0\n");
+  const size_t first_vertex = cube + std::string("block cube\n  material default\n  vertices 8\n    ").size();
+  blk += "load_point cube " + blk.substr(first_vertex, blk.find('\n', first_vertex) - first_vertex) + " 1e300 0 0\n";
   std::ofstream(d / "s.blk") << blk;
   std::ofstream(d / "r.ctl") << "time_step 1e-3\nsteps 4\noff_terrain continue\nsettle off\n";
   std::ofstream(d / "old.ddr") << "an earlier run\n";
   const Run r = tool("dda-run", (d / "s.blk").string() + " " + (d / "r.ctl").string() + " -q -o " + (d / "old.ddr").string(), d);
   CHECK(r.exit_code == 3);
   CHECK(r.err.find("dda-run: internal error: numerical breakdown in step 2") != std::string::npos);
-  CHECK(r.err.find("not positive definite") != std::string::npos);
+  CHECK(r.err.find("is not a finite number") != std::string::npos);
   const dda::Results res = dda::read_results((d / "old.ddr").string());
   CHECK(res.complete);
   CHECK(res.status.find("failed: numerical breakdown in step 2") == 0);

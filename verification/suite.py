@@ -118,11 +118,12 @@ class Pipeline:
         return r, time.time() - t0
 
     def run_case(self, name, dem, blocks, obj2blk_opts, run_ctl, velocities=None, exact_terrain=None,
-                 timeout=900):
+                 timeout=900, files=None):
         """dem: (x0, y0, cell, ncols, nrows, z[rows from south][cols]) at grid nodes; blocks: list of
         (name, vertices, faces); velocities: {block name: (v, w)} written into the BLK (version 2);
         exact_terrain: f(x, y) that replaces asc2obj's rounded top elevations (an OBJ edit, as a
-        user's 3D tool would make). Returns a Run."""
+        user's 3D tool would make); files: {name: text} written beside run.ctl (ground-motion
+        records). Returns a Run."""
         d = os.path.join(self.work, name)
         shutil.rmtree(d, ignore_errors=True)
         os.makedirs(d)
@@ -154,6 +155,9 @@ class Pipeline:
             return run.failed("obj2blk: " + r.stderr.strip())
         if velocities:
             set_block_velocities(f"{d}/site.blk", velocities)
+        for fname, text in (files or {}).items():
+            with open(os.path.join(d, fname), "w") as f:
+                f.write(text)
         with open(f"{d}/run.ctl", "w") as f:
             for k, v in run_ctl.items():
                 f.write(f"{k} {v}\n")
@@ -265,6 +269,7 @@ class Run:
         tot = np.array([e["total"] for e in self.energy])
         pot = np.array([e["potential"] for e in self.energy])
         scale = max(pot[0] - pot.min(), 0) + self.energy[0]["kinetic"]
+        scale += max([e.get("ground_input", 0.0) for e in self.energy] + [0.0])  # ground motion's work
         scale = max(scale, 1e-9 * max(abs(tot[0]), 1.0), 1e-12)
         return (tot.max() - tot[0]) / scale, scale
 
@@ -406,6 +411,93 @@ def block_regime(a_deg, phi_deg, bh):
     return ("slide and topple" if bh < tphi else "slide"), chart
 
 
+def record_csv(samples):
+    """A one-component ground-motion record `t,a` (m/s^2; docs/ground-motion.md)."""
+    return "t,a\n" + "".join(f"{t!r},{a!r}\n" for t, a in samples)
+
+
+def with_record(build, samples, direction):
+    """The scene of `build` shaken by a one-component record along `direction`."""
+    def b(dt, penalty, end):
+        spec = build(dt, penalty, end)
+        spec["run_ctl"]["ground_motion"] = "record.csv direction %r %r %r" % tuple(float(c) for c in direction)
+        spec["files"] = {"record.csv": record_csv(samples)}
+        return spec
+    return b
+
+
+def rel_displacement(run):
+    """Centroid displacement relative to the terrain at every frame (frame, xyz)."""
+    return run.c[:, 0] - run.c[0, 0]
+
+
+def coulomb_two_way(ag, mu_g, t_end, h=1e-5):
+    """Relative displacement of a block on flat ground under ground acceleration ag(t): it slips
+    at -ag -/+ g tan(phi), sticks when its relative velocity reaches 0 with |ag| < g tan(phi)."""
+    n = int(round(t_end / h))
+    u = np.zeros(n + 1)
+    x = w = 0.0
+    for k in range(n):
+        a = -ag((k + 0.5) * h)
+        if w == 0.0:
+            w1 = (a - math.copysign(mu_g, a)) * h if abs(a) > mu_g else 0.0
+        else:
+            w1 = w + (a - math.copysign(mu_g, w)) * h
+            if w1 * w < 0:
+                w1 = 0.0
+        x += 0.5 * (w + w1) * h
+        w = w1
+        u[k + 1] = x
+    return u, h
+
+
+def seismic_cases():
+    """Ground motion on the OBT (docs/ground-motion.md): Newmark's sliding block and Coulomb
+    friction on flat ground under harmonic shaking."""
+    cases = []
+    a, phi = 20.0, 30.0
+    ay = G * math.cos(math.radians(a)) * (math.tan(math.radians(phi)) - math.tan(math.radians(a)))
+    A, T = 2 * ay, 0.3
+    exact = A * T * T * (A - ay) / (2 * ay)
+    plane, build = incline_scene(a, phi, 27, 17, "rounded", extent=(24, 16))
+
+    def pulse_check(run, plane=plane, exact=exact):
+        s = float(np.dot(rel_displacement(run)[-1], plane.down))
+        err = abs(s - exact) / exact
+        return err <= 0.02, err, f"permanent displacement {s:.6g} m vs Newmark {exact:.6g} m ({100 * (s / exact - 1):+.3f} %)"
+
+    cases.append(Case(f"seismic: Newmark pulse a{a:g} phi{phi:g} rounded dip27 yaw17",
+                      "Newmark's rigid sliding block: a slope-parallel pulse A = 2 a_y for 0.3 s, a_y = g cos a "
+                      "(tan phi - tan a), slides A T^2 (A - a_y) / (2 a_y)",
+                      with_record(build, [(0.0, 0.0), (0.0, A), (T, A), (T, 0.0), (2.5, 0.0)], -plane.down),
+                      pulse_check, group="seismic"))
+    mu_g = G * math.tan(math.radians(phi))
+    flat, fbuild = incline_scene(0.0, phi, extent=(24, 16))
+    for f, name in ((0.6, "sticks"), (3.0, "slides")):
+        def ag(t, f=f):
+            return f * mu_g * math.sin(2 * math.pi * t / 0.5) if t < 1.0 else 0.0
+        samples = [(k * 1e-3, ag(k * 1e-3)) for k in range(1001)] + [(1.001, 0.0)]
+
+        def harmonic_check(run, ag=ag, f=f):
+            rel = rel_displacement(run)[:, 0]
+            if f < 1:
+                slip = float(np.max(np.abs(rel)))
+                return slip <= 1e-5, None, f"largest slip relative to the terrain {1e3 * slip:.4f} mm (limit 0.01 mm)"
+            ref, h = coulomb_two_way(ag, mu_g, float(run.t[-1]))
+            r = ref[np.clip(np.rint(run.t / h).astype(int), 0, len(ref) - 1)]
+            peak = float(np.max(np.abs(ref)))
+            err = float(np.max(np.abs(rel - r))) / peak
+            return err <= 0.02, err, (f"relative displacement within {100 * err:.3f} % of the peak {peak:.4f} m of "
+                                      f"Coulomb's two-way sliding; final {rel[-1]:.5f} vs {r[-1]:.5f} m")
+
+        cases.append(Case(f"seismic: flat phi{phi:g}, harmonic {f:g} g tan(phi) {name}",
+                          f"a block on flat ground under a horizontal sine of {f:g} g tan(phi) (0.5 s, two cycles) " +
+                          ("is held by static friction: no slip relative to the terrain" if f < 1 else
+                           "slips at -a_g -/+ g tan(phi) and sticks again (Coulomb's two-way sliding)"),
+                          with_record(fbuild, samples, (1.0, 0.0, 0.0)), harmonic_check, group="seismic"))
+    return cases
+
+
 def make_cases():
     cases = []
 
@@ -432,6 +524,8 @@ def make_cases():
                           slide_check(plane, a, phi, tol=tol if required else 0.05, dir_tol=0.2 if required else 1.0,
                                       vtol=5e-4 if near else None, dvn_max=0.05 if required else None),
                           required=required, sweep=sweep and (terrain + " terrain")))
+
+    cases += seismic_cases()
 
     # Friction that holds: friction >= slope + 0.1 deg, drift < 0.1 mm over 2 s.
     # (A 0.3 m high slab on the 60 deg incline: a cube would topple, b/h = 1 < tan 60.)

@@ -41,6 +41,13 @@ struct ResultsBlockFrame {
 struct ResultsEnergy {
   double kinetic = 0, potential = 0, elastic = 0, contact = 0, friction = 0, damping = 0, total = 0;
   double integration = 0;  // absent in files written before it was added: 0
+  double ground_input = 0;  // work of the ground motion's inertial load; written only with ground motion
+};
+
+/// The ground's motion at a frame's time (docs/ground-motion.md): only with run control
+/// ground_motion. Block motion is relative to the terrain; absolute = relative + the ground's.
+struct ResultsGround {
+  Vec3 displacement = Vec3::Zero(), velocity = Vec3::Zero(), acceleration = Vec3::Zero();
 };
 
 struct ResultsFrame {
@@ -50,6 +57,8 @@ struct ResultsFrame {
   int open = 0, locked = 0, sliding = 0;
   ResultsEnergy energy;
   std::vector<Vec3> measured_points;
+  bool has_ground = false;  // the line has "ground" (and energy "ground_input")
+  ResultsGround ground;
   bool has_vertices() const { return !blocks.empty() && !blocks[0].vertices.empty(); }
 };
 

@@ -285,6 +285,14 @@ ResultsFrame read_frame(const json& j, const Results& r) {
               number_at(e, "total", "energy")};
   f.energy.integration = e.contains("integration") ? number_at(e, "integration", "energy") : 0.0;
   if (j.contains("measured_points")) f.measured_points = points(j["measured_points"], "measured_points");
+  if (j.contains("ground")) {
+    const json& g = member(j, "ground", "");
+    f.has_ground = true;
+    f.ground.displacement = fixed_at<3>(g, "displacement", "ground");
+    f.ground.velocity = fixed_at<3>(g, "velocity", "ground");
+    f.ground.acceleration = fixed_at<3>(g, "acceleration", "ground");
+    f.energy.ground_input = number_at(e, "ground_input", "energy");
+  }
   return f;
 }
 

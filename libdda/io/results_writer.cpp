@@ -201,6 +201,11 @@ void ResultsWriter::frame(const ResultsFrame& fr) {
   json mp = json::array();
   for (const Vec3& m : fr.measured_points) mp.push_back(vec(m));
   f["measured_points"] = mp;
+  if (fr.has_ground) {  // run control ground_motion (docs/ground-motion.md)
+    f["energy"]["ground_input"] = e.ground_input;
+    f["ground"] = {{"displacement", vec(fr.ground.displacement)}, {"velocity", vec(fr.ground.velocity)},
+                   {"acceleration", vec(fr.ground.acceleration)}};
+  }
   line(f.dump(), true);
 }
 

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <cstdio>
 #include <set>
 #include <sstream>
 #include <vector>
 
+#include "io/ground_motion_reader.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/text_check.h"
@@ -206,6 +208,58 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     }
   }};
 
+  // ground_motion FILE [units U] [scale S] [start T] [direction X Y Z]: repeatable (records add up)
+  keys["ground_motion"] = Key{1, 11, [&](const Args& a, long line) {
+    GroundMotionRequest q;
+    const std::string what = "ground_motion " + excerpt(a[0]);
+    for (size_t k = 1; k < a.size();) {
+      const std::string& opt = a[k];
+      auto value = [&](size_t i) {
+        if (k + i >= a.size()) throw input_error(name, line, what + ": " + opt + " needs a value");
+        return num(a, line, "ground_motion " + opt, k + i);
+      };
+      if (opt == "units") {
+        if (k + 1 >= a.size()) throw input_error(name, line, what + ": units needs g, m/s2 or cm/s2");
+        q.units = a[k + 1] == "m/s^2" ? "m/s2" : a[k + 1];
+        if (q.units != "g" && q.units != "m/s2" && q.units != "cm/s2")
+          throw input_error(name, line, what + ": units must be g, m/s2 or cm/s2 (got " + excerpt(a[k + 1]) + ")");
+        k += 2;
+      } else if (opt == "scale") {
+        q.scale = value(1);
+        if (q.scale == 0 || std::fabs(q.scale) > 1e3)
+          throw input_error(name, line, what + ": scale must be non-zero and at most 1000 in magnitude");
+        k += 2;
+      } else if (opt == "start") {
+        q.start = value(1);
+        if (q.start < 0 || q.start > kMaxEndTime) throw input_error(name, line, what + ": start must be in [0, 1e8] s");
+        k += 2;
+      } else if (opt == "direction") {
+        if (k + 3 >= a.size()) throw input_error(name, line, what + ": direction takes three numbers X Y Z");
+        const Vec3 d(value(1), value(2), value(3));
+        if (!(d.norm() > 0)) throw input_error(name, line, what + ": direction must not be zero");
+        q.direction = d.normalized();
+        q.has_direction = true;
+        k += 4;
+      } else {
+        throw input_error(name, line, what + ": unknown option " + excerpt(opt) +
+                                          " (units, scale, start, direction; docs/ground-motion.md)");
+      }
+    }
+    // a relative path is taken from the run control's folder
+    q.path = a[0];
+    const size_t slash = name.find_last_of('/');
+    if (q.path.front() != '/' && slash != std::string::npos && name != "<stdin>") q.path = name.substr(0, slash + 1) + q.path;
+    GroundMotionRecord r;
+    try {
+      r = read_ground_motion(q);
+    } catch (const InputError& e) {  // "run.ctl:7: ground_motion: quake.csv:12: what"
+      throw input_error(name, line, std::string("ground_motion: ") + e.what());
+    }
+    r.file = a[0];
+    rc.ground_motion.push_back(std::move(r));
+  }};
+  const std::set<std::string> repeatable = {"ground_motion"};
+
   std::set<std::string> seen;
   std::istringstream in(text);
   std::string raw;
@@ -221,7 +275,7 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     for (std::string tok; ls >> tok;) args.push_back(tok);
     const auto it = keys.find(key);
     if (it == keys.end()) throw input_error(name, line, "unknown key " + excerpt(key) + " (see docs/run-control.md)");
-    if (!seen.insert(key).second) throw input_error(name, line, "key " + excerpt(key) + " given twice");
+    if (!seen.insert(key).second && !repeatable.count(key)) throw input_error(name, line, "key " + excerpt(key) + " given twice");
     if (args.size() < it->second.nargs_min || args.size() > it->second.nargs_max)
       throw input_error(name, line, key + ": expected " + std::to_string(it->second.nargs_min) +
                                         (it->second.nargs_max > it->second.nargs_min
@@ -282,6 +336,15 @@ std::string format_run_control(const RunControl& rc) {
   if (rc.rest_ratio > 0) o << "stop_at_rest " << fmt(rc.rest_ratio) << " " << fmt(rc.rest_time) << "\n";
   if (rc.checkpoint_steps > 0) o << "checkpoint_interval " << rc.checkpoint_steps << "\n";
   if (rc.checkpoint_time > 0) o << "checkpoint_interval " << fmt(rc.checkpoint_time) << " s\n";
+  for (const GroundMotionRecord& g : rc.ground_motion) {  // the comment names the record's content
+    o << "ground_motion " << g.file << " units " << g.units << " scale " << fmt(g.scale) << " start " << fmt(g.start);
+    if (g.one_component)
+      o << " direction " << fmt(g.direction.x()) << " " << fmt(g.direction.y()) << " " << fmt(g.direction.z());
+    char digest[17];
+    std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(g.digest));
+    o << "  # " << g.format << ", " << g.t.size() << " samples, t " << short_num(g.t.front()) << " to "
+      << short_num(g.t.back()) << " s, fnv1a " << digest << "\n";
+  }
   return o.str();
 }
 

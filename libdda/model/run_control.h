@@ -6,6 +6,7 @@
 #include <string>
 
 #include "geom/polyhedron.h"
+#include "model/ground_motion.h"
 
 namespace dda {
 
@@ -52,6 +53,9 @@ struct RunControl {
   // checkpoints (run/checkpoint.h): every so many steps or simulated seconds; both 0 = none
   long checkpoint_steps = 0;
   double checkpoint_time = 0;           // s
+  // ground motion of the terrain (docs/ground-motion.md): the records of the `ground_motion`
+  // lines, summed; empty = none (the run is as without the key, bit for bit)
+  std::vector<GroundMotionRecord> ground_motion;
   // where it was read from: the file name and the line of each key given (for the checks
   // against the scene, sim/validate_run.h); not part of the settings
   std::string source;

@@ -232,6 +232,17 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
     jb["max_speed"] = vmax;
     jb["max_speed_time"] = tvmax;
     jb["final_speed"] = nf ? t.speed[b][nf - 1] : 0.0;
+    if (nf && r.frames.back().has_ground) {  // ground motion: the above is relative to the terrain
+      double vabs = 0, tvabs = r.frames[0].time;
+      for (size_t f = 0; f < nf; ++f) {
+        const ResultsFrame& fr = r.frames[f];
+        const double v = (fr.blocks[b].velocity.head<3>() + fr.ground.velocity).norm();
+        if (v > vabs) { vabs = v; tvabs = fr.time; }
+      }
+      jb["absolute_final_displacement"] = jvec(c1 - c0 + r.frames.back().ground.displacement);
+      jb["absolute_max_speed"] = vabs;
+      jb["absolute_max_speed_time"] = tvabs;
+    }
     blocks.push_back(jb);
     if (runout > best_runout) { best_runout = runout; runout_block = info.name; }
     if (vmax > best_speed) { best_speed = vmax; best_speed_time = tvmax; speed_block = info.name; }
@@ -290,7 +301,26 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
       en["drift_fraction_of_potential_drop"] = nullptr;
       en["check"] = "not applicable: no potential energy was released";
     }
+    if (e1.ground_input != 0) {  // ground motion: its work is an input like the potential drop
+      en["ground_input"] = e1.ground_input;
+      const double in = drop + e1.ground_input;
+      en["drift_fraction_of_input"] = std::abs(in) > 1e-9 * scale ? json(drift / in) : json(nullptr);
+    }
     ov["energy_balance"] = en;
+  }
+  if (nf && r.frames.back().has_ground) {
+    const ResultsFrame& last = r.frames.back();
+    double pga = 0, pgv = 0, pgd = 0;
+    for (const ResultsFrame& fr : r.frames) {
+      pga = std::max(pga, fr.ground.acceleration.norm());
+      pgv = std::max(pgv, fr.ground.velocity.norm());
+      pgd = std::max(pgd, fr.ground.displacement.norm());
+    }
+    ov["ground_motion"] = {
+        {"note", "block motion here is relative to the terrain; absolute_* adds the ground's (docs/ground-motion.md)"},
+        {"final_displacement", jvec(last.ground.displacement)}, {"final_velocity", jvec(last.ground.velocity)},
+        {"peak_acceleration_at_frames", pga}, {"peak_velocity_at_frames", pgv},
+        {"peak_displacement_at_frames", pgd}};
   }
   if (dep) {
     ov["deposit_raster"] = {{"max_thickness", dep->max_thickness}, {"volume_above_terrain", dep->volume},

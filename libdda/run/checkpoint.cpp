@@ -17,7 +17,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 2;  // 2: the per-step peaks and stop_at_rest
+constexpr std::uint32_t kVersion = 3;  // 2: the per-step peaks and stop_at_rest; 3: the ground motion's work
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -270,6 +270,7 @@ void walk(IO& io, C& c) {
   io.f64(s.damping_work);
   io.f64(s.spring_energy);
   io.f64(s.integration_loss);
+  io.f64(s.ground_work);
   io.f64(s.dt);
   auto& t = s.stage_times;
   for (auto* v : {&t.detect, &t.match, &t.assemble, &t.solve, &t.states, &t.update}) io.f64(*v);

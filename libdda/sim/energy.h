@@ -19,7 +19,10 @@ struct Energies {
   /// v1 = v0 + a1 dt) evaluates every spring force at the end of the step, so each step a spring
   /// of stiffness k loses exactly 1/2 k (increment)^2: contact springs and block elasticity.
   double integration = 0;
-  double total() const { return kinetic + potential + elastic + contact + friction + damping + integration; }
+  /// Work put into the blocks by the ground motion's inertial load -m a_g since the start
+  /// (docs/ground-motion.md); an input, so the total subtracts it (0 without ground motion).
+  double ground_input = 0;
+  double total() const { return kinetic + potential + elastic + contact + friction + damping + integration - ground_input; }
 };
 
 double kinetic_energy(const BlockState& b);

@@ -103,6 +103,14 @@ ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_v
   f.energy.damping = e.damping;
   f.energy.integration = e.integration;
   f.energy.total = e.total();
+  f.energy.ground_input = e.ground_input;
+  if (!sim.run_control().ground_motion.empty()) {
+    const GroundState g = ground_state(sim.run_control().ground_motion, sim.time());
+    f.has_ground = true;
+    f.ground.displacement = g.displacement;
+    f.ground.velocity = g.velocity;
+    f.ground.acceleration = g.acceleration;
+  }
   for (const TrackedPoint& m : sim.measured_points()) f.measured_points.push_back(m.current);
   return f;
 }

@@ -134,7 +134,7 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
   // Energy: the total (with friction, damping and the time integration's loss counted) stays
   // within 1 % of what the run has put into motion (potential released and the initial kinetic
   // energy), or of a small floor (lifting every block by 0.1 % of its size).
-  s.released = std::max(s.released, s.potential0 - f.energies.potential + s.kinetic0);
+  s.released = std::max(s.released, s.potential0 - f.energies.potential + s.kinetic0 + f.energies.ground_input);
   if (!s.energy_raised) {
     double floor = 0;
     for (const BlockState& b : blocks) floor += 1e-3 * mass(b) * 9.81 * size(b);

@@ -245,6 +245,7 @@ SimulationState Simulation::state() const {
   s.damping_work = damping_work_;
   s.spring_energy = spring_energy_;
   s.integration_loss = integration_loss_;
+  s.ground_work = ground_work_;
   s.dt = dt_control_.current();
   s.stage_times = times_;
   s.settle = settle_;
@@ -271,6 +272,7 @@ void Simulation::restore(const SimulationState& s) {
   damping_work_ = s.damping_work;
   spring_energy_ = s.spring_energy;
   integration_loss_ = s.integration_loss;
+  ground_work_ = s.ground_work;
   dt_control_.resume(s.dt);
   times_ = s.stage_times;
   settle_ = s.settle;
@@ -328,6 +330,7 @@ Energies Simulation::energies() const {
   e.friction = friction_work_;
   e.damping = damping_work_;
   e.integration = integration_loss_;
+  e.ground_input = ground_work_;
   return e;
 }
 
@@ -395,6 +398,9 @@ StepReport Simulation::step() {
   if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
   Attempt a;
   for (;;) {
+    // The ground motion's load is the record's mean over this try's span (docs/ground-motion.md).
+    if (!rc_.ground_motion.empty())
+      params_.ground_acceleration = mean_ground_acceleration(rc_.ground_motion, time_, time_ + dt);
     a = open_close(dt, start, nullptr, clock);
     std::string why;
     if (!a.converged) why = "open-close";
@@ -431,6 +437,12 @@ StepReport Simulation::step() {
       const Vec12 v1 = (2.0 / dt) * a.D.segment<12>(12 * static_cast<long>(i)) - b.velocity;
       const Mat12 M = mass_matrix(b.density, b.mass.volume, b.mass.second_moments);
       damping_work_ += 0.5 * (1 - params_.dynamic_ratio * params_.dynamic_ratio) * v1.dot(M * v1);
+    }
+  }
+  if (!rc_.ground_motion.empty()) {  // the inertial load's work on the centroids' displacement
+    for (size_t i = 0; i < blocks_.size(); ++i) {
+      const BlockState& b = blocks_[i];
+      ground_work_ -= b.density * b.mass.volume * params_.ground_acceleration.dot(a.D.segment<3>(12 * static_cast<long>(i)));
     }
   }
   update_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D, dt, params_.dynamic_ratio);

@@ -119,6 +119,7 @@ class Simulation {
   double time_ = 0;
   long steps_ = 0;
   double friction_work_ = 0, damping_work_ = 0, spring_energy_ = 0, integration_loss_ = 0;
+  double ground_work_ = 0;  // Energies::ground_input
   StageTimes times_;
   SettleReport settle_;
   RunCheckState checks_;

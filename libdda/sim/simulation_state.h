@@ -39,6 +39,7 @@ struct SimulationState {
   // energy accounts (J): friction, damping and integration summed over the run; the springs'
   // energy of the last step
   double friction_work = 0, damping_work = 0, spring_energy = 0, integration_loss = 0;
+  double ground_work = 0;  // work of the ground motion's inertial load (J; Energies::ground_input)
   double dt = 0;  // the time-step controller's next try (s)
   StageTimes stage_times;
   SettleReport settle;

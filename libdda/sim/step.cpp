@@ -53,7 +53,7 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
     }
     add_elastic(K, b.mass.volume, b.elasticity);
     add_initial_stress(F, b.mass.volume, b.stress);
-    add_body_force(F, b.mass.volume, b.density * p.gravity);
+    add_body_force(F, b.mass.volume, b.density * (p.gravity - p.ground_acceleration));  // g - 0 is g, bit for bit
     if (dt > 0) add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
     if (dt > 0 && p.strain_damping > 0) {
       const Mat6 C = strain_damping_matrix(b, p.strain_damping);

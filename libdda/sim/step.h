@@ -15,6 +15,9 @@ namespace dda {
 /// The physical settings one step uses, resolved from the scene and the run control.
 struct StepParams {
   Vec3 gravity = Vec3(0, 0, -9.81);
+  /// The ground's mean acceleration over the step (model/ground_motion.h): every block carries
+  /// the inertial load -m a_g of the terrain's frame besides its weight m g.
+  Vec3 ground_acceleration = Vec3::Zero();
   double penalty = 1e9;          // p, N/m
   double shear_stiffness = 1e9;  // k_s, N/m
   double tan_phi = 0;            // tan(friction angle)

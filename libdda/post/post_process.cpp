@@ -305,6 +305,10 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
       en["ground_input"] = e1.ground_input;
       const double in = drop + e1.ground_input;
       en["drift_fraction_of_input"] = std::abs(in) > 1e-9 * scale ? json(drift / in) : json(nullptr);
+      if (std::abs(in) > 1e-9 * scale)
+        en["check"] = std::abs(drift / in) <= 0.05
+                          ? "ok (|drift| <= 5% of the potential drop + the ground motion's input)"
+                          : "LARGE: |drift| > 5% of the potential drop + the ground motion's input; check the time step / penalty";
     }
     ov["energy_balance"] = en;
   }

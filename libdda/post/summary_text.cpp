@@ -73,6 +73,13 @@ std::string summary_text(const json& s) {
                                   ? s["overall"]["energy_balance"]["check"].get<std::string>()
                                   : std::string("n/a"))
     << "\n";
+  const json& gm = at(s, {"overall", "ground_motion"});
+  if (gm.is_object()) {
+    const json& u = gm["final_displacement"];
+    o << "ground motion: the figures above are relative to the terrain; the ground ends displaced by ("
+      << fixed(u[0], 3) << ", " << fixed(u[1], 3) << ", " << fixed(u[2], 3) << ") m, peak "
+      << fixed(gm["peak_acceleration_at_frames"], 2) << " m/s2 at the frames (absolute_* in summary.json)\n";
+  }
   const json& w = s["warnings"];
   o << "warnings: " << (w.empty() ? "none" : std::to_string(w.size())) << "\n";
   for (const json& line : w) o << "  - " << line.get<std::string>() << "\n";

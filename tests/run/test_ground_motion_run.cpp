@@ -10,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/results_reader.h"
+#include "post/post_process.h"
 #include "run/checkpoint.h"
 #include "run/run.h"
 #include "../sim_fixtures.h"
@@ -114,6 +117,19 @@ TEST_CASE("run(): with ground motion, frames give the ground's motion; a restart
   CHECK(rel.norm() > 1e-3);
   CHECK(res.run_control.find("ground_motion shake.csv units g scale 1 start 0  # csv, 101 samples") !=
         std::string::npos);
+  // dda-post's summary: absolute = relative + the ground's, at the last frame
+  PostOptions po;
+  po.results = (d / "a.ddr").string();
+  po.outdir = (d / "post").string();
+  po.vtk = po.png = false;
+  post_process(po);
+  const nlohmann::json s = nlohmann::json::parse(dda_test::file_content(d / "post" / "summary.json"));
+  const Vec3 ug = res.frames.back().ground.displacement;
+  const nlohmann::json& b = s["blocks"][0];
+  for (int k = 0; k < 3; ++k) CHECK(b["absolute_final_displacement"][k].get<double>() == Approx(rel[k] + ug[k]));
+  CHECK(b["absolute_max_speed"].get<double>() > 0);
+  CHECK(s["overall"]["ground_motion"]["final_displacement"][0].get<double>() == Approx(ug.x()));
+  CHECK(s["overall"]["energy_balance"]["ground_input"].get<double>() == Approx(res.frames.back().energy.ground_input));
   fs::remove_all(d);
 }
 

@@ -26,6 +26,18 @@ inline std::string file_content(const std::filesystem::path& p) {
   return ss.str();
 }
 
+/// Makes samples/<site> through Makefile.pipeline into <build>/validation/<site> (fresh), the log
+/// beside it; returns make's exit status (0 = done) and the output folder in `out`.
+inline int make_site(const std::string& site, const std::string& make_vars, std::filesystem::path& out) {
+  out = std::filesystem::path(DDA_BIN_DIR).parent_path() / "validation" / site;
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out.parent_path());
+  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
+                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + make_vars + " > " +
+                          (out.parent_path() / (site + ".log")).string() + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
 struct ToolRun {
   int exit_code = -1;  // -1: killed by a signal
   std::string err;

@@ -60,6 +60,13 @@ Vec3 mean_ground_acceleration(const std::vector<GroundMotionRecord>& records, do
   return dv / (t1 - t0);
 }
 
+double ground_motion_end(const std::vector<GroundMotionRecord>& records) {
+  double end = 0;
+  for (const GroundMotionRecord& r : records)
+    if (!r.t.empty()) end = std::max(end, r.t.back());
+  return end;
+}
+
 GroundPeaks ground_peaks(const std::vector<GroundMotionRecord>& records) {
   std::vector<double> times;
   for (const GroundMotionRecord& r : records) times.insert(times.end(), r.t.begin(), r.t.end());
@@ -73,7 +80,7 @@ GroundPeaks ground_peaks(const std::vector<GroundMotionRecord>& records) {
     p.velocity = std::max(p.velocity, g.velocity.norm());
     p.displacement = std::max(p.displacement, g.displacement.norm());
   }
-  if (!times.empty()) p.end = times.back();
+  p.end = ground_motion_end(records);
   return p;
 }
 

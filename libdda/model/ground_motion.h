@@ -46,6 +46,9 @@ GroundState ground_state(const std::vector<GroundMotionRecord>& records, double 
 /// t1 == t0 gives the acceleration at t0.
 Vec3 mean_ground_acceleration(const std::vector<GroundMotionRecord>& records, double t0, double t1);
 
+/// Run time of the last sample of any record (s; 0 without records): the ground moves until then.
+double ground_motion_end(const std::vector<GroundMotionRecord>& records);
+
 /// Peak |a|, |v|, |u| of the summed motion over its samples (and the end of the last record).
 struct GroundPeaks {
   double acceleration = 0, velocity = 0, displacement = 0;  // m/s^2, m/s, m

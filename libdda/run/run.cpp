@@ -71,7 +71,9 @@ bool rest_reached(const RunControl& rc, const Simulation& sim, RunProgress& prog
   double ke = 0;  // kinetic only: the other energies (strain needs E^-1 per block) are not wanted each step
   for (const BlockState& b : sim.blocks()) ke += kinetic_energy(b);
   prog.peak_kinetic = std::max(prog.peak_kinetic, ke);
-  if (!(prog.peak_kinetic > 0) || ke > rc.rest_ratio * prog.peak_kinetic) {
+  // while the ground still shakes (run control ground_motion), a landslide at rest may yet move
+  const bool shaking = !rc.ground_motion.empty() && sim.time() < ground_motion_end(rc.ground_motion);
+  if (!(prog.peak_kinetic > 0) || ke > rc.rest_ratio * prog.peak_kinetic || shaking) {
     prog.rest_since = -1;
     return false;
   }

@@ -132,8 +132,8 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
     if (open_close_check(s, f, w)) out.push_back(std::move(w));
   }
   // Energy: the total (with friction, damping and the time integration's loss counted) stays
-  // within 1 % of what the run has put into motion (potential released and the initial kinetic
-  // energy), or of a small floor (lifting every block by 0.1 % of its size).
+  // within 1 % of what the run has put into motion (potential released, the initial kinetic
+  // energy and the ground motion's work), or of a small floor (lifting every block by 0.1 % of its size).
   s.released = std::max(s.released, s.potential0 - f.energies.potential + s.kinetic0 + f.energies.ground_input);
   if (!s.energy_raised) {
     double floor = 0;

@@ -133,6 +133,28 @@ TEST_CASE("run(): with ground motion, frames give the ground's motion; a restart
   fs::remove_all(d);
 }
 
+TEST_CASE("run(): stop_at_rest waits for the ground motion to end before it stops a run", "[run][ground_motion]") {
+  // Fact: a landslide at rest before the earthquake is not done: the shaking may move it again.
+  // The cube slides to a stop at 1 m/s / (g tan 20) = 0.28 s; the record shakes it at 1.2 g from
+  // t = 0.6 to 0.8 s, and the run ends at rest after that, not at 0.33 s.
+  const fs::path d = dda_test::scratch_dir("ground_motion_rest");
+  write_record(d / "shake.csv");
+  Scene scene = cube_scene();
+  scene.blocks[0].velocity = Vec3(1, 0, 0);
+  const RunControl rc = parse_run_control(
+      "time_step 5e-4\nend_time 3\nstop_at_rest 1e-3 0.05\nground_motion shake.csv units g start 0.6\n",
+      (d / "run.ctl").string());
+  RunSummary s;
+  {
+    ResultsWriter out((d / "a.ddr").string());
+    s = run(scene, rc, out, RunOptions{});
+  }
+  CHECK(s.status.rfind("stopped: at rest", 0) == 0);
+  CHECK(s.time > 0.85);
+  CHECK(s.time < 2.0);
+  fs::remove_all(d);
+}
+
 TEST_CASE("run(): without ground motion the results have no ground line and no ground_input", "[run][ground_motion]") {
   // Fact: a run without the key writes what it wrote before the key existed.
   const fs::path d = dda_test::scratch_dir("ground_motion_none");

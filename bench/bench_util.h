@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "model/scene.h"
-#include "model/obt_block.h"
 
 namespace bench {
 
@@ -120,8 +119,7 @@ inline dda::Terrain rough_terrain(int ncols, int nrows, double dl, double slope,
       zmin = std::min(zmin, z);
     }
   t.base_z = std::floor(zmin - 20);
-  t.shape = dda::build_obt_polyhedron(t.grid, t.z, t.base_z);
-  return t;
+  return t;  // shape left empty, as read_blk leaves it: the run holds the OBT as its grid
 }
 
 /// Elevation of the triangulated top surface at (x, y) (triangles (v00,v10,v11) and (v00,v11,v01)).

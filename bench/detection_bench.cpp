@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <random>
 #include <string>
@@ -138,7 +139,7 @@ int main(int argc, char** argv) {
     char grid[32] = {0};
     Scene scene;
     std::unique_ptr<ContactDetector> det;
-    double build_s = 0, rss = 0;
+    double build_s = 0, build_cpu_s = 0, rss = 0, terrain_mib = 0;
     std::vector<Polyhedron> cur;
     std::vector<double> hot, cold;
     bench::Timing plain;
@@ -163,9 +164,12 @@ int main(int argc, char** argv) {
       C.scene.blocks.push_back(b);
     }
     const auto tb = bench::Clock::now();
+    const std::clock_t cb = std::clock();
     C.det = std::make_unique<ContactDetector>(C.scene);
     C.build_s = bench::seconds_since(tb);
+    C.build_cpu_s = static_cast<double>(std::clock() - cb) / CLOCKS_PER_SEC;
     C.rss = bench::peak_rss_mib();
+    C.terrain_mib = static_cast<double>(C.det->terrain_bytes()) / (1 << 20);
     const double ctl = C.det->default_ctl();
     const Terrain& T = *C.scene.terrain;
     for (const Pose& p : poses) {
@@ -231,14 +235,14 @@ int main(int argc, char** argv) {
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
   auto mn = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
-  std::printf("%10s %10s %8s %8s %8s | %11s %11s %6s | %11s %11s %5s | %12s %12s %5s | %10s %6s\n", "triangles",
-              "grid", "build_s", "rss_MiB", "contacts", "fast_med_ms", "fast_min_ms", "calls", "cold_med_ms",
+  std::printf("%10s %10s %8s %8s %8s %9s %8s | %11s %11s %6s | %11s %11s %5s | %12s %12s %5s | %10s %6s\n", "triangles",
+              "grid", "build_s", "cpu_s", "rss_MiB", "obt_MiB", "contacts", "fast_med_ms", "fast_min_ms", "calls", "cold_med_ms",
               "cold_min_ms", "calls", "plain_med_ms", "plain_min_ms", "calls", "plain/fast", "agree");
   bool all_agree = true;
   for (const Case& C : cases) {
     all_agree = all_agree && C.agree;
-    std::printf("%10ld %10s %8.2f %8.0f %8zu | %11.4f %11.4f %6zu | %11.4f %11.4f %5zu | %12.3f %12.3f %5d | %10.0f %6s\n",
-                C.ntri, C.grid, C.build_s, C.rss, C.contacts, 1e3 * med(C.hot), 1e3 * mn(C.hot), C.hot.size(),
+    std::printf("%10ld %10s %8.2f %8.2f %8.0f %9.1f %8zu | %11.4f %11.4f %6zu | %11.4f %11.4f %5zu | %12.3f %12.3f %5d | %10.0f %6s\n",
+                C.ntri, C.grid, C.build_s, C.build_cpu_s, C.rss, C.terrain_mib, C.contacts, 1e3 * med(C.hot), 1e3 * mn(C.hot), C.hot.size(),
                 1e3 * med(C.cold), 1e3 * mn(C.cold), C.cold.size(), 1e3 * C.plain.median, 1e3 * C.plain.min,
                 C.plain.reps, C.plain.median / med(C.hot), C.agree ? "yes" : "NO");
   }

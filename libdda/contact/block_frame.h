@@ -31,6 +31,6 @@ struct BlockFrame {
 /// Up to this many faces a block is "small": whole-block tests (winding number, every face, the
 /// convex-hull judgement of deep contacts) are cheap. Landslide blocks are small; the OBT is not.
 constexpr int kSmallBlockFaces = 64;
-inline bool is_small(const BlockFrame& f) { return f.topo->num_faces <= kSmallBlockFaces; }
+inline bool is_small(const BlockFrame& f) { return f.topo->num_faces <= kSmallBlockFaces && !f.topo->part; }
 
 }  // namespace dda

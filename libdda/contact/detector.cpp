@@ -9,7 +9,7 @@
 #include <tuple>
 
 #include "contact/narrow_phase.h"
-#include "model/obt_block.h"
+#include "contact/terrain_grid.h"
 
 namespace dda {
 
@@ -17,16 +17,14 @@ namespace {
 constexpr double kTerrainFlatFraction = 0.1;  // of the detector's CTL (docs/departures.md)
 }  // namespace
 
-/// The detector's fixed data: topologies, the OBT and its per-cell maxima.
+/// The detector's fixed data: topologies, the OBT as a grid (contact/terrain_grid.h) and, for a
+/// small or convex OBT, the whole of it as one patch.
 struct ContactDetector::Impl {
   std::vector<Topology> topo;  // landslide blocks
   bool has_terrain = false;
   ObtGrid grid;
-  Polyhedron terrain_shape;
-  Topology terrain_topo;
-  BlockFrame terrain_frame;
-  std::vector<double> cell_zmax;  // per cell (col * nrows + row)
-  std::vector<int> extra_faces;   // side walls and base (faces after the top triangles)
+  std::unique_ptr<TerrainGrid> terrain;
+  std::unique_ptr<TerrainPatch> full;  // the whole OBT (local ids = global ids), or null
   double ctl_default = 0;
   // Position of each landslide block in an order that does not depend on the order of the blocks
   // in the scene (their vertex counts, then their start vertices; see canonical_ranks).
@@ -42,10 +40,11 @@ struct ContactDetector::Impl {
     return (j == kTerrain || rank[i] < rank[j]) ? std::make_pair(i, j) : std::make_pair(j, i);
   }
 
-  /// Terrain candidate faces for block frame f (paper eq. 6-9), with their vertices and edges;
-  /// false if the early exit applies. `reach` is CTL, or CTL + skin while recording.
-  bool terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces, std::vector<int>& verts,
-                      std::vector<int>& edges) const;
+  /// Terrain candidate faces for block frame f (paper eq. 6-9), global ids; false if the early
+  /// exit applies. `reach` is CTL, or CTL + skin while recording.
+  bool terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces) const;
+  /// The vertices and edges of `faces` in the whole-OBT patch.
+  void window_features(const std::vector<int>& faces, std::vector<int>& verts, std::vector<int>& edges) const;
 };
 
 struct DetectionCache::Impl {
@@ -54,6 +53,12 @@ struct DetectionCache::Impl {
   // Scratch, rebuilt by every call.
   std::vector<BlockFrame> frames;        // per landslide block, current pose
   std::vector<int> faces, verts, edges;  // OBT window of one block
+  // Per landslide block, the patch of its last OBT window (kept while the window stays the same;
+  // the Verlet list's terrain pairs refer to it), for a detector without a whole-OBT patch.
+  std::vector<std::unique_ptr<TerrainPatch>> block_patch;
+  const ContactDetector::Impl* block_patch_of = nullptr;
+  std::unique_ptr<TerrainPatch> full_patch;  // the whole OBT for detect_plain (when the detector has none)
+  const ContactDetector::Impl* full_patch_of = nullptr;
   struct Box {
     double lo, hi;
     int b;
@@ -106,22 +111,43 @@ struct DetectionCache::Impl {
     for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], det.topo[b]);
   }
 
-  const BlockFrame& frame(const ContactDetector::Impl& det, int b) const {
-    return b == kTerrain ? det.terrain_frame : frames[b];
+  /// Block b's patch of the OBT window `faces` (global ids): rebuilt only when the window changed.
+  const TerrainPatch& window_patch(const ContactDetector::Impl& det, int b, const std::vector<int>& faces) {
+    if (block_patch_of != &det || block_patch.size() != det.topo.size()) {
+      block_patch.clear();
+      block_patch.resize(det.topo.size());
+      block_patch_of = &det;
+    }
+    std::unique_ptr<TerrainPatch>& p = block_patch[static_cast<size_t>(b)];
+    if (!p) p = std::make_unique<TerrainPatch>();
+    if (p->window != faces || p->face_global.empty()) det.terrain->build_patch(faces, *p);
+    return *p;
   }
 
-  /// Runs the narrow phase of the pair i < j (or j = kTerrain) in its roles; with a skin,
-  /// records its feature pairs.
-  void pair_phase(const ContactDetector::Impl& det, int i, int j, const FeatureSubset& sub,
+  /// The whole OBT as one patch: the detector's, or one built once in this cache.
+  const TerrainPatch& whole_terrain(const ContactDetector::Impl& det) {
+    if (det.full) return *det.full;
+    if (!full_patch || full_patch_of != &det) {
+      full_patch = std::make_unique<TerrainPatch>();
+      det.terrain->build_full_patch(*full_patch);
+      full_patch_of = &det;
+    }
+    return *full_patch;
+  }
+
+  /// Runs the narrow phase of the pair i < j (or j = kTerrain, with its frame fj) in its roles;
+  /// with a skin, records its feature pairs.
+  void pair_phase(const ContactDetector::Impl& det, int i, int j, const BlockFrame& fj, const FeatureSubset& sub,
                   const NarrowTolerances& tol, double skin, std::vector<ContactGeometry>& out) {
     const auto [a, b] = det.roles(i, j);
+    const BlockFrame& fb = b == kTerrain ? fj : frames[b];
     if (skin <= 0) {
-      narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out);
+      narrow_phase(frames[a], fb, sub, tol, a, b, narrow, out);
       return;
     }
     if (n_recorded == recorded.size()) recorded.emplace_back();
     PairRecord& r = recorded[n_recorded];
-    narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out, &r.pairs, skin);
+    narrow_phase(frames[a], fb, sub, tol, a, b, narrow, out, &r.pairs, skin);
     if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
     r.i = a;
     r.j = b;
@@ -136,23 +162,26 @@ DetectionCache::DetectionCache(DetectionCache&&) noexcept = default;
 DetectionCache& DetectionCache::operator=(DetectionCache&&) noexcept = default;
 const DetectionCounters& DetectionCache::counters() const { return impl_->counters; }
 
-bool ContactDetector::Impl::terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces,
-                                           std::vector<int>& verts, std::vector<int>& edges) const {
+bool ContactDetector::Impl::terrain_window(const BlockFrame& f, double reach, std::vector<int>& faces) const {
   faces.clear();
-  verts.clear();
-  edges.clear();
   const CellRange r = cell_range_1based(grid, f.lo.x(), f.lo.y(), f.hi.x(), f.hi.y(), reach);
   if (r.empty()) return false;
-  double zmax = -std::numeric_limits<double>::infinity();
-  for (int c = r.xcell_min - 1; c < r.xcell_max; ++c)
-    for (int w = r.ycell_min - 1; w < r.ycell_max; ++w) zmax = std::max(zmax, cell_zmax[c * grid.nrows + w]);
+  // The highest corner of the window's cells (their per-cell maxima, paper section 4.3).
+  const double zmax = terrain->zmax(r.xcell_min - 1, r.xcell_max, r.ycell_min - 1, r.ycell_max);
   if (f.lo.z() - reach > zmax) return false;  // bmin.z > Zmax (seed section 4.3)
   faces = candidate_faces(grid, r);
   // Side walls (and base) when the enlarged box reaches the OBT's outline.
   if (f.lo.x() - reach <= grid.x0 || f.lo.y() - reach <= grid.y0 || f.hi.x() + reach >= grid.x1() ||
       f.hi.y() + reach >= grid.y1())
-    faces.insert(faces.end(), extra_faces.begin(), extra_faces.end());
-  const Topology& T = terrain_topo;
+    for (int k = 0; k < 5; ++k) faces.push_back(static_cast<int>(grid.triangle_count()) + k);
+  return true;
+}
+
+void ContactDetector::Impl::window_features(const std::vector<int>& faces, std::vector<int>& verts,
+                                            std::vector<int>& edges) const {
+  verts.clear();
+  edges.clear();
+  const Topology& T = full->topo;
   for (int fc : faces) {
     for (int k = T.face_offset[fc]; k < T.face_offset[fc + 1]; ++k) {
       const int e = T.face_edges[k];
@@ -165,7 +194,6 @@ bool ContactDetector::Impl::terrain_window(const BlockFrame& f, double reach, st
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   std::sort(verts.begin(), verts.end());
   verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-  return true;
 }
 
 namespace {
@@ -193,7 +221,8 @@ std::vector<int> canonical_ranks(const Scene& scene) {
 
 }  // namespace
 
-ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Impl>()) {
+ContactDetector::ContactDetector(const Scene& scene, long long whole_terrain_max_triangles)
+    : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   double ctl = std::numeric_limits<double>::infinity();
   m.topo.reserve(scene.blocks.size());
@@ -208,27 +237,14 @@ ContactDetector::ContactDetector(const Scene& scene) : impl_(std::make_unique<Im
     const Terrain& tr = *scene.terrain;
     m.has_terrain = true;
     m.grid = tr.grid;
-    m.terrain_shape = tr.shape;
-    if (m.terrain_shape.faces.empty()) m.terrain_shape = build_obt_polyhedron(tr.grid, tr.z, tr.base_z);
-    if (static_cast<int>(m.terrain_shape.faces.size()) < m.grid.start_fid + m.grid.triangle_count())
-      throw std::invalid_argument("ContactDetector: terrain shape has fewer faces than its grid");
     ctl = std::min(ctl, 0.25 * tr.grid.cell_size);
     // Terrain kinks that lift the surface by less than a tenth of the contact tolerance are flat.
-    m.terrain_topo = build_topology(m.terrain_shape, 1e-6, kTerrainFlatFraction * ctl);
-    m.terrain_frame.prepare(m.terrain_shape, m.terrain_topo);
-    const ObtGrid& g = m.grid;
-    m.cell_zmax.assign(static_cast<size_t>(g.ncols) * g.nrows, -std::numeric_limits<double>::infinity());
-    for (int c = 0; c < g.ncols; ++c)
-      for (int r = 0; r < g.nrows; ++r) {
-        double z = -std::numeric_limits<double>::infinity();
-        for (int k = 0; k < 2; ++k) {
-          for (int v : m.terrain_shape.faces[g.face_id(c, r, k)]) z = std::max(z, m.terrain_shape.vertices[v].z());
-        }
-        m.cell_zmax[c * g.nrows + r] = z;
-      }
-    const int ntri = static_cast<int>(g.start_fid + g.triangle_count());
-    for (int f = 0; f < static_cast<int>(m.terrain_shape.faces.size()); ++f)
-      if (f < g.start_fid || f >= ntri) m.extra_faces.push_back(f);
+    m.terrain = std::make_unique<TerrainGrid>(tr, kTerrainFlatFraction * ctl);
+    // A convex OBT's "inside" test asks every face (point_location.cpp): the whole OBT is one patch.
+    if (m.grid.triangle_count() <= whole_terrain_max_triangles || m.terrain->convex()) {
+      m.full = std::make_unique<TerrainPatch>();
+      m.terrain->build_full_patch(*m.full);
+    }
   }
   m.ctl_default = std::isfinite(ctl) ? ctl : 0;
   m.rank = canonical_ranks(scene);
@@ -250,14 +266,29 @@ double ContactDetector::default_block_ctl(int b) const {
 const Topology& ContactDetector::block_topology(int b) const {
   if (b == kTerrain) {
     if (!impl_->has_terrain) throw std::out_of_range("ContactDetector: no terrain");
-    return impl_->terrain_topo;
+    if (!impl_->full) throw std::out_of_range("ContactDetector: the terrain is held as a grid (terrain_grid())");
+    return impl_->full->topo;
   }
   return impl_->topo.at(static_cast<size_t>(b));
 }
 
 int ContactDetector::face_cluster(int b, int f) const {
+  if (b == kTerrain) {
+    if (!impl_->has_terrain) throw std::out_of_range("ContactDetector: no terrain");
+    return (f >= 0 && f < impl_->terrain->num_faces()) ? impl_->terrain->cluster(f) : -1;
+  }
   const Topology& t = block_topology(b);
   return (f >= 0 && f < t.num_faces) ? t.cluster[f] : -1;
+}
+
+const TerrainGrid* ContactDetector::terrain_grid() const { return impl_->terrain.get(); }
+
+size_t ContactDetector::terrain_bytes() const {
+  const Impl& m = *impl_;
+  if (!m.terrain) return 0;
+  size_t n = m.terrain->bytes();
+  if (m.full) n += m.full->bytes();
+  return n;
 }
 
 namespace {
@@ -332,7 +363,11 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
       NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
       tol.prune = settings.prune;
       const size_t from = out.size();
-      narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j, m.narrow, out);
+      // A terrain pair's feature ids are those of the block's patch at the recording (kept).
+      const TerrainPatch* patch = r.j == kTerrain && !d.full ? m.block_patch[static_cast<size_t>(r.i)].get() : nullptr;
+      const BlockFrame& fj = r.j != kTerrain ? m.frames[r.j] : patch ? patch->frame : d.full->frame;
+      narrow_phase_recorded(m.frames[r.i], fj, r.pairs, tol, r.i, r.j, m.narrow, out);
+      if (patch) patch->to_global(out, from);
       stamp_ctl(out, from, r.ctl);
     }
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
@@ -364,7 +399,8 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
         continue;
       const int i = std::min(a, s.b), j = std::max(a, s.b);
       const size_t from = out.size();
-      m.pair_phase(d, i, j, FeatureSubset{}, rch.tolerances(i, j), rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
+      m.pair_phase(d, i, j, m.frames[j], FeatureSubset{}, rch.tolerances(i, j),
+                   rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
       stamp_ctl(out, from, rch.pair_ctl(i, j));
     }
     m.active.resize(w);
@@ -373,14 +409,23 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   // Block-terrain via the OBT cell window.
   if (d.has_terrain) {
     for (int b = 0; b < nb; ++b) {
-      if (!d.terrain_window(m.frames[b], rch.ctl_of(b) + rch.skin_of(b), m.faces, m.verts, m.edges)) continue;
+      if (!d.terrain_window(m.frames[b], rch.ctl_of(b) + rch.skin_of(b), m.faces)) continue;
       FeatureSubset sub;
-      sub.faces = &m.faces;
-      sub.vertices = &m.verts;
-      sub.edges = &m.edges;
+      const BlockFrame* fj = nullptr;
+      const TerrainPatch* patch = nullptr;
+      if (d.full) {
+        d.window_features(m.faces, m.verts, m.edges);
+        sub = {&m.faces, &m.verts, &m.edges};
+        fj = &d.full->frame;
+      } else {
+        patch = &m.window_patch(d, b, m.faces);
+        sub = {&patch->faces, &patch->verts, &patch->edges};
+        fj = &patch->frame;
+      }
       const size_t from = out.size();
-      m.pair_phase(d, b, kTerrain, sub, rch.tolerances(b, kTerrain), rch.verlet() ? rch.pair_skin(b, kTerrain) : 0.0,
-                   out);
+      m.pair_phase(d, b, kTerrain, *fj, sub, rch.tolerances(b, kTerrain),
+                   rch.verlet() ? rch.pair_skin(b, kTerrain) : 0.0, out);
+      if (patch) patch->to_global(out, from);
       stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
     }
   }
@@ -427,8 +472,8 @@ std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Pol
   if (d.has_terrain)
     for (int b = 0; b < nb; ++b) {
       const size_t from = out.size();
-      narrow_phase(m.frames[b], d.terrain_frame, FeatureSubset{}, rch.tolerances(b, kTerrain), b, kTerrain, m.narrow,
-                   out);
+      narrow_phase(m.frames[b], m.whole_terrain(d).frame, FeatureSubset{}, rch.tolerances(b, kTerrain), b, kTerrain,
+                   m.narrow, out);
       stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
     }
   std::sort(out.begin(), out.end(), sort_less);

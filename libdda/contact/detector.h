@@ -51,10 +51,19 @@ class DetectionCache {
   std::unique_ptr<Impl> impl_;
 };
 
+class TerrainGrid;
+
+/// Up to this many triangles the detector holds the whole OBT as one patch (polyhedron, topology
+/// and frame, ~1.3 kB per top vertex: 80,000 triangles in 50 MiB) and looks at each block's window
+/// in it; above, it holds the OBT as a grid (~20 bytes per top vertex) and builds each window's
+/// patch when it looks at it (contact/terrain_grid.h; docs/performance.md, "terrain memory").
+constexpr long long kWholeTerrainMaxTriangles = 1LL << 17;
+
 class ContactDetector {
  public:
-  /// Precomputes topology for every landslide block and the terrain (OBT clusters once).
-  explicit ContactDetector(const Scene& scene);
+  /// Precomputes topology for every landslide block and the terrain (OBT kinds and clusters
+  /// once). The same contacts whatever whole_terrain_max_triangles (tests set it to 0 and huge).
+  explicit ContactDetector(const Scene& scene, long long whole_terrain_max_triangles = kWholeTerrainMaxTriangles);
   ~ContactDetector();
   ContactDetector(ContactDetector&&) noexcept;
   ContactDetector& operator=(ContactDetector&&) noexcept;
@@ -80,7 +89,12 @@ class ContactDetector {
   /// Block b's own: min(0.05 L_b, 0.25 h_b, 0.25 h of the terrain top).
   double default_block_ctl(int b) const;
 
-  const Topology& block_topology(int b) const;   // b = kTerrain for the OBT
+  /// b = kTerrain for the OBT: only when it is held whole (std::out_of_range if held as a grid).
+  const Topology& block_topology(int b) const;
+  /// The OBT as a grid (ids, kinds, clusters, adjacency), or null without terrain.
+  const TerrainGrid* terrain_grid() const;
+  /// Bytes the detector holds for the OBT (the grid, and the whole-OBT patch if it has one).
+  size_t terrain_bytes() const;
   /// Coplanar cluster of face f of block b (b = kTerrain for the OBT).
   int face_cluster(int b, int f) const;
 

@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "contact/detector.h"
+#include "contact/terrain_grid.h"
 
 namespace dda {
 
@@ -88,6 +89,15 @@ bool adjacent(const Feature& f, const Feature& g, int block, const ContactDetect
   if (fe && gv) return edge_has(f, g.a);
   if (fv && ge) return edge_has(g, f.a);
   if (!det) return false;
+  if (block == kTerrain) {  // the OBT, held as a grid
+    const TerrainGrid& tg = *det->terrain_grid();
+    if (f.is_face && g.is_face) return tg.faces_adjacent(f.a, g.a);
+    if (f.is_face && ge) return tg.face_touches_edge(f.a, g.a, g.b);
+    if (fe && g.is_face) return tg.face_touches_edge(g.a, f.a, f.b);
+    if (f.is_face && gv) return tg.face_has_vertex(f.a, g.a);
+    if (fv && g.is_face) return tg.face_has_vertex(g.a, f.a);
+    return false;
+  }
   const Topology& t = det->block_topology(block);
   auto face_touches_edge = [&](int face, const Feature& e) {
     const int id = t.find_edge(e.a, e.b);

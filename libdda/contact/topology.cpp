@@ -35,30 +35,6 @@ bool Topology::face_has_vertex(const Polyhedron& /*p*/, int f, int v) const {
   return false;
 }
 
-namespace {
-int find_root(std::vector<int>& parent, int x) {
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-}  // namespace
-
-namespace {
-// Farthest distance from the line of edge (a, b) of a vertex of face f: how far the face reaches
-// across the edge, the lever of a kink at it.
-double reach_across(const Polyhedron& p, int f, const Vec3& a, const Vec3& b) {
-  const Vec3 u = (b - a).normalized();
-  double r = 0;
-  for (int v : p.faces[static_cast<size_t>(f)]) {
-    const Vec3 w = p.vertices[static_cast<size_t>(v)] - a;
-    r = std::max(r, (w - u * u.dot(w)).norm());
-  }
-  return r;
-}
-}  // namespace
-
 Topology build_topology(const Polyhedron& p, double eps_ang, double flat_length) {
   Topology t;
   t.num_vertices = static_cast<int>(p.vertices.size());
@@ -106,41 +82,18 @@ Topology build_topology(const Polyhedron& p, double eps_ang, double flat_length)
   for (int e = 0; e < ne; ++e) {
     const Vec3& xa = p.vertices[t.edge_v[e][0]];
     const Vec3& xb = p.vertices[t.edge_v[e][1]];
-    const Vec3 ev = xb - xa;
-    t.shortest_edge = std::min(t.shortest_edge, ev.norm());
-    const Vec3& n1 = fn[t.edge_f[e][0]];
-    const Vec3& n2 = fn[t.edge_f[e][1]];
-    const double kink = n1.cross(n2).norm();
-    // Flat by angle, or (flat_length) by the height the kink makes across its faces.
-    const bool flat =
-        n1.dot(n2) > 0 &&
-        (kink < eps_ang || (flat_length > 0 && kink * std::max(reach_across(p, t.edge_f[e][0], xa, xb),
-                                                               reach_across(p, t.edge_f[e][1], xa, xb)) <
-                                                    flat_length));
-    if (flat) {
-      t.edge_kind[e] = EdgeKind::Flat;
-      continue;
-    }
-    const Vec3 w2 = ev.cross(n2).normalized();  // into face 2 (its loop runs b -> a)
-    t.edge_kind[e] = n1.dot(w2) < 0 ? EdgeKind::Convex : EdgeKind::Reflex;
+    t.shortest_edge = std::min(t.shortest_edge, (xb - xa).norm());
+    t.edge_kind[e] = classify_edge(xa, xb, fn[t.edge_f[e][0]], fn[t.edge_f[e][1]], eps_ang, flat_length, [&](int s) {
+      const auto& loop = p.faces[static_cast<size_t>(t.edge_f[e][s])];
+      return reach_across(loop.size(), [&](size_t k) -> const Vec3& { return p.vertices[loop[k]]; }, xa, xb);
+    });
   }
 
   // Face convexity (corners turn left seen from outside).
   t.face_convex.assign(t.num_faces, 1);
   for (int f = 0; f < t.num_faces; ++f) {
     const auto& loop = p.faces[f];
-    const int m = static_cast<int>(loop.size());
-    double scale = 0;
-    for (int k = 0; k < m; ++k) scale = std::max(scale, (p.vertices[loop[(k + 1) % m]] - p.vertices[loop[k]]).norm());
-    for (int k = 0; k < m; ++k) {
-      const Vec3& x0 = p.vertices[loop[(k + m - 1) % m]];
-      const Vec3& x1 = p.vertices[loop[k]];
-      const Vec3& x2 = p.vertices[loop[(k + 1) % m]];
-      if ((x1 - x0).cross(x2 - x1).dot(fn[f]) < -1e-12 * scale * scale) {
-        t.face_convex[f] = 0;
-        break;
-      }
-    }
+    t.face_convex[f] = loop_convex(loop.size(), [&](size_t k) -> const Vec3& { return p.vertices[loop[k]]; }, fn[f]);
   }
 
   t.face_key.resize(t.num_faces);
@@ -195,13 +148,13 @@ Topology build_topology(const Polyhedron& p, double eps_ang, double flat_length)
   std::iota(parent.begin(), parent.end(), 0);
   for (int e = 0; e < ne; ++e) {
     if (t.edge_kind[e] != EdgeKind::Flat) continue;
-    int a = find_root(parent, t.edge_f[e][0]), b = find_root(parent, t.edge_f[e][1]);
+    int a = cluster_root(parent, t.edge_f[e][0]), b = cluster_root(parent, t.edge_f[e][1]);
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   }
   t.cluster.assign(t.num_faces, -1);
   std::vector<int> root_cluster(t.num_faces, -1);
   for (int f = 0; f < t.num_faces; ++f) {
-    const int r = find_root(parent, f);
+    const int r = cluster_root(parent, f);
     if (root_cluster[r] < 0) {
       root_cluster[r] = static_cast<int>(t.cluster_min_face.size());
       t.cluster_min_face.push_back(f);  // faces are visited in increasing order

@@ -2,6 +2,7 @@
 // Per-block topology for contact detection (contact-detection.md section 1): edges with their two
 // faces, vertex stars, edge/vertex classification (convex, reflex/concave, flat) and coplanar
 // clusters. Built once per block shape; the connectivity never changes during a run.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -33,6 +34,10 @@ struct Topology {
   double shortest_edge = 0;  // h_b
   double size = 0;           // L_b = V^(1/3)
   bool convex = false;       // no reflex edge: the block is the intersection of its face half-spaces
+  /// A part of a large block (the OBT's faces near a landslide block, contact/terrain_grid.h):
+  /// never "small" (block_frame.h is_small), whatever its face count; num_faces and the ids are
+  /// the part's, convex / shortest_edge / size the whole block's.
+  bool part = false;
 
   int num_edges() const { return static_cast<int>(edge_v.size()); }
   /// Edge id of the vertex pair (a, b) in any order, or -1.
@@ -41,6 +46,60 @@ struct Topology {
   bool face_has_edge(int f, int e) const;
   bool face_has_vertex(const Polyhedron& p, int f, int v) const;
 };
+
+/// The root of x in a union-find forest (path halving): the coplanar clusters' numbering.
+inline int cluster_root(std::vector<int>& parent, int x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+/// How far a face reaches across the line of edge (a, b): the farthest distance of its loop's
+/// points at(k), k in [0, m), from the line (the lever of a kink at the edge).
+template <class At>
+double reach_across(size_t m, const At& at, const Vec3& a, const Vec3& b) {
+  const Vec3 u = (b - a).normalized();
+  double r = 0;
+  for (size_t k = 0; k < m; ++k) {
+    const Vec3 w = at(k) - a;
+    r = std::max(r, (w - u * u.dot(w)).norm());
+  }
+  return r;
+}
+
+/// The kind of the edge from xa to xb (lower to higher vertex id) between the face n1 whose loop
+/// runs xa -> xb and the face n2; reach(0) / reach(1) = how far the two faces reach across the edge
+/// (in either order; asked only when the kink is small enough to matter, reach(1) only when
+/// reach(0) leaves the edge flat). build_topology's rule (section 1.2).
+template <class Reach>
+EdgeKind classify_edge(const Vec3& xa, const Vec3& xb, const Vec3& n1, const Vec3& n2, double eps_ang,
+                       double flat_length, const Reach& reach) {
+  const Vec3 ev = xb - xa;
+  const double kink = n1.cross(n2).norm();
+  // Flat by angle, or (flat_length) by the height the kink makes across its faces (kink x the
+  // farther reach below flat_length: both products are, as rounding keeps the order).
+  const bool flat = n1.dot(n2) > 0 && (kink < eps_ang || (flat_length > 0 && kink * reach(0) < flat_length &&
+                                                          kink * reach(1) < flat_length));
+  if (flat) return EdgeKind::Flat;
+  const Vec3 w2 = ev.cross(n2).normalized();  // into face 2 (its loop runs b -> a)
+  return n1.dot(w2) < 0 ? EdgeKind::Convex : EdgeKind::Reflex;
+}
+
+/// Corners of the loop at(k) (k in [0, m)) all turn left seen along its normal fn.
+template <class At>
+bool loop_convex(size_t m, const At& at, const Vec3& fn) {
+  double scale = 0;
+  for (size_t k = 0; k < m; ++k) scale = std::max(scale, (at((k + 1) % m) - at(k)).norm());
+  for (size_t k = 0; k < m; ++k) {
+    const Vec3& x0 = at((k + m - 1) % m);
+    const Vec3& x1 = at(k);
+    const Vec3& x2 = at((k + 1) % m);
+    if ((x1 - x0).cross(x2 - x1).dot(fn) < -1e-12 * scale * scale) return false;
+  }
+  return true;
+}
 
 /// Builds the topology and classifies edges and vertices from p's geometry (eps_ang in radians).
 /// With `flat_length` > 0 an edge is also flat when its kink (the sine of the angle between its

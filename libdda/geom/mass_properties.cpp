@@ -37,14 +37,7 @@ MassProperties mass_properties(const Polyhedron& p) {
 
 Vec3 face_normal(const Polyhedron& p, int f) {
   const auto& loop = p.faces[static_cast<size_t>(f)];
-  Vec3 n = Vec3::Zero();
-  const Vec3 o = p.vertices[loop[0]];
-  for (size_t k = 0; k < loop.size(); ++k) {  // Newell's method, about the first vertex
-    const Vec3 a = p.vertices[loop[k]] - o, b = p.vertices[loop[(k + 1) % loop.size()]] - o;
-    n += a.cross(b);
-  }
-  const double len = n.norm();
-  return len > 0 ? Vec3(n / len) : Vec3(Vec3::Zero());
+  return loop_normal(loop.size(), [&](size_t k) -> const Vec3& { return p.vertices[loop[k]]; });
 }
 
 }  // namespace dda

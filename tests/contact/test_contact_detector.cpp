@@ -10,6 +10,7 @@
 #include "contact/detector.h"
 #include "contact/narrow_phase.h"
 #include "model/obt_block.h"
+#include "../obt_height.h"
 
 using namespace dda;
 
@@ -66,18 +67,8 @@ Terrain make_terrain(int ncols, int nrows, double dl, const std::vector<double>&
   return t;
 }
 
-/// Bilinear-free exact terrain height at (x, y) from the two triangles of the cell.
-double terrain_height(const Terrain& t, double x, double y) {
-  const ObtGrid& g = t.grid;
-  const double fx = (x - g.x0) / g.cell_size, fy = (y - g.y0) / g.cell_size;
-  const int c = std::clamp(static_cast<int>(std::floor(fx)), 0, g.ncols - 1);
-  const int r = std::clamp(static_cast<int>(std::floor(fy)), 0, g.nrows - 1);
-  const double u = fx - c, v = fy - r;
-  const double z00 = t.z[g.vertex_id(c, r)], z10 = t.z[g.vertex_id(c + 1, r)];
-  const double z11 = t.z[g.vertex_id(c + 1, r + 1)], z01 = t.z[g.vertex_id(c, r + 1)];
-  if (u >= v) return z00 + u * (z10 - z00) + v * (z11 - z10);  // triangle (v00, v10, v11)
-  return z00 + v * (z01 - z00) + u * (z11 - z01);                // triangle (v00, v11, v01)
-}
+/// Exact terrain height at (x, y) from the two triangles of the cell.
+double terrain_height(const Terrain& t, double x, double y) { return obt_top_z(t, x, y); }
 
 Mat3 random_rotation(std::mt19937& rng) {
   std::normal_distribution<double> nd;
@@ -148,14 +139,15 @@ void require_same(const std::vector<ContactGeometry>& fast, const std::vector<Co
 }
 
 /// Random poses of three blocks over a rough OBT: fast and plain detection must agree.
-void fast_equals_plain(int poses, unsigned seed) {
+/// `whole`: the detector's whole-OBT threshold (0: every window its own patch of the grid-held OBT).
+void fast_equals_plain(int poses, unsigned seed, long long whole = kWholeTerrainMaxTriangles) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
   const int nc = kRoughCols, nr = kRoughRows;
   const double dl = kRoughCell;
   std::vector<Polyhedron> shapes;
   const Scene scene = rough_scene(rng, shapes);
-  ContactDetector det(scene);
+  ContactDetector det(scene, whole);
   const double ctl = det.default_ctl();
   REQUIRE(ctl == Approx(0.05 * std::cbrt(0.5 * 0.8 * 0.48 * 0.8)));  // 0.05 L of the wedge, the smallest block
   DetectionSettings set;
@@ -208,12 +200,12 @@ void fast_equals_plain(int poses, unsigned seed) {
 /// translations per step, drifting down onto the terrain, into each other and away): detection
 /// with a Verlet skin, which replays recorded feature pairs while no vertex moved more than
 /// skin / 2, must find the same contacts as the plain search at every step.
-void skin_equals_plain(int steps, unsigned seed) {
+void skin_equals_plain(int steps, unsigned seed, long long whole = kWholeTerrainMaxTriangles) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
   std::vector<Polyhedron> shapes;
   const Scene scene = rough_scene(rng, shapes);
-  ContactDetector det(scene);
+  ContactDetector det(scene, whole);
   const double ctl = det.default_ctl();
   DetectionSettings set;
   set.skin = 0.5 * ctl;
@@ -221,7 +213,7 @@ void skin_equals_plain(int steps, unsigned seed) {
   unpruned.prune = false;
   const double W = kRoughCols * kRoughCell, H = kRoughRows * kRoughCell;
   std::vector<Polyhedron> cur;
-  std::vector<Vec3> vel(shapes.size()), spin(shapes.size());
+  std::vector<Vec3> vel(shapes.size(), Vec3::Zero()), spin(shapes.size(), Vec3::Zero());  // Eigen: not zeroed by default
   const Vec3 anchor(0.5 * W, 0.5 * H, 0);
   for (size_t k = 0; k < shapes.size(); ++k) {
     Polyhedron p = posed(shapes[k], random_rotation(rng), anchor + Vec3((U(rng) - 0.5) * 1.2, (U(rng) - 0.5) * 1.2, 0));
@@ -272,6 +264,15 @@ void skin_equals_plain(int steps, unsigned seed) {
 
 TEST_CASE("Verlet skin replay == plain search along random trajectories", "[contact][detector]") {
   skin_equals_plain(3000, 4242u);
+}
+
+TEST_CASE("Verlet skin replay == plain search, the OBT held as a grid (a patch per window)", "[contact][detector]") {
+  skin_equals_plain(3000, 4242u, 0);  // the same trajectories as above
+}
+
+TEST_CASE("OBT window + sweep and prune == plain search, the OBT held as a grid (a patch per window)",
+          "[contact][detector]") {
+  fast_equals_plain(500, 2718u, 0);
 }
 
 TEST_CASE("OBT window + sweep and prune == plain search, 500 random poses", "[contact][detector]") {
@@ -420,3 +421,4 @@ TEST_CASE("pruned narrow phase == unpruned on packed columns and random poses", 
   }
   CHECK(n > 300);
 }
+

@@ -116,7 +116,8 @@ Mat3 any_rotation(std::mt19937& rng) {
   return q.normalized().toRotationMatrix();
 }
 
-void compare_on_real_dem(int poses, unsigned seed) {
+/// `whole`: the detector's whole-OBT threshold (0: the OBT held as a grid, a patch per window).
+void compare_on_real_dem(int poses, unsigned seed, long long whole = kWholeTerrainMaxTriangles) {
   const Terrain& T = real_terrain();
   const ObtGrid& g = T.grid;
   REQUIRE(g.ncols == 86);
@@ -132,7 +133,7 @@ void compare_on_real_dem(int poses, unsigned seed) {
     b.shape = shapes[k];
     scene.blocks.push_back(b);
   }
-  ContactDetector det(scene);
+  ContactDetector det(scene, whole);
   const double ctl = det.default_ctl();
   REQUIRE(ctl > 0.05);
   REQUIRE(ctl < 0.5);
@@ -242,6 +243,10 @@ void compare_on_real_dem(int poses, unsigned seed) {
 
 TEST_CASE("real DEM: OBT window == plain search, 300 random poses", "[contact][detect]") {
   compare_on_real_dem(300, 4242u);
+}
+
+TEST_CASE("real DEM: OBT window == plain search, the OBT held as a grid, 300 random poses", "[contact][detect]") {
+  compare_on_real_dem(300, 4343u, 0);
 }
 
 TEST_CASE("real DEM: OBT window == plain search, 10000 random poses", "[contact][detect][slow]") {

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "io/blk_syntax.h"
-#include "model/obt_block.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 #include "util/number_format.h"
@@ -440,7 +439,8 @@ class Parser {
     const double zmin = *std::min_element(t.z.begin(), t.z.end());
     if (!(t.base_z < zmin))
       fail_at(keys.lines[2], "base_z (" + num(t.base_z) + ") must be below the lowest elevation (" + num(zmin) + ")");
-    t.shape = build_obt_polyhedron(g, t.z, t.base_z);
+    // t.shape stays empty: the run holds the OBT as its grid (contact/terrain_grid.h); whoever
+    // needs the polyhedron builds it (build_obt_polyhedron).
     scene_.terrain = std::move(t);
   }
 

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <sys/stat.h>
 
-#include "model/obt_block.h"
 #include "util/atomic_file.h"
 #include "util/error.h"
 
@@ -433,12 +432,10 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
   check_points(s.fixed_points, fixed.size(), fixed, "fixed points");
   check_points(s.load_points, loads.size(), loads, "load points");
   check_points(s.measured_points, measured.size(), measured, "measured points");
-  // Contacts: block indices and features within their blocks (the terrain: the OBT polyhedron).
-  Polyhedron terrain;
-  if (scene.terrain)
-    terrain = scene.terrain->shape.vertices.empty()
-                  ? build_obt_polyhedron(scene.terrain->grid, scene.terrain->z, scene.terrain->base_z)
-                  : scene.terrain->shape;
+  // Contacts: block indices and features within their blocks (the terrain: the OBT polyhedron's
+  // counts, model/obt_block.h: the top vertices and 4 base corners, the triangles and 5 walls).
+  const long long terrain_vertices = scene.terrain ? scene.terrain->grid.vertex_count() + 4 : 0;
+  const long long terrain_faces = scene.terrain ? scene.terrain->grid.triangle_count() + 5 : 0;
   for (size_t i = 0; i < s.contacts.size(); ++i) {
     const ContactGeometry& g = s.contacts[i].geom;
     const std::string el = "contact " + std::to_string(i) + ": ";
@@ -446,8 +443,10 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
         g.block_j >= static_cast<int>(nb) || g.block_j == g.block_i || (g.block_j == kTerrain && !scene.terrain))
       fail(el + "blocks " + std::to_string(g.block_i) + " and " + std::to_string(g.block_j) + " are not a pair of the scene");
     auto check_feature = [&](const Feature& f, int block) {
-      const Polyhedron& p = block == kTerrain ? terrain : scene.blocks[static_cast<size_t>(block)].shape;
-      const int limit = static_cast<int>(f.is_face ? p.faces.size() : p.vertices.size());
+      const long long limit =
+          block == kTerrain ? (f.is_face ? terrain_faces : terrain_vertices)
+                            : static_cast<long long>(f.is_face ? scene.blocks[static_cast<size_t>(block)].shape.faces.size()
+                                                               : scene.blocks[static_cast<size_t>(block)].shape.vertices.size());
       const bool a_ok = f.a >= 0 && f.a < limit;
       const bool b_ok = f.is_face ? f.b == -1 : (f.b == -1 || (f.b >= 0 && f.b < limit));
       if (!a_ok || !b_ok)

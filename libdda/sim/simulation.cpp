@@ -111,8 +111,6 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
       dt_control_(rc.time_step_rule == TimeStepRule::Automatic, rc.time_step,
                   rc.min_time_step > 0 ? rc.min_time_step : rc.time_step * 1e-3, rc.time_step_growth,
                   rc.time_step_cut) {
-  if (scene_.terrain && scene_.terrain->shape.vertices.empty())
-    scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
   block_size_ = characteristic_block_size(scene_);
   ContactHooks h;  // one detector serves the hooks and the default tolerances
   if (!finder || !matcher) h = default_contact_hooks(scene_, rc.max_displacement_ratio);

@@ -175,10 +175,13 @@ TEST_CASE("BLK: the hand-written sample parses into the expected scene", "[blk]"
   CHECK(s.blocks[0].shape.faces.size() == 6);
   REQUIRE(s.terrain);
   CHECK(s.terrain->z[4] == 0.5);  // column 1, row 1
-  CHECK(s.terrain->shape.vertices.size() == 9 + 4);
-  CHECK(s.terrain->shape.faces.size() == 8 + 5);
+  // The reader leaves the polyhedron to whoever needs it (the run holds the OBT as its grid).
+  CHECK(s.terrain->shape.vertices.empty());
+  const Polyhedron obt = build_obt_polyhedron(s.terrain->grid, s.terrain->z, s.terrain->base_z);
+  CHECK(obt.vertices.size() == 9 + 4);
+  CHECK(obt.faces.size() == 8 + 5);
   // 4 x 4 x 5 m prism plus the hat of the raised centre vertex: 6 triangles of 2 m^2, 0.5 m / 3 each.
-  CHECK(mass_properties(s.terrain->shape).volume == Approx(82).epsilon(1e-12));
+  CHECK(mass_properties(obt).volume == Approx(82).epsilon(1e-12));
   REQUIRE(s.load_points.size() == 1);
   CHECK(s.load_points[0].force == Vec3(0, 0, -1000));
 }
@@ -204,8 +207,11 @@ TEST_CASE("BLK: write -> read -> write is byte-identical for 2 blocks + terrain 
   REQUIRE(b.terrain);
   CHECK(b.terrain->grid.y0 == a.terrain->grid.y0);
   CHECK(b.terrain->z == a.terrain->z);
-  CHECK(b.terrain->shape.vertices == a.terrain->shape.vertices);
-  CHECK(b.terrain->shape.faces == a.terrain->shape.faces);
+  CHECK(b.terrain->base_z == a.terrain->base_z);
+  const Polyhedron pa = build_obt_polyhedron(a.terrain->grid, a.terrain->z, a.terrain->base_z);
+  const Polyhedron pb = build_obt_polyhedron(b.terrain->grid, b.terrain->z, b.terrain->base_z);
+  CHECK(pb.vertices == pa.vertices);
+  CHECK(pb.faces == pa.faces);
   CHECK(b.load_points[0].block == 1);
   CHECK(b.load_points[1].force == a.load_points[1].force);
   CHECK(b.measured_points[0].position == a.measured_points[0].position);
@@ -358,10 +364,11 @@ TEST_CASE("BLK: a 2000 x 2000 terrain (4 million elevations) reads back byte-ide
   write_blk_file(b, p2);
   const std::string t1 = read_file_text(p1), t2 = read_file_text(p2);
   WARN("2000 x 2000 BLK: " << t1.size() / 1e6 << " MB; CPU: write " << w << " s, read " << r
-                           << " s, of which building the OBT polyhedron ~" << ob << " s (targets: 2 s each)");
+                           << " s; the OBT polyhedron (not built on reading) ~" << ob << " s (targets: 2 s each)");
   CHECK(t1 == t2);
   CHECK(b.terrain->z == s.terrain->z);
-  CHECK(b.terrain->shape.faces.size() == obt.faces.size());
+  CHECK(b.terrain->shape.faces.empty());  // read_blk leaves the polyhedron to whoever needs it
+  CHECK(static_cast<long long>(obt.faces.size()) == s.terrain->grid.triangle_count() + 5);
   std::filesystem::remove_all(dir);
 }
 

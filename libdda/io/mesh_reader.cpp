@@ -93,10 +93,21 @@ class FileView {
   std::string_view text() const {
     return map_ ? std::string_view(static_cast<const char*>(map_), size_) : std::string_view(data_);
   }
+  /// A mapped file's pages before `p` (in text()) leave memory once 64 MiB have been read past
+  /// them (they are read from the file again if touched): one pass over a 4 GB OBJ holds no more.
+  void drop_before(const char* p) {
+    if (!map_) return;
+    const size_t page = static_cast<size_t>(::sysconf(_SC_PAGESIZE));
+    const size_t upto = static_cast<size_t>(p - static_cast<const char*>(map_)) / page * page;
+    if (upto < dropped_ + (size_t{64} << 20)) return;
+    ::madvise(static_cast<char*>(map_) + dropped_, upto - dropped_, MADV_DONTNEED);
+    dropped_ = upto;
+  }
 
  private:
   void* map_ = nullptr;
   size_t size_ = 0;
+  size_t dropped_ = 0;
   std::string data_;
 };
 
@@ -347,6 +358,145 @@ Mesh parse_obj(std::string_view text, const std::string& name, bool y_up) {
   for (size_t i = 0; i < verts.size(); ++i) verts[i] = from_file(verts[i], y_up);
   split_objects(verts, st.raw, mesh);
   return mesh;
+}
+
+namespace {
+
+/// Parses exactly three numbers and nothing else (the fast path's "v x y z"); false otherwise.
+bool three_numbers(const char* q, const char* end, double c[3]) {
+  for (int k = 0; k < 3; ++k) {
+    while (q < end && is_space(*q)) ++q;
+    if (q < end && *q == '+') ++q;
+    const auto r = std::from_chars(q, end, c[k]);
+    if (r.ec != std::errc() || !std::isfinite(c[k]) || (r.ptr < end && !is_space(*r.ptr))) return false;
+    q = r.ptr;
+  }
+  while (q < end && is_space(*q)) ++q;
+  return q == end;
+}
+
+/// float_written's judgement, one coordinate at a time: `possible` until a coordinate is neither
+/// a float nor a float printed with 9 digits, `rounded` once one is the latter.
+struct FloatWritten {
+  bool possible = true, rounded = false;
+  void see(double d) {
+    if (!possible) return;
+    const float f = static_cast<float>(d);
+    if (static_cast<double>(f) == d) return;
+    if (!std::isfinite(f)) {
+      possible = false;
+      return;
+    }
+    const double unit = std::pow(10.0, std::floor(std::log10(std::abs(static_cast<double>(f)))) - 8);
+    if (std::abs(d - static_cast<double>(f)) > 0.5 * unit * (1 + 1e-9)) possible = false;
+    else rounded = true;
+  }
+  bool value() const { return possible && rounded; }
+};
+
+}  // namespace
+
+std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& opt) {
+  const bool is_stdin = path == "-";
+  if (opt.y_up) return std::nullopt;
+  if (struct stat st {}; !is_stdin && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return std::nullopt;
+  const std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : (is_stdin ? "obj" : extension_of(path));
+  if (!(opt.reader == MeshReaderKind::Native || (opt.reader == MeshReaderKind::Auto && ext == "obj")))
+    return std::nullopt;
+  FileView view(path);
+  const std::string_view text = view.text();
+  const std::string name = is_stdin ? "<stdin>" : path;
+  CanonicalObt out;
+  {
+    std::optional<GridSidecar> h = header_grid_of(text, name);
+    if (!h) return std::nullopt;
+    out.header = *h;
+  }
+  const ObtGrid& g = out.header.grid;
+  if (g.first_top_vertex != 0 || g.start_fid != 0 || !grid_size_problem(g).empty()) return std::nullopt;
+  const long long nv = g.vertex_count(), ntri = g.triangle_count();
+  const int R = g.nrows, C = g.ncols;
+  out.z.resize(static_cast<size_t>(nv));
+  // The lines in asc2obj's order (docs/obt-obj-format.md "OBJ layout"): comments, the object,
+  // the top vertices and base corners, the triangles, walls and base; comments after.
+  enum Phase { kHead, kVertices, kFaces, kTail } phase = kHead;
+  long long k = 0;  // vertices or faces read in this phase
+  const double corners[4][2] = {{g.x0, g.y0}, {g.x1(), g.y0}, {g.x1(), g.y1()}, {g.x0, g.y1()}};
+  FloatWritten fw;
+  std::vector<long long> want;  // the expected 1-based indices of the current face
+  auto expected_face = [&](long long f) {
+    want.clear();
+    const long long b00 = nv + 1, b10 = nv + 2, b11 = nv + 3, b01 = nv + 4;  // 1-based
+    auto top = [&](long long c, long long r) { return c * (R + 1) + r + 1; };
+    if (f < ntri) {
+      const long long cell = f / 2, c = cell / R, r = cell % R;
+      if (f % 2 == 0) want = {top(c, r), top(c + 1, r), top(c + 1, r + 1)};
+      else want = {top(c, r), top(c + 1, r + 1), top(c, r + 1)};
+      return;
+    }
+    switch (f - ntri) {
+      case 0: want = {b00, b10}; for (long long c = C; c >= 0; --c) want.push_back(top(c, 0)); break;
+      case 1: want = {b10, b11}; for (long long r = R; r >= 0; --r) want.push_back(top(C, r)); break;
+      case 2: want = {b11, b01}; for (long long c = 0; c <= C; ++c) want.push_back(top(c, R)); break;
+      case 3: want = {b01, b00}; for (long long r = 0; r <= R; ++r) want.push_back(top(0, r)); break;
+      default: want = {b00, b01, b11, b10}; break;
+    }
+  };
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  while (p < end) {
+    const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+    if (!eol) eol = end;
+    const char* q = p;
+    const char* const line_end = eol;
+    p = eol + 1;
+    view.drop_before(p);
+    if (std::memchr(q, '\0', static_cast<size_t>(line_end - q))) return std::nullopt;
+    while (q < line_end && is_space(*q)) ++q;
+    if (q >= line_end || *q == '#') continue;
+    if (line_end - q < 2 || !is_space(q[1])) return std::nullopt;
+    const char key = *q;
+    q += 2;
+    if (phase == kHead) {
+      if (key != 'o') return std::nullopt;
+      while (q < line_end && is_space(*q)) ++q;
+      const char* b = line_end;
+      while (b > q && is_space(b[-1])) --b;
+      out.object_name.assign(q, static_cast<size_t>(b - q));
+      if (out.object_name.empty()) return std::nullopt;
+      phase = kVertices;
+    } else if (phase == kVertices) {
+      double c[3];
+      if (key != 'v' || !three_numbers(q, line_end, c)) return std::nullopt;
+      for (double x : c) fw.see(x);
+      if (k < nv) {
+        const long long col = k / (R + 1), row = k % (R + 1);
+        if (c[0] != g.vertex_x(static_cast<int>(col)) || c[1] != g.vertex_y(static_cast<int>(row))) return std::nullopt;
+        out.z[static_cast<size_t>(k)] = c[2];
+      } else if (c[0] != corners[k - nv][0] || c[1] != corners[k - nv][1] || c[2] != out.header.base_z) {
+        return std::nullopt;
+      }
+      if (++k == nv + 4) phase = kFaces, k = 0;
+    } else if (phase == kFaces) {
+      if (key != 'f') return std::nullopt;
+      expected_face(k);
+      for (long long w : want) {
+        while (q < line_end && is_space(*q)) ++q;
+        long long idx = 0;
+        const auto r = std::from_chars(q, line_end, idx);
+        if (r.ec != std::errc() || idx != w || (r.ptr < line_end && !is_space(*r.ptr))) return std::nullopt;
+        q = r.ptr;
+      }
+      while (q < line_end && is_space(*q)) ++q;
+      if (q != line_end) return std::nullopt;
+      if (++k == ntri + 5) phase = kTail;
+    } else {
+      return std::nullopt;  // another object or statement after the terrain: the general reader
+    }
+  }
+  if (phase != kTail || fw.value()) return std::nullopt;  // float-written files are rounded first there
+  if (!(out.header.base_z < *std::min_element(out.z.begin(), out.z.end()))) return std::nullopt;
+  return out;
 }
 
 namespace {

@@ -55,6 +55,21 @@ struct Mesh {
 /// Reads `path` ("-" = stdin). Throws InputError "file:line: what" / "file: what".
 Mesh read_mesh(const std::string& path, const MeshReadOptions& options = {});
 
+/// The OBT exactly as asc2obj writes it (docs/obt-obj-format.md, "OBJ layout").
+struct CanonicalObt {
+  std::string object_name;
+  GridSidecar header;     // the dda- header: grid, base_z, georeference
+  std::vector<double> z;  // grid.vertex_count() elevations in ObtGrid order, as read
+};
+
+/// One pass over an OBJ that holds nothing but the OBT in asc2obj's layout (the dda- header, one
+/// object, the top vertices exactly on the header's grid, the base corners at its base_z, the
+/// faces in order; comments anywhere): its elevations, without the mesh (8 bytes per top vertex;
+/// a mapped file's pages are released behind the reader). nullopt for anything else (another
+/// reader, --y-up, a re-saved, edited or float-written file, other objects): read_mesh and the
+/// grid recovery then read it, to the same terrain when this accepts it.
+std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& options = {});
+
 /// The native OBJ parser on text already in memory; `name` is used in messages.
 Mesh parse_obj(std::string_view text, const std::string& name, bool y_up = false);
 

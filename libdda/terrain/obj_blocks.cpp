@@ -11,6 +11,7 @@
 #include <set>
 #include <unordered_map>
 
+#include "model/obt_block.h"
 #include "io/grid_sidecar.h"
 #include "util/error.h"
 
@@ -243,7 +244,19 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
   if (opt.terrain_path == "-" && opt.blocks_path == "-")
     throw InputError("only one of the terrain and the blocks file can be read from stdin");
   Scene scene;
-  Mesh tm = read_mesh(opt.terrain_path, opt.read);
+  // asc2obj's OBT as written: read in one pass without the mesh (io/mesh_reader.h); else the
+  // general reader and the grid recovery (the same terrain for such a file).
+  std::optional<CanonicalObt> canonical;
+  if (opt.canonical_fast_path && opt.grid_path.empty() && !opt.recovery.resample) canonical = read_canonical_obt(opt.terrain_path, opt.read);
+  Mesh tm;
+  if (canonical) {
+    tm.source = opt.terrain_path == "-" ? "<stdin>" : opt.terrain_path;
+    tm.header_grid = canonical->header;
+    tm.objects.emplace_back();
+    tm.objects.back().name = canonical->object_name;
+  } else {
+    tm = read_mesh(opt.terrain_path, opt.read);
+  }
 
   if (tm.objects.empty()) throw InputError(tm.source + ": no faces: the file holds no mesh (empty OBJ?)");
   int ti = -1;
@@ -295,7 +308,15 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
 
   std::set<std::string> used_names;
   Terrain terrain;
-  if (opt.build_terrain_shape) {
+  if (canonical) {  // what recover_grid gives for it: the header's grid and base, z as read
+    terrain.name = canonical->object_name;
+    terrain.grid = rec.grid.value();
+    terrain.grid.first_top_vertex = 0;
+    terrain.grid.start_fid = 0;
+    terrain.z = std::move(canonical->z);
+    terrain.base_z = rec.base_z.value();
+    if (opt.build_terrain_shape) terrain.shape = build_obt_polyhedron(terrain.grid, terrain.z, terrain.base_z);
+  } else if (opt.build_terrain_shape) {
     terrain = recover_terrain(tm, tm.objects[static_cast<size_t>(ti)], rec);
   } else {
     RecoveredGrid r = recover_grid(tm, tm.objects[static_cast<size_t>(ti)], rec);

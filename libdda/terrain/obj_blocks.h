@@ -38,6 +38,8 @@ struct ObjToBlkOptions {
   bool merge_coplanar = true;         // merge coplanar neighbouring block faces into polygons
   bool build_terrain_shape = true;    // false: leave Terrain::shape empty (writing a BLK needs
                                       // only grid, z and base_z; saves time on big grids)
+  bool canonical_fast_path = true;    // asc2obj's OBT as written is read in one pass without the
+                                      // mesh (read_canonical_obt); false: always the general path
 };
 
 /// Reads, recovers, checks and assembles the scene. Throws InputError naming the file and the

@@ -4,27 +4,30 @@
 # Target (docs/obj2blk.md): both together under 30 s and under 4 GiB.
 #   bench/terrain_bench.sh                  # build/bin, 2000 x 2000
 #   BIN=build-obj2blk/bin N=1000 bench/terrain_bench.sh
+#   N=10000 M=6000 bench/terrain_bench.sh   # N x M cells (issue 14: obj2blk <= 3 GiB, <= 60 s CPU)
 #   ASSIMP=1 bench/terrain_bench.sh         # also time obj2blk --reader assimp
+#   RUNS=2 ...                              # obj2blk twice
 #   KEEP=1 ...                              # keep the work directory
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BIN=${BIN:-$ROOT/build/bin}
 N=${N:-2000}
+M=${M:-$N}
 PY=${PYTHON:-/usr/bin/python3}
 [ -x "$BIN/asc2obj" ] && [ -x "$BIN/obj2blk" ] || { echo "terrain_bench: no asc2obj/obj2blk in $BIN (set BIN=)" >&2; exit 2; }
 [ -x /usr/bin/time ] || { echo "terrain_bench: GNU time missing: apt-get install -y time" >&2; exit 2; }
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/terrain_bench.XXXXXX")
 [ -n "${KEEP:-}" ] || trap 'rm -rf "$WORK"' EXIT
 
-"$PY" - "$WORK/dem.tif" "$N" <<'PYEOF'
+"$PY" - "$WORK/dem.tif" "$((N + 1))" "$((M + 1))" <<'PYEOF'
 import sys
 import numpy as np
 from osgeo import gdal, osr
-path, n = sys.argv[1], int(sys.argv[2])
+path, n, m = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])  # pixels: (N + 1) x (M + 1) -> N x M cells
 x = np.arange(n, dtype=np.float64)[None, :]
-y = np.arange(n, dtype=np.float64)[:, None]
+y = np.arange(m, dtype=np.float64)[:, None]
 z = 300 + 80 * np.sin(x / 90.0) * np.cos(y / 70.0) + 0.05 * x - 0.03 * y + 5 * np.sin(x / 7.0 + y / 11.0)
-ds = gdal.GetDriverByName("GTiff").Create(path, n, n, 1, gdal.GDT_Float32)
+ds = gdal.GetDriverByName("GTiff").Create(path, n, m, 1, gdal.GDT_Float32)
 ds.SetGeoTransform((1750000.0, 10.0, 0.0, 5920000.0, 0.0, -10.0))
 srs = osr.SpatialReference(); srs.ImportFromEPSG(2193)
 ds.SetProjection(srs.ExportToWkt())
@@ -47,9 +50,12 @@ measure() {  # name, command...
 }
 secs() { awk -F: '{ if (NF == 3) print $1 * 3600 + $2 * 60 + $3; else print $1 * 60 + $2 }' "$1"; }
 
-echo "terrain_bench: ${N} x ${N} cells ($(( (N + 1) * (N + 1) )) top vertices, $(( 2 * N * N )) triangles), load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "terrain_bench: ${N} x ${M} cells ($(( (N + 1) * (M + 1) )) top vertices, $(( 2 * N * M )) triangles), load $(cut -d' ' -f1-3 /proc/loadavg)"
 measure asc2obj "$BIN/asc2obj" "$WORK/dem.tif" "$WORK/terrain.obj" -q
 measure obj2blk "$BIN/obj2blk" "$WORK/terrain.obj" -o "$WORK/site.blk"
+for run in $(seq 2 "${RUNS:-1}"); do  # RUNS=2: obj2blk once more (the figure twice)
+  measure "obj2blk-run$run" "$BIN/obj2blk" "$WORK/terrain.obj" -o "$WORK/site$run.blk"
+done
 if [ -n "${ASSIMP:-}" ]; then
   measure obj2blk-assimp "$BIN/obj2blk" --reader assimp "$WORK/terrain.obj" -o "$WORK/site-assimp.blk"
   cmp -s "$WORK/site.blk" "$WORK/site-assimp.blk" && echo "obj2blk-assimp: same BLK as the native reader" \

@@ -1,3 +1,6 @@
+// Reading polygon meshes (io/mesh_reader.h). One concept over ~600 lines: turning a mesh file's
+// bytes into vertices and faces, by the native OBJ parser (its phases, and the one-pass reader of
+// asc2obj's own OBT layout that shares its file view and number rules) or by assimp.
 #include "io/mesh_reader.h"
 
 #include <assimp/Importer.hpp>

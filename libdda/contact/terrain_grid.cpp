@@ -53,13 +53,24 @@ TerrainGrid::TerrainGrid(const Terrain& t, double flat_length, double eps_ang)
   shortest_edge_ = 1e300;
   convex_ = true;
   std::vector<int> la, lb;
+  // The normals of the triangles of columns c - 1 and c (the edges of vertex column c lie in them).
+  std::vector<Vec3> prev_n(2 * static_cast<size_t>(R)), cur_n(2 * static_cast<size_t>(R));
+  int cur_c = -1;
+  auto normal = [&](int f, std::vector<int>& l) {
+    if (f < nf_top_) {
+      const int c = f / (2 * R);
+      if (c == cur_c) return cur_n[static_cast<size_t>(f - 2 * R * c)];
+      if (c == cur_c - 1) return prev_n[static_cast<size_t>(f - 2 * R * c)];
+    }
+    return face_normal_of(f, l);
+  };
   auto classify = [&](int a, int b) {
     std::array<int, 2> f{};
     edge_faces(a, b, f);
     const long long e = edge_id(a, b);
     const Vec3 xa = vertex(std::min(a, b)), xb = vertex(std::max(a, b));
     shortest_edge_ = std::min(shortest_edge_, (xb - xa).norm());
-    const Vec3 n1 = face_normal_of(f[0], la), n2 = face_normal_of(f[1], lb);
+    const Vec3 n1 = normal(f[0], la), n2 = normal(f[1], lb);
     // A top triangle's reach first: a wall's costs a pass over its side.
     const bool swap = f[0] >= nf_top_;
     const EdgeKind kind = classify_edge(xa, xb, n1, n2, eps_ang, flat_length, [&](int s) {
@@ -76,12 +87,19 @@ TerrainGrid::TerrainGrid(const Terrain& t, double flat_length, double eps_ang)
       else if (vk == VertexKind::Flat) vk = VertexKind::Convex;
     }
   };
-  for (int c = 0; c <= C; ++c)
+  for (int c = 0; c <= C; ++c) {
+    std::swap(prev_n, cur_n);
+    cur_c = -1;  // while it is filled
+    if (c < C)
+      for (int f = 2 * R * c; f < 2 * R * (c + 1); ++f) cur_n[static_cast<size_t>(f - 2 * R * c)] = face_normal_of(f, la);
+    cur_c = c;
     for (int r = 0; r <= R; ++r) {
       if (c < C) classify(top(c, r), top(c + 1, r));
       if (r < R) classify(top(c, r), top(c, r + 1));
       if (c < C && r < R) classify(top(c, r), top(c + 1, r + 1));
     }
+  }
+  cur_c = -1;
   const int V = static_cast<int>(nv_top_);
   const int b00 = V, b10 = V + 1, b11 = V + 2, b01 = V + 3;
   for (const auto& ab : {std::make_pair(b00, b10), std::make_pair(top(C, 0), b10), std::make_pair(top(0, 0), b00),

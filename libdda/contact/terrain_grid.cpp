@@ -1,3 +1,6 @@
+// The OBT held as a grid (contact/terrain_grid.h). One concept over ~500 lines: the OBT
+// polyhedron's ids, classification and adjacency computed from the grid, and the patches that
+// show the narrow phase part of it; every function answers "what would the polyhedron say".
 #include "contact/terrain_grid.h"
 
 #include <algorithm>

@@ -47,7 +47,7 @@ bool is_keyword(std::string_view t) {
                                    "youngs_modulus", "poisson_ratio", "contact", "friction_angle_deg",
                                    "cohesion", "normal_stiffness", "shear_stiffness", "block",
                                    "vertices", "faces", "terrain", "grid", "base_z", "elevations",
-                                   "fixed_point", "load_point", "measured_point"};
+                                   "fixed_point", "load_point", "measured_point", "obstacle"};
   for (const char* k : kw)
     if (t == k) return true;
   return false;
@@ -66,6 +66,7 @@ class Parser {
       else if (kw == "material") material();
       else if (kw == "contact") contact();
       else if (kw == "block") block();
+      else if (kw == "obstacle") block(true);
       else if (kw == "terrain") terrain();
       else if (kw == "fixed_point") point(0);
       else if (kw == "load_point") point(1);
@@ -73,8 +74,17 @@ class Parser {
       else if (kw == "end") fail("'end' without an open section");
       else
         fail("unknown keyword " + q(kw) +
-             " (expected georeference, material, contact, block, terrain, fixed_point, load_point or "
-             "measured_point)");
+             " (expected georeference, material, contact, block, obstacle, terrain, fixed_point, load_point "
+             "or measured_point)");
+    }
+    // A pair's keys not given are the default set's (wherever the default section stands).
+    for (size_t k = 0; k < scene_.contact_pairs.size(); ++k) {
+      ContactProperties& c = scene_.contact_pairs[k].properties;
+      const unsigned given = pair_given_[k];
+      if (!(given & 1u)) c.friction_angle_deg = scene_.contact.friction_angle_deg;
+      if (!(given & 2u)) c.cohesion = scene_.contact.cohesion;
+      if (!(given & 4u)) c.normal_stiffness = scene_.contact.normal_stiffness;
+      if (!(given & 8u)) c.shear_stiffness = scene_.contact.shear_stiffness;
     }
     return std::move(scene_);
   }
@@ -89,6 +99,8 @@ class Parser {
   Scene scene_;
   std::map<std::string, long, std::less<>> material_line_, block_line_;
   long georef_line_ = 0, contact_line_ = 0, terrain_line_ = 0;
+  std::vector<unsigned> pair_given_;  // per contact pair: bit k = key k of the section given
+  std::vector<long> pair_line_;
   int version_ = kVersion;
 
   [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
@@ -217,7 +229,7 @@ class Parser {
     const int k = keys.find(tok_[0]);
     if (k < 0) {
       static const char* const top[] = {"georeference", "material", "contact", "block", "terrain",
-                                        "fixed_point", "load_point", "measured_point"};
+                                        "fixed_point", "load_point", "measured_point", "obstacle"};
       for (const char* t : top)
         if (tok_[0] == t && keys.find(t) < 0)
           fail(section + " opened on line " + std::to_string(opened) + " has no 'end' before " + q(tok_[0]));
@@ -291,15 +303,42 @@ class Parser {
   }
 
   void contact() {
-    once(contact_line_, "contact");
-    if (tok_.size() != 1) fail("'contact' takes no values");
+    if (tok_.size() != 1 && tok_.size() != 3)
+      fail("'contact' takes no values (the default set) or two material names (a pair, BLK version 3)");
     const long opened = line_;
-    Keys keys{"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"};
-    ContactProperties& c = scene_.contact;
+    const bool pair = tok_.size() == 3;
+    ContactProperties* target = &scene_.contact;
+    std::string sec = "contact";
+    if (pair) {
+      if (version_ < 3)
+        fail("'contact' of a pair of materials needs BLK version 3 (the first line says version " +
+             std::to_string(version_) + ")");
+      ContactPair cp;
+      cp.material_a = material_index(tok_[1]);
+      cp.material_b = material_index(tok_[2]);
+      for (size_t k = 0; k < scene_.contact_pairs.size(); ++k) {
+        const ContactPair& e = scene_.contact_pairs[k];
+        if ((e.material_a == cp.material_a && e.material_b == cp.material_b) ||
+            (e.material_a == cp.material_b && e.material_b == cp.material_a))
+          fail("a second contact section for " + q(tok_[1]) + " and " + q(tok_[2]) + " (the first is on line " +
+               std::to_string(pair_line_[k]) + ")");
+      }
+      sec = "contact " + q(tok_[1]) + " " + q(tok_[2]);
+      scene_.contact_pairs.push_back(cp);
+      pair_given_.push_back(0);
+      pair_line_.push_back(opened);
+      target = &scene_.contact_pairs.back().properties;
+    } else {
+      once(contact_line_, "contact");
+    }
+    Keys keys = pair ? Keys{{}, {"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"}}
+                     : Keys{"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"};
+    ContactProperties& c = *target;
     for (;;) {
-      next_in("contact", opened);
-      const int k = section_key(keys, "contact", opened);
+      next_in(sec, opened);
+      const int k = section_key(keys, sec, opened);
       if (k < 0) return;
+      if (pair) pair_given_.back() |= 1u << k;
       const double v = one_number();
       if (k == 0) {
         if (!(v >= 0 && v < 90)) fail("friction_angle_deg must be in [0, 90) (got " + num(v) + ")");
@@ -329,13 +368,17 @@ class Parser {
     }
   }
 
-  void block() {
+  // A landslide block, or (`obstacle`, BLK version 3) a fixed block: the same keys but no velocities.
+  void block(bool obstacle = false) {
     const long opened = line_;
+    if (obstacle && version_ < 3)
+      fail("'obstacle' needs BLK version 3 (the first line says version " + std::to_string(version_) + ")");
     Block b;
     b.name = section_name();
-    const std::string sec = "block " + q(b.name);
+    const std::string sec = (obstacle ? "obstacle " : "block ") + q(b.name);
     new_block_name(b.name, opened);
-    Keys keys{{"material", "vertices", "faces"}, {"velocity", "angular_velocity"}};
+    Keys keys = obstacle ? Keys{"material", "vertices", "faces"}
+                         : Keys{{"material", "vertices", "faces"}, {"velocity", "angular_velocity"}};
     for (;;) {
       next_in(sec, opened);
       const int k = section_key(keys, sec, opened);
@@ -378,7 +421,7 @@ class Parser {
       }
     }
     if (auto d = find_defect(b.shape)) fail_at(opened, sec + ": " + *d);
-    scene_.blocks.push_back(std::move(b));
+    (obstacle ? scene_.obstacles : scene_.blocks).push_back(std::move(b));
   }
 
   void terrain() {
@@ -449,6 +492,8 @@ class Parser {
       if (scene_.blocks[i].name == name) return static_cast<int>(i);
     if (scene_.terrain && scene_.terrain->name == name)
       fail(q(name) + " is the terrain, which is fixed: points belong to landslide blocks");
+    for (const Block& o : scene_.obstacles)
+      if (o.name == name) fail(q(name) + " is an obstacle, which is fixed: points belong to landslide blocks");
     fail("unknown block " + q(name) + " (blocks must be defined before their points)");
   }
 

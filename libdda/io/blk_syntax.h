@@ -6,9 +6,10 @@
 namespace dda::blk_syntax {
 
 constexpr std::string_view kMagic = "landslide-dda-blk";
-// Version 2 adds the optional initial velocities of a block; a scene that has none is written as
-// version 1, so older readers still read it. Both versions are read.
-constexpr int kVersion = 2;
+// Version 2 adds the optional initial velocities of a block; version 3 contact properties per pair
+// of materials (`contact A B`) and fixed blocks (`obstacle`). The writer writes the lowest version
+// that holds the scene, so older readers still read what they can. All versions are read.
+constexpr int kVersion = 3;
 constexpr int kOldestVersion = 1;
 
 inline bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }

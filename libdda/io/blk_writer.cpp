@@ -87,7 +87,8 @@ void write_blk(const Scene& sc, std::ostream& out) {
   const bool moving = std::any_of(sc.blocks.begin(), sc.blocks.end(), [](const Block& b) {
     return b.velocity != Vec3::Zero() || b.angular_velocity != Vec3::Zero();
   });
-  w.s(kMagic).s(" ").i(moving ? 2 : kOldestVersion).nl();
+  const bool v3 = !sc.contact_pairs.empty() || !sc.obstacles.empty();
+  w.s(kMagic).s(" ").i(v3 ? 3 : moving ? 2 : kOldestVersion).nl();
   w.s("# landslide-dda block file (docs/blk-format.md). SI units: m, kg, s, Pa, N; angles in degrees.").nl();
   w.s("# Model coordinates; map coordinates = model + georeference origin.").nl();
   w.nl();
@@ -111,12 +112,23 @@ void write_blk(const Scene& sc, std::ostream& out) {
   w.s("  normal_stiffness ").d(sc.contact.normal_stiffness, "normal_stiffness").nl();
   w.s("  shear_stiffness ").d(sc.contact.shear_stiffness, "shear_stiffness").nl();
   w.s("end").nl();
-  for (const Block& b : sc.blocks) {
+  for (const ContactPair& cp : sc.contact_pairs) {
+    const ContactProperties& c = cp.properties;
     w.nl();
-    w.s("block ").s(checked_name(b.name, "block")).nl();
+    w.s("contact ").s(mat(cp.material_a)).s(" ").s(mat(cp.material_b)).nl();
+    w.s("  friction_angle_deg ").d(c.friction_angle_deg, "friction_angle_deg").nl();
+    w.s("  cohesion ").d(c.cohesion, "cohesion").nl();
+    w.s("  normal_stiffness ").d(c.normal_stiffness, "normal_stiffness").nl();
+    w.s("  shear_stiffness ").d(c.shear_stiffness, "shear_stiffness").nl();
+    w.s("end").nl();
+  }
+  auto write_block = [&](const Block& b, bool obstacle) {
+    w.nl();
+    w.s(obstacle ? "obstacle " : "block ").s(checked_name(b.name, "block")).nl();
     w.s("  material ").s(mat(b.material)).nl();
-    if (b.velocity != Vec3::Zero()) w.s("  velocity ").v3(b.velocity, "block velocity").nl();
-    if (b.angular_velocity != Vec3::Zero()) w.s("  angular_velocity ").v3(b.angular_velocity, "block angular velocity").nl();
+    if (!obstacle && b.velocity != Vec3::Zero()) w.s("  velocity ").v3(b.velocity, "block velocity").nl();
+    if (!obstacle && b.angular_velocity != Vec3::Zero())
+      w.s("  angular_velocity ").v3(b.angular_velocity, "block angular velocity").nl();
     w.s("  vertices ").i(static_cast<long long>(b.shape.vertices.size())).nl();
     for (const Vec3& v : b.shape.vertices) w.s("    ").v3(v, "vertex coordinate").nl();
     w.s("  faces ").i(static_cast<long long>(b.shape.faces.size())).nl();
@@ -126,7 +138,9 @@ void write_blk(const Scene& sc, std::ostream& out) {
       w.nl();
     }
     w.s("end").nl();
-  }
+  };
+  for (const Block& b : sc.blocks) write_block(b, false);
+  for (const Block& b : sc.obstacles) write_block(b, true);
   if (sc.terrain) {
     const Terrain& t = *sc.terrain;
     const ObtGrid& g = t.grid;

@@ -20,6 +20,23 @@ struct ResultsBlockInfo {
   std::vector<std::vector<int>> faces;
 };
 
+/// A fixed block besides the terrain (Scene::obstacles): where it stands.
+struct ResultsObstacleInfo {
+  std::string name;
+  int material = 0;
+  std::vector<Vec3> vertices;
+  std::vector<std::vector<int>> faces;
+};
+
+/// What an obstacle takes from the landslide blocks (sim/simulation_state.h ObstacleLoad).
+struct ResultsObstacleLoad {
+  Vec3 force = Vec3::Zero();    // contact force on it now (N)
+  Vec3 impulse = Vec3::Zero();  // since the start, every step (N s)
+  double peak_force = 0;        // largest |force| so far, every step (N)
+  double peak_time = 0;         // s
+  std::vector<int> struck_by;   // landslide blocks that touched it so far (the `obstacles` line only)
+};
+
 struct ResultsStep {
   long step = 0;
   double time = 0, dt = 0;
@@ -50,6 +67,7 @@ struct ResultsFrame {
   int open = 0, locked = 0, sliding = 0;
   ResultsEnergy energy;
   std::vector<Vec3> measured_points;
+  std::vector<ResultsObstacleLoad> obstacles;  // per obstacle of the header (none: no key)
   bool has_vertices() const { return !blocks.empty() && !blocks[0].vertices.empty(); }
 };
 
@@ -82,6 +100,7 @@ struct ResultsHeader {
   int terrain_ncols = 0, terrain_nrows = 0;
   ResultsSettings settings;
   std::vector<ResultsMeasuredPoint> measured_points;
+  std::vector<ResultsObstacleInfo> obstacles;  // fixed blocks (none: no key)
 };
 
 /// The `end` line.
@@ -113,6 +132,8 @@ struct Results : ResultsHeader {
   std::vector<ResultsWarning> warnings;  // in the order they were raised
   bool has_peaks = false;
   ResultsPeaks peaks;
+  bool has_obstacle_loads = false;  // the `obstacles` line was read
+  std::vector<ResultsObstacleLoad> obstacle_loads;  // per obstacle, over every step
   bool complete = false;     // the "end" line was read
   std::string status;        // its status ("complete", "interrupted", ...), empty if missing
   double wall_seconds = 0;

@@ -180,6 +180,54 @@ void read_header(const json& j, Results& r) {
   optional_number("max_displacement", rs.max_displacement);
   optional_number("block_size", rs.block_size);
   if (set.contains("gravity")) rs.gravity = fixed_at<3>(set, "gravity", "settings");
+  if (j.contains("obstacles")) {
+    const json& obs = array_at(j, "obstacles", "");
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const std::string w = "obstacles[" + std::to_string(i) + "]";
+      ResultsObstacleInfo o;
+      o.name = string_at(obs[i], "name", w);
+      o.material = int_at(obs[i], "material", w);
+      o.vertices = points(member(obs[i], "vertices", w), w + ".vertices");
+      const json& faces = array_at(obs[i], "faces", w);
+      for (size_t f = 0; f < faces.size(); ++f) {
+        const std::string wf = w + ".faces[" + std::to_string(f) + "]";
+        if (!faces[f].is_array() || faces[f].size() < 3) throw Bad(wf + ": a face needs at least 3 vertex indices");
+        std::vector<int> loop;
+        for (size_t k = 0; k < faces[f].size(); ++k)
+          loop.push_back(static_cast<int>(integer(faces[f][k], wf + "[" + std::to_string(k) + "]", 0,
+                                                  static_cast<long long>(o.vertices.size()) - 1)));
+        o.faces.push_back(std::move(loop));
+      }
+      r.obstacles.push_back(std::move(o));
+    }
+  }
+}
+
+// One obstacle's load in a frame or the `obstacles` line.
+ResultsObstacleLoad read_obstacle_load(const json& j, const std::string& w, bool line, const Results& r) {
+  ResultsObstacleLoad o;
+  o.force = fixed_at<3>(j, "force", w);
+  o.impulse = fixed_at<3>(j, "impulse", w);
+  o.peak_force = number_at(j, "peak_force", w);
+  if (o.peak_force < 0) throw Bad(w + ".peak_force: must be >= 0");
+  if (!line) return o;
+  o.peak_time = number_at(j, "peak_time", w);
+  const json& s = array_at(j, "struck_by", w);
+  for (size_t k = 0; k < s.size(); ++k)
+    o.struck_by.push_back(static_cast<int>(integer(s[k], w + ".struck_by[" + std::to_string(k) + "]", 0,
+                                                   static_cast<long long>(r.blocks.size()) - 1)));
+  return o;
+}
+
+std::vector<ResultsObstacleLoad> read_obstacle_loads(const json& j, const char* key, bool line, const Results& r) {
+  const json& a = array_at(j, key, "");
+  if (a.size() != r.obstacles.size())
+    throw Bad(std::string(key) + ": " + std::to_string(a.size()) + " obstacles but the header has " +
+              std::to_string(r.obstacles.size()));
+  std::vector<ResultsObstacleLoad> out;
+  for (size_t i = 0; i < a.size(); ++i)
+    out.push_back(read_obstacle_load(a[i], std::string(key) + "[" + std::to_string(i) + "]", line, r));
+  return out;
 }
 
 ResultsStep read_step(const json& j) {
@@ -285,6 +333,7 @@ ResultsFrame read_frame(const json& j, const Results& r) {
               number_at(e, "total", "energy")};
   f.energy.integration = e.contains("integration") ? number_at(e, "integration", "energy") : 0.0;
   if (j.contains("measured_points")) f.measured_points = points(j["measured_points"], "measured_points");
+  if (j.contains("obstacles")) f.obstacles = read_obstacle_loads(j, "obstacles", false, r);
   return f;
 }
 
@@ -347,6 +396,10 @@ Results read_results(const std::string& file) {
         if (r.has_peaks) throw Bad("a second peaks line");
         r.peaks = read_peaks(j, r);
         r.has_peaks = true;
+      } else if (type == "obstacles") {
+        if (r.has_obstacle_loads) throw Bad("a second obstacles line");
+        r.obstacle_loads = read_obstacle_loads(j, "obstacles", true, r);
+        r.has_obstacle_loads = true;
       } else if (type == "end") {
         r.complete = true;
         r.status = optional_string(j, "status", "");

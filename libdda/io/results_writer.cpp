@@ -149,6 +149,15 @@ std::string ResultsWriter::header(const ResultsHeader& hd) {
   json mp = json::array();
   for (const ResultsMeasuredPoint& m : hd.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});
   h["measured_points"] = mp;
+  if (!hd.obstacles.empty()) {
+    json obs = json::array();
+    for (const ResultsObstacleInfo& o : hd.obstacles) {
+      json verts = json::array();
+      for (const Vec3& v : o.vertices) verts.push_back(vec(v));
+      obs.push_back({{"name", o.name}, {"material", o.material}, {"vertices", verts}, {"faces", o.faces}});
+    }
+    h["obstacles"] = obs;
+  }
   std::string text = h.dump();
   line(text, true);
   return text;
@@ -201,7 +210,30 @@ void ResultsWriter::frame(const ResultsFrame& fr) {
   json mp = json::array();
   for (const Vec3& m : fr.measured_points) mp.push_back(vec(m));
   f["measured_points"] = mp;
+  if (!fr.obstacles.empty()) {
+    json obs = json::array();
+    for (const ResultsObstacleLoad& o : fr.obstacles)
+      obs.push_back({{"force", vec(o.force)}, {"impulse", vec(o.impulse)}, {"peak_force", o.peak_force}});
+    f["obstacles"] = obs;
+  }
   line(f.dump(), true);
+}
+
+void ResultsWriter::obstacles(const std::vector<std::string>& names, const std::vector<ResultsObstacleLoad>& loads) {
+  json obs = json::array();
+  for (size_t k = 0; k < loads.size(); ++k) {
+    const ResultsObstacleLoad& o = loads[k];
+    obs.push_back({{"name", k < names.size() ? names[k] : std::string()},
+                   {"peak_force", o.peak_force},
+                   {"peak_time", o.peak_time},
+                   {"impulse", vec(o.impulse)},
+                   {"force", vec(o.force)},
+                   {"struck_by", o.struck_by}});
+  }
+  json j;
+  j["type"] = "obstacles";
+  j["obstacles"] = obs;
+  line(j.dump(), true);
 }
 
 void ResultsWriter::finish(const ResultsEnd& end) {

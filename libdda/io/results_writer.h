@@ -38,6 +38,8 @@ class ResultsWriter {
   void frame(const ResultsFrame& f);
   /// A line written by another part (the `peaks` line of peaks/peak_accumulator.h); flushed.
   void extra_line(const std::string& json_line) { line(json_line, true); }
+  /// The `obstacles` line (before `end`, when the scene has obstacles): each one's load over every step.
+  void obstacles(const std::vector<std::string>& names, const std::vector<ResultsObstacleLoad>& loads);
   /// A warning about the run (docs/results-format.md `warning`); flushed at once.
   void warning(const RunWarning& w);
   /// Last line (status "complete", "interrupted" or "failed: ..."); publishes the file.

@@ -206,6 +206,47 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     }
   }};
 
+  // contact A B key value [key value ...]: repeatable, once per pair of materials.
+  auto contact_pair = [&](const Args& a, long line) {
+    if (a.size() < 4 || a.size() % 2 != 0)
+      throw input_error(name, line, "contact takes MATERIAL_A MATERIAL_B and then key value pairs (friction_angle, "
+                                    "cohesion, normal_stiffness, shear_stiffness), e.g. 'contact rock terrain "
+                                    "friction_angle 30'");
+    ContactOverride o;
+    o.material_a = a[0];
+    o.material_b = a[1];
+    o.line = line;
+    for (const ContactOverride& e : rc.contact_overrides)
+      if ((e.material_a == o.material_a && e.material_b == o.material_b) ||
+          (e.material_a == o.material_b && e.material_b == o.material_a))
+        throw input_error(name, line, "contact " + excerpt(a[0]) + " " + excerpt(a[1]) + " given twice (first on line " +
+                                          std::to_string(e.line) + ")");
+    for (size_t k = 2; k < a.size(); k += 2) {
+      const std::string& key = a[k];
+      const double v = num(a, line, "contact " + key, k + 1);
+      std::optional<double>* field = nullptr;
+      if (key == "friction_angle" || key == "friction_angle_deg") {
+        if (!(v >= 0 && v < 90)) throw input_error(name, line, "contact: friction_angle must be in [0, 90) degrees (got " + excerpt(a[k + 1]) + ")");
+        field = &o.friction_angle_deg;
+      } else if (key == "cohesion") {
+        if (!(v >= 0 && v <= kMaxStiffness)) throw input_error(name, line, "contact: cohesion must be in [0, 1e20] Pa (got " + excerpt(a[k + 1]) + ")");
+        field = &o.cohesion;
+      } else if (key == "normal_stiffness") {
+        if (!(v > 0 && v <= kMaxStiffness)) throw input_error(name, line, "contact: normal_stiffness must be in (0, 1e20] N/m (got " + excerpt(a[k + 1]) + ")");
+        field = &o.normal_stiffness;
+      } else if (key == "shear_stiffness") {
+        if (!(v >= 0 && v <= kMaxStiffness)) throw input_error(name, line, "contact: shear_stiffness must be in [0, 1e20] N/m, 0 = same as normal (got " + excerpt(a[k + 1]) + ")");
+        field = &o.shear_stiffness;
+      } else {
+        throw input_error(name, line, "contact: unknown property " + excerpt(key) +
+                                          " (expected friction_angle, cohesion, normal_stiffness or shear_stiffness)");
+      }
+      if (field->has_value()) throw input_error(name, line, "contact: " + key + " given twice");
+      *field = v;
+    }
+    rc.contact_overrides.push_back(std::move(o));
+  };
+
   std::set<std::string> seen;
   std::istringstream in(text);
   std::string raw;
@@ -219,6 +260,10 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     if (!(ls >> key)) continue;
     Args args;
     for (std::string tok; ls >> tok;) args.push_back(tok);
+    if (key == "contact") {
+      contact_pair(args, line);
+      continue;
+    }
     const auto it = keys.find(key);
     if (it == keys.end()) throw input_error(name, line, "unknown key " + excerpt(key) + " (see docs/run-control.md)");
     if (!seen.insert(key).second) throw input_error(name, line, "key " + excerpt(key) + " given twice");
@@ -266,6 +311,14 @@ std::string format_run_control(const RunControl& rc) {
   if (rc.penalty > 0) o << "penalty " << fmt(rc.penalty) << "\n";
   if (rc.shear_stiffness_ratio > 0) o << "shear_stiffness_ratio " << fmt(rc.shear_stiffness_ratio) << "\n";
   if (rc.fixed_point_penalty > 0) o << "fixed_point_penalty " << fmt(rc.fixed_point_penalty) << "\n";
+  for (const ContactOverride& c : rc.contact_overrides) {
+    o << "contact " << c.material_a << " " << c.material_b;
+    if (c.friction_angle_deg) o << " friction_angle " << fmt(*c.friction_angle_deg);
+    if (c.cohesion) o << " cohesion " << fmt(*c.cohesion);
+    if (c.normal_stiffness) o << " normal_stiffness " << fmt(*c.normal_stiffness);
+    if (c.shear_stiffness) o << " shear_stiffness " << fmt(*c.shear_stiffness);
+    o << "\n";
+  }
   o << "open_close_limit " << rc.open_close_limit << "\n";
   if (rc.contact_tolerance > 0) o << "contact_tolerance " << fmt(rc.contact_tolerance) << "\n";
   o << "max_penetration_ratio " << fmt(rc.max_penetration_ratio) << "\n";

@@ -3,7 +3,9 @@
 // settings, output). docs/run-control.md lists every key with its default. Defaults live in one
 // place: the member initialisers below. Parsed and written by io/run_control.h.
 #include <map>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "geom/polyhedron.h"
 
@@ -13,6 +15,15 @@ enum class TimeStepRule { Fixed, Automatic };
 enum class SolverChoice { Cholmod, BlockJacobiCG };
 /// What the run does with a block that leaves the OBT's footprint or falls below its base.
 enum class OffTerrain { Stop, Remove, Continue };
+
+/// `contact A B key value ...` (docs/run-control.md): joint properties of the contacts between
+/// materials A and B (names of the scene's materials; the order of A and B does not matter) over
+/// the scene's. A key not given keeps the scene's value for the pair.
+struct ContactOverride {
+  std::string material_a, material_b;
+  std::optional<double> friction_angle_deg, cohesion, normal_stiffness, shear_stiffness;
+  long line = 0;  // where it was read (messages)
+};
 
 struct RunControl {
   // time stepping
@@ -31,6 +42,7 @@ struct RunControl {
   double penalty = 0;                   // N/m: normal contact stiffness; 0 = the scene's
   double shear_stiffness_ratio = 0;     // k_s / p; 0 = the scene's k_s (or k_s = p if it has none)
   double fixed_point_penalty = 0;       // N/m; 0 = 10 * penalty
+  std::vector<ContactOverride> contact_overrides;  // per pair of materials (above penalty and shear_stiffness_ratio)
   // contacts
   int open_close_limit = 6;             // open-close iterations before the step is redone
   double contact_tolerance = 0;         // m: detection distance CTL; 0 = derived from block size

@@ -16,12 +16,21 @@ struct Material {
   double poisson_ratio = 0;    // -
 };
 
-/// One set of joint properties for every contact (the paper's Tables 1-2 give one).
+/// Joint properties of contacts: the scene's default set (the paper's Tables 1-2 give one), or
+/// those of one pair of materials (ContactPair). No tensile strength: a contact carries no tension
+/// (it opens when its normal spring would pull).
 struct ContactProperties {
   double friction_angle_deg = 0;  // phi, degrees, in [0, 90)
   double cohesion = 0;            // c, Pa
   double normal_stiffness = 0;    // penalty p, N/m
   double shear_stiffness = 0;     // k_s, N/m (0 in a file means "same as normal")
+};
+
+/// The joint properties of the contacts between materials a and b (either order; a == b: between
+/// blocks of one material). BLK version 3 (`contact A B`); pairs not listed use Scene::contact.
+struct ContactPair {
+  int material_a = 0, material_b = 0;  // indices into Scene::materials
+  ContactProperties properties;
 };
 
 /// A landslide block: movable, 12 unknowns.
@@ -62,6 +71,10 @@ struct Scene {
   std::vector<Material> materials;
   ContactProperties contact;
   std::vector<Block> blocks;       // landslide blocks
+  /// Fixed blocks besides the terrain (walls, dams, piers, trunks; BLK version 3 `obstacle`):
+  /// no unknowns, never move; landslide blocks strike them (velocities are unused).
+  std::vector<Block> obstacles;
+  std::vector<ContactPair> contact_pairs;  // per pair of materials; the rest use `contact`
   std::optional<Terrain> terrain;  // the OBT, if the scene has one
   std::vector<FixedPoint> fixed_points;
   std::vector<LoadPoint> load_points;

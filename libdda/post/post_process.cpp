@@ -111,6 +111,54 @@ void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_
     out.commit();
     rep.written.push_back(p);
   }
+  if (!r.obstacles.empty()) {  // the force history of each obstacle, at every frame
+    const std::string p = dir + "/obstacles.csv";
+    AtomicOutput out(p);
+    std::ostream& s = out.stream();
+    s << "time_s,frame,obstacle,fx_N,fy_N,fz_N,force_N,impulse_x_N_s,impulse_y_N_s,impulse_z_N_s,peak_force_N\n";
+    for (const ResultsFrame& f : r.frames)
+      for (size_t k = 0; k < f.obstacles.size(); ++k) {
+        const ResultsObstacleLoad& l = f.obstacles[k];
+        s << num(f.time) << ',' << f.frame << ',' << r.obstacles[k].name << ',' << num(l.force.x()) << ','
+          << num(l.force.y()) << ',' << num(l.force.z()) << ',' << num(l.force.norm()) << ',' << num(l.impulse.x())
+          << ',' << num(l.impulse.y()) << ',' << num(l.impulse.z()) << ',' << num(l.peak_force) << '\n';
+      }
+    out.commit();
+    rep.written.push_back(p);
+  }
+}
+
+/// summary.json's "obstacles": per obstacle its peak force, impulse and the blocks that struck it,
+/// over every step (the results' `obstacles` line) or, without it, over the written frames.
+json obstacles_summary(const Results& r) {
+  json out = json::array();
+  for (size_t k = 0; k < r.obstacles.size(); ++k) {
+    ResultsObstacleLoad l;
+    std::string over = "every step";
+    if (r.has_obstacle_loads) {
+      l = r.obstacle_loads[k];
+    } else {
+      over = "the written frames (" + std::to_string(r.frames.size()) + ")";
+      for (const ResultsFrame& f : r.frames) {
+        if (k >= f.obstacles.size()) continue;
+        if (f.obstacles[k].force.norm() >= l.peak_force) {
+          l.peak_force = f.obstacles[k].force.norm();
+          l.peak_time = f.time;
+        }
+        l.impulse = f.obstacles[k].impulse;
+      }
+    }
+    json struck = json::array();
+    for (int b : l.struck_by) struck.push_back(r.blocks[static_cast<size_t>(b)].name);
+    out.push_back({{"name", r.obstacles[k].name},
+                   {"peak_force_N", l.peak_force},
+                   {"peak_time_s", l.peak_time},
+                   {"impulse_N_s", jvec(l.impulse)},
+                   {"impulse_magnitude_N_s", l.impulse.norm()},
+                   {"struck_by", r.has_obstacle_loads ? struck : json(nullptr)},
+                   {"over", over}});
+  }
+  return out;
 }
 
 /// Deepest geometric overlap over the frames that carry vertices (sim/overlap.h), against the
@@ -301,6 +349,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
   }
   s["overall"] = ov;
   s["blocks"] = blocks;
+  if (!r.obstacles.empty()) s["obstacles"] = obstacles_summary(r);
   return s;
 }
 

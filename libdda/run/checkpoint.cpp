@@ -17,7 +17,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 2;  // 2: the per-step peaks and stop_at_rest
+constexpr std::uint32_t kVersion = 3;  // 2: the per-step peaks and stop_at_rest; 3: obstacle loads
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -329,6 +329,16 @@ void walk(IO& io, C& c) {
   io.flag(s.solver.valid);
   io.count(s.solver.blocks, 144 * 8, "preconditioner blocks");
   for (auto& m : s.solver.blocks) io.mat(m);
+  io.element("obstacle loads");
+  io.count(s.obstacle_loads, 8 * 8 + 8, "obstacle loads");
+  for (auto& o : s.obstacle_loads) {
+    io.mat(o.force);
+    io.mat(o.impulse);
+    io.f64(o.peak_force);
+    io.f64(o.peak_time);
+    io.count(o.struck_by, 4, "blocks that struck an obstacle");
+    for (auto& b : o.struck_by) io.i32(b);
+  }
   walk_peaks(io, c.peaks);
   io.element("");
 }
@@ -443,10 +453,13 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
     const ContactGeometry& g = s.contacts[i].geom;
     const std::string el = "contact " + std::to_string(i) + ": ";
     if (g.block_i < 0 || g.block_i >= static_cast<int>(nb) || g.block_j < kTerrain ||
-        g.block_j >= static_cast<int>(nb) || g.block_j == g.block_i || (g.block_j == kTerrain && !scene.terrain))
+        g.block_j >= static_cast<int>(nb + scene.obstacles.size()) || g.block_j == g.block_i ||
+        (g.block_j == kTerrain && !scene.terrain))
       fail(el + "blocks " + std::to_string(g.block_i) + " and " + std::to_string(g.block_j) + " are not a pair of the scene");
     auto check_feature = [&](const Feature& f, int block) {
-      const Polyhedron& p = block == kTerrain ? terrain : scene.blocks[static_cast<size_t>(block)].shape;
+      const Polyhedron& p = block == kTerrain                 ? terrain
+                            : static_cast<size_t>(block) >= nb ? scene.obstacles[static_cast<size_t>(block) - nb].shape
+                                                               : scene.blocks[static_cast<size_t>(block)].shape;
       const int limit = static_cast<int>(f.is_face ? p.faces.size() : p.vertices.size());
       const bool a_ok = f.a >= 0 && f.a < limit;
       const bool b_ok = f.is_face ? f.b == -1 : (f.b == -1 || (f.b >= 0 && f.b < limit));
@@ -463,6 +476,12 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
       if (s.detection_pose[b].size() != scene.blocks[b].shape.vertices.size())
         fail("detection pose: block " + std::to_string(b) + " has another vertex count than in the scene");
   }
+  if (s.obstacle_loads.size() != scene.obstacles.size())
+    fail("obstacle loads: " + std::to_string(s.obstacle_loads.size()) + " obstacles, the scene has " +
+         std::to_string(scene.obstacles.size()));
+  for (const ObstacleLoad& o : s.obstacle_loads)
+    for (int b : o.struck_by)
+      if (b < 0 || b >= static_cast<int>(nb)) fail("obstacle loads: block " + std::to_string(b) + " is not one of the scene");
   if (!s.solver.blocks.empty() && s.solver.blocks.size() != nb)
     fail("solver: preconditioner blocks for " + std::to_string(s.solver.blocks.size()) + " blocks");
 }

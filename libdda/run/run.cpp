@@ -159,6 +159,11 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
   auto wall = [&] { return wall_before + seconds_since(t0); };
   auto finish = [&](const std::string& end_status) {
     if (peaks.active) results.extra_line(peaks_line(peaks));
+    if (!scene.obstacles.empty()) {
+      std::vector<std::string> names;
+      for (const Block& o : scene.obstacles) names.push_back(o.name);
+      results.obstacles(names, results_obstacle_loads(sim));
+    }
     results.finish(results_end(sim, end_status, wall()));
   };
   auto write_checkpoint_now = [&] {

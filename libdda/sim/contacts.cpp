@@ -31,10 +31,21 @@ std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc) {
 Polyhedron build_terrain_shape(const Terrain& t) { return build_obt_polyhedron(t.grid, t.z, t.base_z); }
 
 ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio) {
-  auto det = std::make_shared<const ContactDetector>(scene);
+  // Obstacles are blocks to the detector, after the landslide blocks (sim/simulation.h).
+  std::shared_ptr<const ContactDetector> det;
+  if (scene.obstacles.empty()) {
+    det = std::make_shared<const ContactDetector>(scene);
+  } else {
+    Scene all = scene;
+    all.blocks.insert(all.blocks.end(), scene.obstacles.begin(), scene.obstacles.end());
+    all.obstacles.clear();
+    det = std::make_shared<const ContactDetector>(all);
+  }
   auto cache = std::make_shared<DetectionCache>();  // the finder's Verlet list and scratch
   ContactHooks h;
   h.default_block_ctl = default_block_tolerances(*det, scene, max_displacement_ratio);
+  for (size_t k = 0; k < scene.obstacles.size(); ++k)  // the obstacles' own (they do not move)
+    h.default_block_ctl.push_back(det->default_block_ctl(static_cast<int>(scene.blocks.size() + k)));
   h.finder = [det, cache](const std::vector<Polyhedron>& shapes, const std::vector<double>& block_ctl) {
     DetectionSettings ds;
     ds.ctl = *std::max_element(block_ctl.begin(), block_ctl.end());

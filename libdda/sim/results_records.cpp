@@ -52,6 +52,7 @@ ResultsHeader results_header(const Simulation& sim, const std::string& scene_fil
   s.block_displacement_limit = sim.displacement_limit();
   h.run_control = format_run_control(sim.run_control());
   for (const MeasuredPoint& m : sc.measured_points) h.measured_points.push_back({m.block, m.position});
+  for (const Block& o : sc.obstacles) h.obstacles.push_back({o.name, o.material, o.shape.vertices, o.shape.faces});
   return h;
 }
 
@@ -104,7 +105,16 @@ ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_v
   f.energy.integration = e.integration;
   f.energy.total = e.total();
   for (const TrackedPoint& m : sim.measured_points()) f.measured_points.push_back(m.current);
+  f.obstacles = results_obstacle_loads(sim);
+  for (ResultsObstacleLoad& o : f.obstacles) o.struck_by.clear();  // in the `obstacles` line
   return f;
+}
+
+std::vector<ResultsObstacleLoad> results_obstacle_loads(const Simulation& sim) {
+  std::vector<ResultsObstacleLoad> out;
+  for (const ObstacleLoad& o : sim.obstacle_loads())
+    out.push_back({o.force, o.impulse, o.peak_force, o.peak_time, o.struck_by});
+  return out;
 }
 
 ResultsEnd results_end(const Simulation& sim, const std::string& status, double wall_seconds) {

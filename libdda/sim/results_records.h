@@ -13,6 +13,8 @@ ResultsHeader results_header(const Simulation& sim, const std::string& scene_fil
 ResultsStep results_step(const StepReport& r);
 /// The state now; block vertices only if `with_vertices`.
 ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_vertices);
+/// Per obstacle (Scene::obstacles), its load now and over every step so far (`obstacles` line).
+std::vector<ResultsObstacleLoad> results_obstacle_loads(const Simulation& sim);
 ResultsEnd results_end(const Simulation& sim, const std::string& status, double wall_seconds);
 
 }  // namespace dda

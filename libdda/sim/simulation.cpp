@@ -40,21 +40,74 @@ double characteristic_block_size(const Scene& scene) {
 
 namespace {
 
-StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
-  StepParams p;
-  p.gravity = rc.gravity;
-  p.penalty = rc.penalty > 0 ? rc.penalty : scene.contact.normal_stiffness;
+// One set of joint properties under the run control's penalty and shear_stiffness_ratio.
+PairLaw resolve_law(const ContactProperties& c, const RunControl& rc) {
+  PairLaw p;
+  p.penalty = rc.penalty > 0 ? rc.penalty : c.normal_stiffness;
   if (rc.shear_stiffness_ratio > 0)
     p.shear_stiffness = rc.shear_stiffness_ratio * p.penalty;
-  else if (scene.contact.shear_stiffness > 0 && !(rc.penalty > 0))
-    p.shear_stiffness = scene.contact.shear_stiffness;
-  else if (scene.contact.shear_stiffness > 0)  // keep the scene's ratio under a penalty override
-    p.shear_stiffness = scene.contact.shear_stiffness / scene.contact.normal_stiffness * p.penalty;
+  else if (c.shear_stiffness > 0 && !(rc.penalty > 0))
+    p.shear_stiffness = c.shear_stiffness;
+  else if (c.shear_stiffness > 0)  // keep the scene's ratio under a penalty override
+    p.shear_stiffness = c.shear_stiffness / c.normal_stiffness * p.penalty;
   else
     p.shear_stiffness = p.penalty;
   const double kPi = 3.14159265358979323846;
-  p.tan_phi = std::tan(scene.contact.friction_angle_deg * kPi / 180.0);
-  p.cohesion = scene.contact.cohesion;
+  p.tan_phi = std::tan(c.friction_angle_deg * kPi / 180.0);
+  p.cohesion = c.cohesion;
+  return p;
+}
+
+// The table of contact properties per pair of materials (StepParams::laws), left empty when the
+// scene has one set and the run control overrides no pair: then every contact uses the one set.
+void resolve_pair_laws(const Scene& scene, const RunControl& rc, StepParams& p) {
+  if (scene.contact_pairs.empty() && rc.contact_overrides.empty()) return;
+  const int nm = static_cast<int>(scene.materials.size());
+  auto material = [&](const std::string& name) {
+    for (int m = 0; m < nm; ++m)
+      if (scene.materials[static_cast<size_t>(m)].name == name) return m;
+    return -1;
+  };
+  p.materials = nm;
+  p.pair_law.assign(static_cast<size_t>(nm * nm), 0);
+  for (int a = 0; a < nm; ++a)
+    for (int b = a; b < nm; ++b) {
+      ContactProperties c = scene.contact;
+      for (const ContactPair& cp : scene.contact_pairs)
+        if ((cp.material_a == a && cp.material_b == b) || (cp.material_a == b && cp.material_b == a)) c = cp.properties;
+      PairLaw law = resolve_law(c, rc);
+      for (const ContactOverride& o : rc.contact_overrides) {
+        const int oa = material(o.material_a), ob = material(o.material_b);
+        if (!((oa == a && ob == b) || (oa == b && ob == a))) continue;
+        // The run control's values for the pair are final (above penalty / shear_stiffness_ratio);
+        // a new normal stiffness keeps the pair's k_s / p unless k_s is given too.
+        const double kPi = 3.14159265358979323846;
+        if (o.friction_angle_deg) law.tan_phi = std::tan(*o.friction_angle_deg * kPi / 180.0);
+        if (o.cohesion) law.cohesion = *o.cohesion;
+        if (o.normal_stiffness) {
+          law.shear_stiffness *= *o.normal_stiffness / law.penalty;
+          law.penalty = *o.normal_stiffness;
+        }
+        if (o.shear_stiffness) law.shear_stiffness = *o.shear_stiffness > 0 ? *o.shear_stiffness : law.penalty;
+      }
+      p.pair_law[static_cast<size_t>(a * nm + b)] = p.pair_law[static_cast<size_t>(b * nm + a)] =
+          static_cast<int>(p.laws.size());
+      p.laws.push_back(law);
+    }
+  for (const Block& b : scene.blocks) p.body_material.push_back(b.material);
+  for (const Block& b : scene.obstacles) p.body_material.push_back(b.material);
+  p.terrain_material = scene.terrain ? scene.terrain->material : 0;
+}
+
+StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
+  StepParams p;
+  p.gravity = rc.gravity;
+  const PairLaw one = resolve_law(scene.contact, rc);
+  p.penalty = one.penalty;
+  p.shear_stiffness = one.shear_stiffness;
+  p.tan_phi = one.tan_phi;
+  p.cohesion = one.cohesion;
+  resolve_pair_laws(scene, rc, p);
   p.fixed_point_penalty = rc.fixed_point_penalty > 0 ? rc.fixed_point_penalty : 10 * p.penalty;
   p.dynamic_ratio = rc.dynamic_ratio;
   p.open_close_limit = rc.open_close_limit;
@@ -121,13 +174,19 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   if (rc.contact_tolerance > 0)
     block_ctl_.assign(scene_.blocks.size(), rc.contact_tolerance);
   else if (h.finder)
-    block_ctl_ = h.default_block_ctl;
+    block_ctl_.assign(h.default_block_ctl.begin(), h.default_block_ctl.begin() + static_cast<long>(scene_.blocks.size()));
   else
     block_ctl_ = default_block_tolerances(scene_, rc.max_displacement_ratio);
   for (const Block& b : scene_.blocks) block_limit_.push_back(rc.max_displacement_ratio * block_box_size(b.shape));
   ctl_ = block_ctl_.empty() ? 0 : *std::max_element(block_ctl_.begin(), block_ctl_.end());
   const double ctl_min = block_ctl_.empty() ? 0 : *std::min_element(block_ctl_.begin(), block_ctl_.end());
   params_ = resolve_params(scene_, rc_, ctl_min);
+  finder_ctl_ = block_ctl_;
+  for (size_t k = 0; k < scene_.obstacles.size(); ++k)  // the detector's own for it, at most the largest block's
+    finder_ctl_.push_back(h.finder && rc.contact_tolerance <= 0
+                              ? std::min(h.default_block_ctl[scene_.blocks.size() + k], ctl_)
+                              : ctl_);
+  obstacle_loads_.resize(scene_.obstacles.size());
   if (!finder) full_searches_ = std::move(h.full_searches);
   finder_ = finder ? std::move(finder) : std::move(h.finder);
   matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
@@ -163,7 +222,7 @@ void Simulation::settle() {
   for (const ContactRecord& c : records_) {
     if (c.history.state == ContactState::Open) continue;
     supported[static_cast<size_t>(c.geom.block_i)] = 1;
-    if (c.geom.block_j >= 0) supported[static_cast<size_t>(c.geom.block_j)] = 1;
+    if (movable_partner(c.geom, blocks_.size())) supported[static_cast<size_t>(c.geom.block_j)] = 1;
   }
   settle_.blocks = static_cast<int>(std::count(supported.begin(), supported.end(), 1));
   if (settle_.blocks == 0) return;
@@ -223,7 +282,7 @@ void Simulation::settle() {
   for (const ContactRecord& c : records_) {
     if (c.history.state != ContactState::Locked) continue;
     holds[static_cast<size_t>(c.geom.block_i)] = 1;
-    if (c.geom.block_j >= 0) holds[static_cast<size_t>(c.geom.block_j)] = 1;
+    if (movable_partner(c.geom, blocks_.size())) holds[static_cast<size_t>(c.geom.block_j)] = 1;
   }
   for (size_t b = 0; b < blocks_.size(); ++b) settle_.sliding += supported[b] && !holds[b];
   params_.impact_stiffness = impact;
@@ -251,6 +310,7 @@ SimulationState Simulation::state() const {
   s.checks = checks_;
   s.warnings = warnings_;
   s.stop_reason = stop_reason_;
+  s.obstacle_loads = obstacle_loads_;
   s.detection_pose = detection_pose_;
   s.solver = solver_->memory();
   return s;
@@ -277,6 +337,7 @@ void Simulation::restore(const SimulationState& s) {
   checks_ = s.checks;
   warnings_ = s.warnings;
   stop_reason_ = s.stop_reason;
+  if (s.obstacle_loads.size() == scene_.obstacles.size()) obstacle_loads_ = s.obstacle_loads;
   solver_->restore(s.solver);
   // The default detector replays the feature pairs of its last full search while no vertex has
   // moved far from where it was then: search once at that pose, so that the next detection
@@ -287,7 +348,8 @@ void Simulation::restore(const SimulationState& s) {
       shapes_.push_back(blocks_[b].shape);
       shapes_.back().vertices = s.detection_pose[b];
     }
-    finder_(shapes_, block_ctl_);
+    for (const Block& o : scene_.obstacles) shapes_.push_back(o.shape);
+    finder_(shapes_, finder_ctl_);
     detection_pose_ = s.detection_pose;
   }
 }
@@ -307,18 +369,21 @@ bool Simulation::finished() const {
 
 std::vector<ContactGeometry> Simulation::detect_now() {
   // The finder takes shapes; keep one copy whose face lists never change and refresh the vertices.
-  if (shapes_.size() != blocks_.size()) {
+  // Obstacles follow the landslide blocks (fixed shapes).
+  if (shapes_.size() != blocks_.size() + scene_.obstacles.size()) {
     shapes_.clear();
     for (const BlockState& b : blocks_) shapes_.push_back(b.shape);
+    for (const Block& o : scene_.obstacles) shapes_.push_back(o.shape);
   } else {
     for (size_t b = 0; b < blocks_.size(); ++b) shapes_[b].vertices = blocks_[b].shape.vertices;
   }
   const long searches = full_searches_ ? full_searches_() : 0;
-  std::vector<ContactGeometry> found = finder_(shapes_, block_ctl_);
+  std::vector<ContactGeometry> found = finder_(shapes_, finder_ctl_);
   if (full_searches_ && full_searches_() != searches) {  // a full search: note its pose
-    detection_pose_.resize(shapes_.size());
-    for (size_t b = 0; b < shapes_.size(); ++b) detection_pose_[b] = shapes_[b].vertices;
+    detection_pose_.resize(blocks_.size());
+    for (size_t b = 0; b < blocks_.size(); ++b) detection_pose_[b] = shapes_[b].vertices;
   }
+  drop_obstacle_pairs(found);
   return found;
 }
 
@@ -368,9 +433,37 @@ void Simulation::drop_removed(std::vector<ContactGeometry>& g) const {
   if (std::none_of(blocks_.begin(), blocks_.end(), [](const BlockState& b) { return b.removed; })) return;
   auto removed = [&](const ContactGeometry& c) {
     return blocks_[static_cast<size_t>(c.block_i)].removed ||
-           (c.block_j >= 0 && blocks_[static_cast<size_t>(c.block_j)].removed);
+           (movable_partner(c, blocks_.size()) && blocks_[static_cast<size_t>(c.block_j)].removed);
   };
   g.erase(std::remove_if(g.begin(), g.end(), removed), g.end());
+}
+
+void Simulation::drop_obstacle_pairs(std::vector<ContactGeometry>& g) const {
+  if (scene_.obstacles.empty()) return;
+  const int n = static_cast<int>(blocks_.size());  // an obstacle is never block_i of a block's contact
+  g.erase(std::remove_if(g.begin(), g.end(), [n](const ContactGeometry& c) { return c.block_i >= n; }), g.end());
+}
+
+void Simulation::accumulate_obstacle_loads(double dt) {
+  if (obstacle_loads_.empty()) return;
+  const size_t n = blocks_.size();
+  for (ObstacleLoad& o : obstacle_loads_) o.force.setZero();
+  for (const ContactRecord& c : records_) {
+    if (c.geom.block_j < static_cast<int>(n) || c.history.state == ContactState::Open) continue;
+    ObstacleLoad& o = obstacle_loads_[static_cast<size_t>(c.geom.block_j) - n];
+    // The force on the block is N n - k_s s (n from the obstacle towards the block; s the shear
+    // spring's elastic elongation, which sits on the cone while sliding): the obstacle takes minus it.
+    o.force += law_of(c, params_).shear_stiffness * c.history.shear - c.history.normal_force * c.geom.normal;
+    auto at = std::lower_bound(o.struck_by.begin(), o.struck_by.end(), c.geom.block_i);
+    if (at == o.struck_by.end() || *at != c.geom.block_i) o.struck_by.insert(at, c.geom.block_i);
+  }
+  for (ObstacleLoad& o : obstacle_loads_) {
+    o.impulse += dt * o.force;  // the step's momentum balance takes the end-of-step forces (3.6)
+    if (o.force.norm() > o.peak_force) {
+      o.peak_force = o.force.norm();
+      o.peak_time = time_ + dt;
+    }
+  }
 }
 
 StepReport Simulation::step() {
@@ -415,6 +508,7 @@ StepReport Simulation::step() {
   // stresses and velocities.
   spring_energy_ = 0;
   friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
+  accumulate_obstacle_loads(dt);
   for (size_t i = 0; i < blocks_.size(); ++i)
     integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
   if (params_.strain_damping > 0) {  // work of the strain-rate damping: D_s . C v1_s

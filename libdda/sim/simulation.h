@@ -86,6 +86,8 @@ class Simulation {
   const std::vector<BlockState>& blocks() const { return blocks_; }
   const std::vector<ContactRecord>& contacts() const { return records_; }
   const std::vector<TrackedPoint>& measured_points() const { return measured_; }
+  /// Per obstacle (Scene::obstacles): force, impulse, peak and the blocks that struck it so far.
+  const std::vector<ObstacleLoad>& obstacle_loads() const { return obstacle_loads_; }
   Energies energies() const;
   const StageTimes& stage_times() const { return times_; }
   const SettleReport& settle_report() const { return settle_; }
@@ -103,11 +105,17 @@ class Simulation {
   /// polyhedra; the copy is kept to reuse its storage).
   std::vector<ContactGeometry> detect_now();
   void drop_removed(std::vector<ContactGeometry>& geometry) const;
+  /// Obstacles (fixed blocks) go to the finder after the landslide blocks, with no unknowns: their
+  /// contacts with the terrain and each other are dropped, and each step's forces on them summed.
+  void drop_obstacle_pairs(std::vector<ContactGeometry>& geometry) const;
+  void accumulate_obstacle_loads(double dt);
   Scene scene_;
   RunControl rc_;
   StepParams params_;
   double ctl_ = 0, block_size_ = 0;
   std::vector<double> block_ctl_, block_limit_;
+  std::vector<double> finder_ctl_;  // block_ctl_, then each obstacle's tolerance
+  std::vector<ObstacleLoad> obstacle_loads_;
   ContactFinder finder_;
   RecordMatcher matcher_;
   std::unique_ptr<Solver> solver_;

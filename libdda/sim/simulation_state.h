@@ -30,6 +30,16 @@ struct SettleReport {
   bool converged = true;  // every supported block reached its equilibrium or was found sliding
 };
 
+/// What one obstacle (Scene::obstacles, a fixed block) has taken from the landslide blocks so far
+/// (Simulation::step): the force on it from its closed contacts at the end of each accepted step.
+struct ObstacleLoad {
+  Vec3 force = Vec3::Zero();    // total contact force on the obstacle at the end of the last step (N)
+  Vec3 impulse = Vec3::Zero();  // sum over the steps of force x dt (N s): the momentum it took
+  double peak_force = 0;        // largest |force| over every step (N)
+  double peak_time = 0;         // when (s)
+  std::vector<int> struck_by;   // landslide blocks that had a closed contact with it, ascending
+};
+
 struct SimulationState {
   std::vector<BlockState> blocks;       // shapes (faces as in the scene), velocities, stresses, rotations
   std::vector<ContactRecord> contacts;  // the persistent records: geometry and history
@@ -45,6 +55,7 @@ struct SimulationState {
   RunCheckState checks;
   std::vector<RunWarning> warnings;
   std::string stop_reason;
+  std::vector<ObstacleLoad> obstacle_loads;  // per obstacle (Scene::obstacles)
   /// Block vertices at the last full contact search (the default detector's Verlet list was
   /// recorded there; a resumed run records it again from them). Empty: none, or a custom finder.
   std::vector<std::vector<Vec3>> detection_pose;

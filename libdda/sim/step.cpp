@@ -16,7 +16,7 @@ struct ContactMatrices {
 ContactMatrices contact_matrices(const ContactRecord& c, const std::vector<BlockState>& blocks) {
   ContactMatrices m;
   m.Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(c.geom.block_i)].mass.centroid);
-  if (c.geom.block_j >= 0)
+  if (movable_partner(c.geom, blocks.size()))
     m.Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(c.geom.block_j)].mass.centroid);
   else
     m.Tj.setZero();
@@ -78,24 +78,29 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
 
 }  // namespace
 
-FrictionLaw friction_law(const StepParams& p) {
+FrictionLaw friction_law(const StepParams& p, const PairLaw& pair) {
   FrictionLaw law;
-  law.shear_stiffness = p.shear_stiffness;
-  law.tan_phi = p.tan_phi;
-  law.cohesion = p.cohesion;
+  law.shear_stiffness = pair.shear_stiffness;
+  law.tan_phi = pair.tan_phi;
+  law.cohesion = pair.cohesion;
   law.tolerance = p.friction_tolerance;
   law.stick = p.stick;
   // Cones near zero (no friction, no load) are compared with the force of a shear spring
   // stretched by the open/close band: far below anything that moves a block.
-  law.force_floor = p.friction_tolerance * p.shear_stiffness * std::max(smallest_band(p), 1e-12);
+  law.force_floor = p.friction_tolerance * pair.shear_stiffness * std::max(smallest_band(p), 1e-12);
   return law;
+}
+
+FrictionLaw friction_law(const StepParams& p) {
+  return friction_law(p, PairLaw{p.penalty, p.shear_stiffness, p.tan_phi, p.cohesion});
 }
 
 std::vector<ContactTrial> start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p) {
   const FrictionLaw law = friction_law(p);
   std::vector<ContactTrial> trials;
   trials.reserve(contacts.size());
-  for (const ContactRecord& c : contacts) trials.push_back(start_trial(c.history, law));
+  for (const ContactRecord& c : contacts)
+    trials.push_back(start_trial(c.history, p.pair_law.empty() ? law : friction_law(p, law_of(c, p))));
   return trials;
 }
 
@@ -103,7 +108,7 @@ namespace {
 
 // The folded 3x3 stiffness C and load f of one closed contact's springs: the force on i is
 // -(C (T_i D_i - T_j D_j) + f) (formulation 4.2, 4.4; sliding: sim/contact_law.h).
-void contact_springs(const ContactRecord& c, const ContactTrial& t, const StepParams& p, Mat3& C, Vec3& f) {
+void contact_springs(const ContactRecord& c, const ContactTrial& t, const PairLaw& p, Mat3& C, Vec3& f) {
   const Vec3& n = c.geom.normal;
   const Mat3 nn = n * n.transpose();
   const double kn = normal_stiffness(t, p);
@@ -134,12 +139,12 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
     const int i = c.geom.block_i, j = c.geom.block_j;
     Mat3 C;
     Vec3 f;
-    contact_springs(c, t, p, C, f);  // F_i -= T_i^T f, F_j += T_j^T f
+    contact_springs(c, t, law_of(c, p), C, f);  // F_i -= T_i^T f, F_j += T_j^T f
     const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
     const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
     sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
     sys.rhs[static_cast<size_t>(i)].noalias() -= Ti.transpose() * f;
-    if (j < 0) continue;  // the fixed terrain: D_j = 0 eliminated (4.6)
+    if (!movable_partner(c.geom, blocks.size())) continue;  // the fixed terrain or an obstacle: D_j = 0 eliminated (4.6)
     const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
     sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
     sys.rhs[static_cast<size_t>(j)].noalias() += Tj.transpose() * f;
@@ -158,16 +163,17 @@ void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
     const ContactRecord& c = contacts[k];
     const ContactMatrices m = contact_matrices(c, blocks);
     const Vec3& nrm = c.geom.normal;
+    const PairLaw law = law_of(c, p);
     PairTerms t;
-    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, normal_stiffness(tr, p), c.geom.d0);
+    add_normal_spring(t, nrm.transpose() * m.Ti, nrm.transpose() * m.Tj, normal_stiffness(tr, law), c.geom.d0);
     if (tr.state == ContactState::Locked) {
-      add_shear_spring(t, m.Ti, m.Tj, nrm, p.shear_stiffness, c.history.shear);
+      add_shear_spring(t, m.Ti, m.Tj, nrm, law.shear_stiffness, c.history.shear);
     } else {
       add_friction(t, m.Ti, m.Tj, tr.slide_dir, tr.friction_force);
       const Mat3 side = tangent_projector(nrm) - tr.slide_dir * tr.slide_dir.transpose();
       add_projected_spring(t, m.Ti, m.Tj, side, tr.sideways_stiffness, c.history.shear);
     }
-    sys.add_pair(c.geom.block_i, c.geom.block_j, t);
+    sys.add_pair(c.geom.block_i, movable_partner(c.geom, blocks.size()) ? c.geom.block_j : kTerrain, t);
   }
 }
 
@@ -175,7 +181,7 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
   const ContactMatrices m = contact_matrices(c, blocks);
   ContactEval ev;
   ev.relative = m.Ti * block_D(D, c.geom.block_i);
-  if (c.geom.block_j >= 0) ev.relative -= m.Tj * block_D(D, c.geom.block_j);
+  if (movable_partner(c.geom, blocks.size())) ev.relative -= m.Tj * block_D(D, c.geom.block_j);
   const Vec3& n = c.geom.normal;
   ev.d = c.geom.d0 + n.dot(ev.relative);  // d = d0 + e D_i - g D_j (4.1)
   const Mat3 Pt = tangent_projector(n);
@@ -194,7 +200,7 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
   // momentum is in its rigid motion, while strain rates oscillate about the centroid.
   Vec3 v = m.Ti.leftCols<6>() * bi.velocity.head<6>();  // i's contact point relative to j's
   double mass = bi.density * bi.mass.volume;
-  if (c.geom.block_j >= 0) {
+  if (movable_partner(c.geom, blocks.size())) {
     const BlockState& bj = blocks[static_cast<size_t>(c.geom.block_j)];
     v -= m.Tj.leftCols<6>() * bj.velocity.head<6>();
     const double mj = bj.density * bj.mass.volume;
@@ -203,7 +209,8 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
   const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
   const double depth = impact_depth(c, p);
   const double k = mass * (approach / depth) * (approach / depth);
-  return k > p.penalty ? std::min(k, p.max_stiffness_ratio * p.penalty) : 0.0;
+  const double penalty = law_of(c, p).penalty;
+  return k > penalty ? std::min(k, p.max_stiffness_ratio * penalty) : 0.0;
 }
 
 }  // namespace
@@ -223,15 +230,17 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
                                   const std::vector<double>& reach, const StepParams& p) {
   StateUpdate out;
   for (double r : reach) out.max_displacement = std::max(out.max_displacement, r);
-  const FrictionLaw law = friction_law(p);
+  const FrictionLaw run_law = friction_law(p);
   for (size_t k = 0; k < contacts.size(); ++k) {
     const ContactRecord& c = contacts[k];
     ContactTrial& t = trials[k];
+    const PairLaw pair = law_of(c, p);
+    const FrictionLaw law = p.pair_law.empty() ? run_law : friction_law(p, pair);
     if (t.state == ContactState::Open) {
       // No point of a block moves further than its farthest vertex (the step map is affine), so
       // an open contact with d0 > reach_i + reach_j cannot close in this solve.
       const double r = reach[static_cast<size_t>(c.geom.block_i)] +
-                       (c.geom.block_j >= 0 ? reach[static_cast<size_t>(c.geom.block_j)] : 0.0);
+                       (movable_partner(c.geom, blocks.size()) ? reach[static_cast<size_t>(c.geom.block_j)] : 0.0);
       if (c.geom.d0 - r > 2 * contact_band(c, p)) continue;
     }
     const ContactEval ev = evaluate_contact(c, blocks, D);
@@ -250,7 +259,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
           t.stiffness = impact_stiffness(c, blocks, p);
         else
           t.stiffness = c.history.stiffness;
-        t.normal_force = -normal_stiffness(t, p) * ev.d;
+        t.normal_force = -normal_stiffness(t, pair) * ev.d;
         ++out.changes;
         deepest(ev.d);
       }
@@ -263,7 +272,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
       ++out.changes;
       continue;
     }
-    const LawOutcome law_out = return_map(t, -normal_stiffness(t, p) * ev.d, ev.shear, c.geom.area, law);
+    const LawOutcome law_out = return_map(t, -normal_stiffness(t, pair) * ev.d, ev.shear, c.geom.area, law);
     if (!law_out.consistent) ++out.changes;
     t = law_out.next;
     deepest(ev.d);
@@ -288,19 +297,21 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
 double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
                               const StepParams& p, double* spring_energy, double* integration_loss) {
-  const FrictionLaw law = friction_law(p);
+  const FrictionLaw run_law = friction_law(p);
   double friction_work = 0, springs = 0, loss = 0;
   for (size_t k = 0; k < contacts.size(); ++k) {
     ContactRecord& c = contacts[k];
     const ContactTrial& t = trials[k];
     ContactHistory& h = c.history;
+    const PairLaw pair = law_of(c, p);
+    const FrictionLaw law = p.pair_law.empty() ? run_law : friction_law(p, pair);
     if (t.state == ContactState::Open) {  // no spring: nothing to evaluate
       // A spring closed at the start that is left out of the step's solve (it opened) releases
       // its stored energy without doing work: the all-or-nothing contact of the open-close loop.
       if (h.state != ContactState::Open) {
         const double pen = std::max(-c.geom.d0, 0.0);
-        loss += 0.5 * (h.stiffness > 0 ? h.stiffness : p.penalty) * pen * pen +
-                0.5 * p.shear_stiffness * h.shear.squaredNorm();
+        loss += 0.5 * (h.stiffness > 0 ? h.stiffness : pair.penalty) * pen * pen +
+                0.5 * pair.shear_stiffness * h.shear.squaredNorm();
       }
       const bool slid = h.has_slid;
       const double found = h.found_depth;  // the geometry's overlap is still there
@@ -310,7 +321,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
       continue;
     }
     const ContactEval ev = evaluate_contact(c, blocks, D);
-    const double kn = normal_stiffness(t, p);
+    const double kn = normal_stiffness(t, pair);
     // A spring that was open at the start stored nothing across its gap d0 > 0.
     const double dn = ev.d - c.geom.d0, gap = h.state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
     loss += 0.5 * kn * (dn * dn - gap * gap);
@@ -321,8 +332,8 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
     // (mu N times the plastic slip s_trial - s_new) + the time integration's 1/2 k_s |s_new - s0|^2.
     const Vec3 plastic = ev.shear - o.elastic_shear;
     friction_work += o.shear_force.norm() * plastic.norm();
-    loss += 0.5 * p.shear_stiffness * (o.elastic_shear - s0).squaredNorm();
-    springs += 0.5 * kn * ev.d * ev.d + 0.5 * p.shear_stiffness * o.elastic_shear.squaredNorm();
+    loss += 0.5 * pair.shear_stiffness * (o.elastic_shear - s0).squaredNorm();
+    springs += 0.5 * kn * ev.d * ev.d + 0.5 * pair.shear_stiffness * o.elastic_shear.squaredNorm();
     h.state = o.next.state;
     h.has_slid = o.next.cohesion_lost;
     h.shear = o.elastic_shear;

@@ -12,6 +12,15 @@
 
 namespace dda {
 
+/// The joint properties of contacts between one pair of materials, resolved for the run
+/// (BLK `contact A B`, run control `contact A B ...`; sim/simulation.cpp resolve_params).
+struct PairLaw {
+  double penalty = 1e9;          // p, N/m
+  double shear_stiffness = 1e9;  // k_s, N/m
+  double tan_phi = 0;
+  double cohesion = 0;           // Pa
+};
+
 /// The physical settings one step uses, resolved from the scene and the run control.
 struct StepParams {
   Vec3 gravity = Vec3(0, 0, -9.81);
@@ -36,7 +45,30 @@ struct StepParams {
   bool stick = false;  // every closed contact sticks, whatever its shear (FrictionLaw::stick)
   /// Force consistency of the open-close loop (FrictionLaw::tolerance): relative to the cone.
   double friction_tolerance = 1e-3;
+  /// Contact properties per pair of materials. Empty `pair_law`: every contact uses penalty,
+  /// shear_stiffness, tan_phi and cohesion above (one set). Else the contact of bodies of
+  /// materials a and b uses laws[pair_law[a * materials + b]] (symmetric); body_material holds the
+  /// landslide blocks' materials, then the obstacles' (Scene::obstacles).
+  std::vector<PairLaw> laws;
+  std::vector<int> pair_law;
+  int materials = 0;
+  std::vector<int> body_material;
+  int terrain_material = 0;
 };
+
+/// The joint properties of a contact: its pair of materials' (StepParams::laws) or the run's one set.
+inline PairLaw law_of(const ContactRecord& c, const StepParams& p) {
+  if (p.pair_law.empty()) return PairLaw{p.penalty, p.shear_stiffness, p.tan_phi, p.cohesion};
+  const int a = p.body_material[static_cast<size_t>(c.geom.block_i)];
+  const int b = c.geom.block_j >= 0 ? p.body_material[static_cast<size_t>(c.geom.block_j)] : p.terrain_material;
+  return p.laws[static_cast<size_t>(p.pair_law[static_cast<size_t>(a * p.materials + b)])];
+}
+
+/// Whether contact partner j is a landslide block (has unknowns): not the terrain (kTerrain) and
+/// not an obstacle (indices from blocks.size() on: fixed blocks, Scene::obstacles).
+inline bool movable_partner(const ContactGeometry& g, size_t blocks) {
+  return g.block_j >= 0 && static_cast<size_t>(g.block_j) < blocks;
+}
 
 /// C of the strain-rate damping of block b (6x6, on the strain unknowns): damping ratio `ratio` at
 /// the block's lowest normal-strain frequency. The force is -C times the end-of-step strain rate.
@@ -56,12 +88,17 @@ inline double impact_depth(const ContactRecord& c, const StepParams& p) {
   return p.impact_stiffness ? 0.5 * penetration_limit(c, p) : 0.0;
 }
 
-/// The friction law of the run (sim/contact_law.h).
+/// The friction law of the run's one set of contact properties (sim/contact_law.h).
 FrictionLaw friction_law(const StepParams& p);
+/// The friction law of one pair of materials.
+FrictionLaw friction_law(const StepParams& p, const PairLaw& law);
 
 /// The normal spring stiffness of a contact in a try: its own (impact stiffness) or the run's p.
 inline double normal_stiffness(const ContactTrial& t, const StepParams& p) {
   return t.stiffness > 0 ? t.stiffness : p.penalty;
+}
+inline double normal_stiffness(const ContactTrial& t, const PairLaw& law) {
+  return t.stiffness > 0 ? t.stiffness : law.penalty;
 }
 
 /// Every contact's state at the start of a try, from the history it ended the last step with.

@@ -64,6 +64,34 @@ void validate_scene_for_run(const Scene& scene, const RunControl& rc, const std:
   if (!(rc.penalty > 0) && !(c.normal_stiffness > 0))
     fail("contact: normal stiffness must be > 0 N/m (got " + num(c.normal_stiffness) + "); or set 'penalty' in the run control");
   if (!(c.shear_stiffness >= 0)) fail("contact: shear stiffness must be >= 0 N/m (got " + num(c.shear_stiffness) + ")");
+  for (const ContactPair& cp : scene.contact_pairs) {
+    const int nm = static_cast<int>(scene.materials.size());
+    if (cp.material_a < 0 || cp.material_a >= nm || cp.material_b < 0 || cp.material_b >= nm)
+      fail("contact pair: material index out of range");
+    const ContactProperties& q = cp.properties;
+    const std::string el = "contact " + scene.materials[static_cast<size_t>(cp.material_a)].name + " " +
+                           scene.materials[static_cast<size_t>(cp.material_b)].name + ": ";
+    if (!(q.friction_angle_deg >= 0 && q.friction_angle_deg < 90))
+      fail(el + "friction angle must be in [0, 90) degrees (got " + num(q.friction_angle_deg) + ")");
+    if (!(q.cohesion >= 0)) fail(el + "cohesion must be >= 0 Pa (got " + num(q.cohesion) + ")");
+    if (!(rc.penalty > 0) && !(q.normal_stiffness > 0)) fail(el + "normal stiffness must be > 0 N/m (got " + num(q.normal_stiffness) + ")");
+    if (!(q.shear_stiffness >= 0)) fail(el + "shear stiffness must be >= 0 N/m (got " + num(q.shear_stiffness) + ")");
+  }
+  for (const ContactOverride& o : rc.contact_overrides)
+    for (const std::string* m : {&o.material_a, &o.material_b}) {
+      if (std::any_of(scene.materials.begin(), scene.materials.end(), [&](const Material& x) { return x.name == *m; }))
+        continue;
+      std::string names;
+      for (const Material& x : scene.materials) names += (names.empty() ? "" : ", ") + x.name;
+      throw input_error(rc.source.empty() ? std::string("run control") : rc.source, o.line,
+                        "contact: the scene " + name + " has no material '" + *m + "' (its materials: " + names + ")");
+    }
+  for (const Block& b : scene.obstacles) {
+    const std::string el = "obstacle " + b.name + ": ";
+    if (b.material < 0 || b.material >= static_cast<int>(scene.materials.size()))
+      fail(el + "material index " + std::to_string(b.material) + " does not exist");
+    if (const auto defect = find_defect(b.shape)) fail(el + *defect);
+  }
   for (const Block& b : scene.blocks) {
     const std::string el = "block " + b.name + ": ";
     if (b.material < 0 || b.material >= static_cast<int>(scene.materials.size()))

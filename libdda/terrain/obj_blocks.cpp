@@ -201,6 +201,70 @@ GeoFind find_georeference(const ObjToBlkOptions& opt, const Mesh& tm, const Mesh
 
 }  // namespace
 
+ContactOverride parse_contact_pair_option(const std::string& spec, const std::string& what) {
+  std::vector<std::string> parts;
+  for (size_t b = 0;;) {
+    const size_t e = spec.find(',', b);
+    parts.push_back(spec.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  const std::string form = " (expected A,B,key=value[,key=value...], keys friction_angle, cohesion, "
+                           "normal_stiffness, shear_stiffness; e.g. rock,terrain,friction_angle=30)";
+  if (parts.size() < 3 || parts[0].empty() || parts[1].empty())
+    throw InputError(what + ": '" + spec + "'" + form);
+  ContactOverride o;
+  o.material_a = parts[0];
+  o.material_b = parts[1];
+  for (size_t k = 2; k < parts.size(); ++k) {
+    const size_t eq = parts[k].find('=');
+    if (eq == std::string::npos) throw InputError(what + ": '" + parts[k] + "' is not key=value" + form);
+    const std::string key = parts[k].substr(0, eq), val = parts[k].substr(eq + 1);
+    double v = 0;
+    const auto r = std::from_chars(val.data(), val.data() + val.size(), v);
+    if (r.ec != std::errc() || r.ptr != val.data() + val.size() || !std::isfinite(v))
+      throw InputError(what + ": " + key + ": '" + val + "' is not a number");
+    std::optional<double>* f = key == "friction_angle" || key == "friction_angle_deg" ? &o.friction_angle_deg
+                               : key == "cohesion"                                    ? &o.cohesion
+                               : key == "normal_stiffness"                            ? &o.normal_stiffness
+                               : key == "shear_stiffness"                             ? &o.shear_stiffness
+                                                                                      : nullptr;
+    if (!f) throw InputError(what + ": unknown key '" + key + "'" + form);
+    if (f->has_value()) throw InputError(what + ": " + key + " given twice");
+    const bool ok = f == &o.friction_angle_deg ? (v >= 0 && v < 90)
+                    : f == &o.normal_stiffness ? (v > 0 && v <= 1e20)
+                                               : (v >= 0 && v <= 1e20);
+    if (!ok)
+      throw InputError(what + ": " + key + " " + val + " out of range (friction_angle in [0, 90) degrees, " +
+                       "normal_stiffness in (0, 1e20] N/m, cohesion and shear_stiffness in [0, 1e20])");
+    *f = v;
+  }
+  return o;
+}
+
+void apply_contact_pair(Scene& scene, const ContactOverride& pair, const std::string& what) {
+  auto index = [&](const std::string& name) {
+    for (size_t m = 0; m < scene.materials.size(); ++m)
+      if (scene.materials[m].name == name) return static_cast<int>(m);
+    std::string names;
+    for (const Material& m : scene.materials) names += (names.empty() ? "" : ", ") + m.name;
+    throw InputError(what + ": no material '" + name + "' in the scene (its materials: " + names + ")");
+  };
+  const int a = index(pair.material_a), b = index(pair.material_b);
+  ContactPair* cp = nullptr;
+  for (ContactPair& e : scene.contact_pairs)
+    if ((e.material_a == a && e.material_b == b) || (e.material_a == b && e.material_b == a)) cp = &e;
+  if (!cp) {
+    scene.contact_pairs.push_back({a, b, scene.contact});
+    cp = &scene.contact_pairs.back();
+  }
+  ContactProperties& c = cp->properties;
+  if (pair.friction_angle_deg) c.friction_angle_deg = *pair.friction_angle_deg;
+  if (pair.cohesion) c.cohesion = *pair.cohesion;
+  if (pair.normal_stiffness) c.normal_stiffness = *pair.normal_stiffness;
+  if (pair.shear_stiffness) c.shear_stiffness = *pair.shear_stiffness;
+}
+
 Material parse_material_values(const std::string& name, const std::string& values, const std::string& what) {
   const auto v = parse_values(values, what, 3);
   Material m{name, v[0], v[1], v[2]};
@@ -307,6 +371,16 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
   terrain.name = unique_name(blk_name(terrain_name_of(terrain.name)), used_names);
   terrain.material = object_material(tm, tm.objects[static_cast<size_t>(ti)], opt.terrain_material);
 
+  // An obstacle (fixed block): named with one of the prefixes, or of one of the materials.
+  auto is_obstacle = [&](const MeshObject& o) {
+    const std::string n = lower(o.name);
+    for (const std::string& p : opt.obstacle_prefixes)
+      if (!p.empty() && n.compare(0, p.size(), lower(p)) == 0) return true;
+    for (const std::string& m : opt.obstacle_materials)
+      for (const std::string& om : o.materials)
+        if (om == m || blk_name(om) == m) return true;
+    return false;
+  };
   auto add_blocks = [&](const Mesh& m, int skip) {
     for (size_t i = 0; i < m.objects.size(); ++i) {
       if (static_cast<int>(i) == skip) continue;
@@ -315,7 +389,7 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
       b.shape = block_shape_from_object(m, o, opt.merge_coplanar);
       b.material = object_material(m, o, opt.default_material.name);
       b.name = unique_name(blk_name(o.name), used_names);
-      scene.blocks.push_back(std::move(b));
+      (is_obstacle(o) ? scene.obstacles : scene.blocks).push_back(std::move(b));
     }
   };
   add_blocks(tm, ti);
@@ -333,6 +407,7 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
     if (!(c.normal_stiffness > 0)) throw InputError("--normal-stiffness must be > 0 (N/m)");
     if (!(c.shear_stiffness >= 0)) throw InputError("--shear-stiffness must be >= 0 (N/m; 0 = same as normal)");
   }
+  for (const ContactOverride& p : opt.contact_pairs) apply_contact_pair(scene, p, "--contact-pair");
 
   // Points: by block name or 0-based index; the point must lie in the block's bounding box.
   auto resolve = [&](const PointSpec& s, const char* what) {

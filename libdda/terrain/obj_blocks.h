@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "io/mesh_reader.h"
+#include "model/run_control.h"
 #include "model/scene.h"
 #include "terrain/grid_recovery.h"
 
@@ -35,6 +36,12 @@ struct ObjToBlkOptions {
   Material default_material{"default", 2500, 5e9, 0.3};  // the paper's Table 2
   ContactProperties contact{15, 0, 2e10, 0};              // the paper's Table 2
   std::vector<PointSpec> fixed_points, load_points, measured_points;
+  /// Objects that become fixed blocks (Scene::obstacles) instead of landslide blocks: those whose
+  /// name starts with one of these prefixes (case-insensitive; empty list: none) or whose material
+  /// is one of `obstacle_materials`.
+  std::vector<std::string> obstacle_prefixes{"obstacle", "fixed"};
+  std::vector<std::string> obstacle_materials;
+  std::vector<ContactOverride> contact_pairs;  // --contact-pair: joint properties per pair of materials
   bool merge_coplanar = true;         // merge coplanar neighbouring block faces into polygons
   bool build_terrain_shape = true;    // false: leave Terrain::shape empty (writing a BLK needs
                                       // only grid, z and base_z; saves time on big grids)
@@ -48,6 +55,13 @@ Scene obj_to_scene(const ObjToBlkOptions& options, std::vector<std::string>* not
 /// One landslide block from a mesh object: vertices welded by position, optional coplanar merge,
 /// then dda::find_defect; throws "file: object NAME: defect".
 Polyhedron block_shape_from_object(const Mesh& mesh, const MeshObject& object, bool merge_coplanar);
+
+/// Parses "A,B,key=value[,key=value...]" (keys friction_angle, cohesion, normal_stiffness,
+/// shear_stiffness; docs/obj2blk.md): the joint properties of contacts between materials A and B.
+ContactOverride parse_contact_pair_option(const std::string& spec, const std::string& what);
+/// Sets the pair's properties in the scene (Scene::contact_pairs): the keys given over the pair's
+/// present ones (or the scene's default set). Throws InputError when A or B is not a material of it.
+void apply_contact_pair(Scene& scene, const ContactOverride& pair, const std::string& what);
 
 /// Parses "density,E,nu" (three numbers separated by commas); throws InputError naming `what`.
 Material parse_material_values(const std::string& name, const std::string& values, const std::string& what);

@@ -233,7 +233,7 @@ TEST_CASE("BLK: comments, blank lines, tabs and CRLF line ends are accepted", "[
 }
 
 TEST_CASE("BLK errors: version line and syntax give file:line", "[blk]") {
-  check_error(edited({{1, "landslide-dda-blk 3"}}), 1, "unsupported BLK version '3'");
+  check_error(edited({{1, "landslide-dda-blk 4"}}), 1, "unsupported BLK version '4'");  // 3 is read since pairs and obstacles
   check_error(edited({{1, "landslide-dda-blk 0"}}), 1, "unsupported BLK version '0'");
   check_error(edited({{1, "hello"}}), 1, "not a landslide-dda BLK file");
   check_error("", 1, "not a landslide-dda BLK file");

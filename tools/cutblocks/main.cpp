@@ -59,6 +59,11 @@ int main(int argc, char** argv) {
   app.add_option("--material", material, "material of the blocks (a name in the BLK; default: the first)");
   app.add_option("--material-values", material_values, "define --material as DENSITY,E,NU (kg/m3, Pa, -)");
   app.add_option("--name-prefix", opt.name_prefix, "prefix of the block names")->capture_default_str();
+  std::vector<std::string> contact_pairs;
+  app.add_option("--contact-pair", contact_pairs,
+                 "A,B,key=value[,key=value...]: joint properties of the contacts between materials A and B "
+                 "(keys friction_angle, cohesion, normal_stiffness, shear_stiffness; the rest from the BLK's "
+                 "pair or default set); repeatable (docs/cutblocks.md)");
   app.add_flag("--on-top", opt.on_top,
                "place the blocks on the terrain (base = terrain surface, --depth = thickness) instead of digging them out");
   app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of the cut blocks (m/s; default at rest)");
@@ -113,7 +118,10 @@ int main(int argc, char** argv) {
     const auto t_read = std::chrono::steady_clock::now();
     if (!rect.empty()) req.source_rectangle = std::array<double, 4>{rect[0], rect[1], rect[2], rect[3]};
     else req.source_polygon = dda::read_first_polygon(source_vector);
+    std::vector<dda::ContactOverride> pairs;
+    for (const std::string& s : contact_pairs) pairs.push_back(dda::parse_contact_pair_option(s, "--contact-pair"));
     const dda::CutBlocksReport rep = dda::cut_blocks(scene, req, in);
+    for (const dda::ContactOverride& p : pairs) dda::apply_contact_pair(scene, p, "--contact-pair");
     const auto t_cut = std::chrono::steady_clock::now();
     // Statistics file first: if it cannot be written, no BLK appears either.
     std::unique_ptr<dda::AtomicOutput> stats;

@@ -262,6 +262,35 @@ def timeseries(out, site, summary):
     return ["png/timeseries.png"], com
 
 
+def obstacle_forces(out, site):
+    """png/obstacle_forces.png: force on each obstacle (fixed block) over time, and its impulse."""
+    path = os.path.join(out, "csv", "obstacles.csv")
+    if not os.path.exists(path):
+        return []
+    rows = read_csv(path)
+    names = []
+    for r in rows:
+        if r["obstacle"] not in names:
+            names.append(r["obstacle"])
+    fig, axs = plt.subplots(2, 1, figsize=(8, 6), dpi=100, sharex=True)
+    for n in names:
+        rs = [r for r in rows if r["obstacle"] == n]
+        t = [float(r["time_s"]) for r in rs]
+        axs[0].plot(t, [float(r["force_N"]) / 1e3 for r in rs], label=n)
+        axs[1].plot(t, [np.hypot(np.hypot(float(r["impulse_x_N_s"]), float(r["impulse_y_N_s"])),
+                                 float(r["impulse_z_N_s"])) / 1e3 for r in rs], label=n)
+    axs[0].set_ylabel("contact force (kN)")
+    axs[0].set_title("%s: forces on the obstacles (at the frames)" % site, fontsize=10)
+    axs[1].set_ylabel("|impulse| (kN s)")
+    axs[1].set_xlabel("time (s)")
+    for a in axs:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, os.path.join(out, "png", "obstacle_forces.png"))
+    return ["png/obstacle_forces.png"]
+
+
 def profile(out, site, dem, com):
     """Terrain, peak thickness and peak speed along the path of the centre of mass."""
     seg = np.hypot(np.diff(com[:, 0]), np.diff(com[:, 1]))
@@ -398,6 +427,7 @@ def main():
         written += plan_maps(out, site, a.size, dem, shade, gpkg)
     ts, com = timeseries(out, site, summary)
     written += ts
+    written += obstacle_forces(out, site)
     if os.path.exists(dem_path):
         written += profile(out, site, dem, com)
         if not a.no_animation:

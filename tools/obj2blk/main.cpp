@@ -68,6 +68,17 @@ int main(int argc, char** argv) {
   app.add_option("--cohesion", o.contact.cohesion, "contact cohesion, Pa (default 0)");
   app.add_option("--normal-stiffness", o.contact.normal_stiffness, "contact normal spring stiffness, N/m (default 2e10)");
   app.add_option("--shear-stiffness", o.contact.shear_stiffness, "contact shear spring stiffness, N/m (default 0 = same as normal)");
+  std::vector<std::string> contact_pairs, obstacle_prefixes{"obstacle", "fixed"};
+  app.add_option("--contact-pair", contact_pairs,
+                 "A,B,key=value[,key=value...]: joint properties of the contacts between materials A and B "
+                 "(keys friction_angle, cohesion, normal_stiffness, shear_stiffness; the rest from the options "
+                 "above); repeatable");
+  app.add_option("--obstacle-prefix", obstacle_prefixes,
+                 "objects whose name starts with this (case-insensitive) are fixed obstacles, not landslide "
+                 "blocks (default: obstacle and fixed; '' for none); repeatable")
+      ->capture_default_str();
+  app.add_option("--obstacle-material", o.obstacle_materials,
+                 "objects of this material (usemtl) are fixed obstacles; repeatable");
   app.add_option("--fixed-point", fixed, "BLOCK:x,y,z (model coordinates); repeatable");
   app.add_option("--load-point", loads, "BLOCK:x,y,z:fx,fy,fz (model coordinates, N); repeatable");
   app.add_option("--measured-point", measured, "BLOCK:x,y,z (model coordinates); repeatable");
@@ -92,6 +103,8 @@ int main(int argc, char** argv) {
     }
     if (!default_material.empty())
       o.default_material = dda::parse_material_values("default", default_material, "--default-material");
+    o.obstacle_prefixes = obstacle_prefixes;
+    for (const auto& s : contact_pairs) o.contact_pairs.push_back(dda::parse_contact_pair_option(s, "--contact-pair"));
     for (const auto& s : fixed) o.fixed_points.push_back(parse_point(s, false, "--fixed-point"));
     for (const auto& s : loads) o.load_points.push_back(parse_point(s, true, "--load-point"));
     for (const auto& s : measured) o.measured_points.push_back(parse_point(s, false, "--measured-point"));

@@ -1,0 +1,132 @@
+// [sim][obstacles] Fixed blocks besides the terrain (Scene::obstacles): landslide blocks strike
+// them, they do not move, and the run sums the force on each (Simulation::obstacle_loads).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+#include "io/blk.h"
+#include "sim/simulation.h"
+#include "../sim_fixtures.h"
+
+using namespace dda;
+using namespace dda::testing;
+
+namespace {
+
+// Flat ground (material "ground", z = 0), a unit cube of "rock" at x in [0, 1] moving at v0 along
+// +x, and a wall (material "concrete") across its path from x = 1 + gap. Ground-rock contacts are
+// frictionless, so the wall alone changes the block's horizontal momentum.
+Scene wall_scene(double v0, double gap) {
+  Scene s = table1_scene(0);
+  s.materials[0].name = "ground";
+  s.materials.push_back({"rock", 2000, 1e9, 0.3});
+  s.materials.push_back({"concrete", 2400, 3e10, 0.2});
+  s.terrain = make_terrain(12, 8, 0.5, -1.5, -1.5, [](double, double) { return 0.0; });
+  s.blocks.push_back({"cube", 1, box(Vec3(0, 0, 0), Vec3(1, 1, 1))});
+  s.blocks[0].velocity = Vec3(v0, 0, 0);
+  s.obstacles.push_back({"wall", 2, box(Vec3(1 + gap, -1, -0.5), Vec3(1.5 + gap, 2, 2))});
+  ContactProperties rock_wall = s.contact;
+  rock_wall.friction_angle_deg = 20;
+  s.contact_pairs.push_back({1, 2, rock_wall});
+  return s;
+}
+
+}  // namespace
+
+TEST_CASE("a block sliding into a wall: the wall does not move and takes the impulse m (v_in - v_out) within 1 %",
+          "[sim][obstacles]") {
+  const double v0 = 2, gap = 0.3;
+  const Scene s = wall_scene(v0, gap);
+  RunControl rc;
+  rc.end_time = 0.6;
+  Simulation sim(s, rc);
+  const double m = sim.blocks()[0].density * sim.blocks()[0].mass.volume;
+  double v_in = 0;
+  while (!sim.finished()) {
+    if (sim.obstacle_loads()[0].struck_by.empty()) v_in = sim.blocks()[0].velocity.x();
+    sim.step();
+  }
+  const ObstacleLoad& w = sim.obstacle_loads()[0];
+  const double v_out = sim.blocks()[0].velocity.x();
+  const double x_front = sim.blocks()[0].mass.centroid.x() + 0.5;
+  std::printf("wall: v_in %.4f m/s, v_out %.4f m/s, impulse %.4f N s (m dv %.4f, %.2e %%), peak %.4g N at %.4f s\n",
+              v_in, v_out, w.impulse.x(), m * (v_in - v_out), 100 * (w.impulse.x() / (m * (v_in - v_out)) - 1),
+              w.peak_force, w.peak_time);
+  REQUIRE(w.struck_by == std::vector<int>{0});
+  CHECK(v_in == Approx(v0).epsilon(1e-3));  // frictionless ground: it arrives at v0
+  CHECK(v_out < 0.5 * v0);                  // stopped (or thrown back) by the wall
+  CHECK(x_front < 1 + gap + 0.01);          // it did not pass into the wall (at most the penalty depth)
+  // The wall pushes the block towards -x: it takes +m (v_in - v_out) along +x.
+  CHECK(std::fabs(w.impulse.x() / (m * (v_in - v_out)) - 1) < 0.01);
+  CHECK(w.peak_force > m * v0 / 0.1);  // an impact, far above m v / (time of the run)
+}
+
+TEST_CASE("a row of piers splits a stream of blocks: the outer blocks pass on both sides, the middle one is held",
+          "[sim][obstacles]") {
+  // Three cubes abreast slide down a 25 deg slope (phi 10); one pier stands in the middle lane.
+  const double th = 25 * kPi / 180;
+  Scene s = table1_scene(10);
+  s.terrain = make_terrain(16, 10, 0.5, 0, 0, [&](double x, double) { return -std::tan(th) * x; });
+  const Vec3 down(std::cos(th), 0, -std::sin(th)), normal(std::sin(th), 0, std::cos(th)), across(0, 1, 0);
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 p0(0.5, 0.6 + 1.5 * k, -std::tan(th) * 0.5);
+    Polyhedron p;
+    for (int v = 0; v < 8; ++v)
+      p.vertices.push_back(p0 + (v & 1 ? 0.8 : 0.0) * down + (v & 2 ? 0.8 : 0.0) * across + (v & 4 ? 0.8 : 0.0) * normal);
+    p.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    s.blocks.push_back({"b" + std::to_string(k), 0, p});
+  }
+  // The pier: a 0.4 m square column at x = 3.5, across the middle lane (y 2.1 .. 2.9).
+  const double px = 3.5, zg = -std::tan(th) * px;
+  s.obstacles.push_back({"pier", 0, box(Vec3(px, 2.3, zg - 1.0), Vec3(px + 0.4, 2.7, zg + 2.5))});
+  RunControl rc;
+  rc.end_time = 1.6;
+  Simulation sim(s, rc);
+  while (!sim.finished()) sim.step();
+  std::vector<double> x;
+  for (const BlockState& b : sim.blocks()) x.push_back(b.mass.centroid.x());
+  const ObstacleLoad& pier = sim.obstacle_loads()[0];
+  std::printf("piers: centroids x %.3f %.3f %.3f (pier at %.1f), struck by %zu blocks, impulse %.1f N s\n", x[0], x[1],
+              x[2], px, pier.struck_by.size(), pier.impulse.norm());
+  CHECK(x[0] > px + 0.4);  // passed on one side
+  CHECK(x[2] > px + 0.4);  // passed on the other
+  CHECK(x[1] < px);        // held by the pier
+  CHECK(pier.struck_by == std::vector<int>{1});
+}
+
+TEST_CASE("BLK version 3: contact pairs and obstacles read back byte-identical; older versions refuse them",
+          "[io][blk][obstacles][pairs]") {
+  const Scene s = wall_scene(2, 0.3);
+  std::ostringstream a;
+  write_blk(s, a);
+  CHECK(a.str().rfind("landslide-dda-blk 3\n", 0) == 0);
+  CHECK(a.str().find("\ncontact rock concrete\n") != std::string::npos);
+  CHECK(a.str().find("\nobstacle wall\n") != std::string::npos);
+  const Scene r = parse_blk(a.str(), "s.blk");
+  REQUIRE(r.obstacles.size() == 1);
+  REQUIRE(r.contact_pairs.size() == 1);
+  CHECK(r.contact_pairs[0].properties.friction_angle_deg == 20);
+  std::ostringstream b;
+  write_blk(r, b);
+  CHECK(a.str() == b.str());
+  // A scene with neither keeps its old version line.
+  Scene old = s;
+  old.obstacles.clear();
+  old.contact_pairs.clear();
+  std::ostringstream c;
+  write_blk(old, c);
+  CHECK(c.str().rfind("landslide-dda-blk 2\n", 0) == 0);  // the cube has a velocity
+  std::string v2 = a.str();
+  v2.replace(0, 19, "landslide-dda-blk 2");
+  CHECK_THROWS_WITH(parse_blk(v2, "s.blk"), Catch::Contains("needs BLK version 3"));
+  // A pair's keys not given are the default set's.
+  std::string partial = a.str();
+  const size_t at = partial.find("\ncontact rock concrete\n");
+  partial.insert(at, "\ncontact ground ground\n  cohesion 5\nend\n");
+  const Scene p = parse_blk(partial, "s.blk");
+  REQUIRE(p.contact_pairs.size() == 2);
+  CHECK(p.contact_pairs[0].properties.cohesion == 5);
+  CHECK(p.contact_pairs[0].properties.normal_stiffness == s.contact.normal_stiffness);
+  CHECK_THROWS_WITH(parse_blk(partial + "\ncontact ground ground\nend\n", "s.blk"), Catch::Contains("a second contact"));
+}

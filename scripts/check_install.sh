@@ -16,7 +16,7 @@ fail() { echo "check_install: FAIL: $*" >&2; exit 1; }
 for t in readelf dpkg-deb dpkg-shlibdeps help2man cpack; do
   command -v "$t" > /dev/null || fail "$t not found (bash scripts/install-deps.sh)"
 done
-tools="asc2obj obj2blk cutblocks dda-run dda-post"
+tools="asc2obj obj2blk cutblocks obstacles dda-run dda-post"
 
 cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log" || fail "cmake --install: $(tail -1 "$tmp/install.log")"
 mv "$tmp/prefix" "$tmp/moved"

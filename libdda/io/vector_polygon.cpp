@@ -1,5 +1,6 @@
 #include "io/vector_polygon.h"
 
+#include <cmath>
 #include <memory>
 
 #include <gdal_priv.h>
@@ -60,7 +61,8 @@ VectorFeatures read_lines_and_points(const std::string& path, const std::string&
       if (!s.IsSame(&target)) {
         ct.reset(OGRCreateCoordinateTransformation(&s, &target));
         if (!ct) throw InputError(path + ": layer " + layer->GetName() + ": its CRS cannot be transformed to the DEM's");
-        out.notes.push_back(path + ": layer " + layer->GetName() + " reprojected to the DEM's CRS");
+        out.notes.push_back(path + ": layer " + layer->GetName() + " in another CRS than the DEM's: reprojected "
+                            "(kept as it is where that moves it by less than 1 mm)");
       }
     } else if (!src != !have_target) {
       out.notes.push_back(path + ": layer " + layer->GetName() + (src ? ": the DEM has no CRS" : ": no CRS") +
@@ -73,6 +75,16 @@ VectorFeatures read_lines_and_points(const std::string& path, const std::string&
       std::unique_ptr<OGRGeometry> g(geom->clone());
       if (ct && g->transform(ct.get()) != OGRERR_NONE)
         throw InputError(path + ": feature " + std::to_string(f->GetFID()) + " cannot be placed in the DEM's CRS");
+      // Two spellings of one CRS (ESRI and EPSG WKT) are not IsSame but transform by round-off:
+      // then the file's own coordinates are kept.
+      if (ct) {
+        OGREnvelope e0, e1;
+        geom->getEnvelope(&e0);
+        g->getEnvelope(&e1);
+        if (std::abs(e0.MinX - e1.MinX) < 1e-3 && std::abs(e0.MaxX - e1.MaxX) < 1e-3 &&
+            std::abs(e0.MinY - e1.MinY) < 1e-3 && std::abs(e0.MaxY - e1.MaxY) < 1e-3)
+          g.reset(geom->clone());
+      }
       auto add = [&](const OGRGeometry* x) {
         const auto t = wkbFlatten(x->getGeometryType());
         if (t == wkbPoint) {

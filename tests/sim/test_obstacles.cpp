@@ -130,3 +130,23 @@ TEST_CASE("BLK version 3: contact pairs and obstacles read back byte-identical; 
   CHECK(p.contact_pairs[0].properties.normal_stiffness == s.contact.normal_stiffness);
   CHECK_THROWS_WITH(parse_blk(partial + "\ncontact ground ground\nend\n", "s.blk"), Catch::Contains("a second contact"));
 }
+
+TEST_CASE("a run with an obstacle resumed from its state continues bit-identically, obstacle loads included",
+          "[sim][obstacles]") {
+  const Scene s = wall_scene(2, 0.3);
+  RunControl rc;
+  rc.end_time = 0.3;
+  Simulation a(s, rc);
+  while (!a.finished() && a.obstacle_loads()[0].struck_by.empty()) a.step();
+  for (int k = 0; k < 5 && !a.finished(); ++k) a.step();  // mid-impact
+  INFO("t = " << a.time() << " s, block x " << a.blocks()[0].mass.centroid.x());
+  REQUIRE(!a.obstacle_loads()[0].struck_by.empty());
+  REQUIRE(!a.finished());
+  Simulation b(s, rc, a.state());
+  while (!a.finished()) a.step();
+  while (!b.finished()) b.step();
+  CHECK(a.obstacle_loads()[0].impulse == b.obstacle_loads()[0].impulse);
+  CHECK(a.obstacle_loads()[0].peak_force == b.obstacle_loads()[0].peak_force);
+  CHECK(a.blocks()[0].shape.vertices == b.blocks()[0].shape.vertices);
+  CHECK(a.blocks()[0].velocity == b.blocks()[0].velocity);
+}

@@ -373,6 +373,43 @@ TEST_CASE("obj2blk: landslide blocks with materials, merged faces and points", "
   CHECK_THROWS_WITH(obj_to_scene(o), Catch::Contains("unknown block 'nope'"));
 }
 
+TEST_CASE("obj2blk: objects named obstacle* / fixed* or of --obstacle-material are obstacles; --contact-pair sets a pair",
+          "[obj2blk][obstacles][pairs]") {
+  const Terrain t = make_terrain(4, 4, 10, 0, 0, 40);
+  const std::string f = tmp("obstacles.obj"), out = tmp("obstacles.blk");
+  // usemtl holds until the next one: the objects without one come first.
+  write_text(f, canonical_obj(t) + cube_obj("rock", Vec3(25, 5, 150), 1) + cube_obj("fixed.001", Vec3(20, 20, 150), 1) +
+                    cube_obj("Obstacle wall", Vec3(12, 12, 150), 2, "concrete") +
+                    cube_obj("tree", Vec3(5, 25, 150), 1, "wood"));
+  std::string err;
+  const int rc = run_bin(f + " -o " + out + " --obstacle-material wood --contact-pair default,terrain,friction_angle=32" +
+                             " --contact-pair concrete,default,cohesion=1e4,normal_stiffness=5e9",
+                         &err);
+  INFO("stderr: " << err);
+  REQUIRE(rc == 0);
+  const Scene s = read_blk(out);
+  REQUIRE(s.blocks.size() == 1);
+  CHECK(s.blocks[0].name == "rock");
+  REQUIRE(s.obstacles.size() == 3);
+  CHECK(s.obstacles[0].name == "fixed.001");
+  CHECK(s.obstacles[1].name == "Obstacle_wall");
+  CHECK(s.obstacles[2].name == "tree");
+  REQUIRE(s.contact_pairs.size() == 2);
+  CHECK(s.materials[static_cast<size_t>(s.contact_pairs[0].material_a)].name == "default");
+  CHECK(s.contact_pairs[0].properties.friction_angle_deg == 32);
+  CHECK(s.contact_pairs[0].properties.normal_stiffness == 2e10);  // the rest from the default set
+  CHECK(s.contact_pairs[1].properties.cohesion == 1e4);
+  CHECK(s.contact_pairs[1].properties.normal_stiffness == 5e9);
+  // No name rule: the fixed.001 cube moves.
+  REQUIRE(run_bin(f + " -o " + out + " --obstacle-prefix ''", &err) == 0);
+  CHECK(read_blk(out).obstacles.empty());
+  // A pair of a material the scene does not have, a bad key: refused.
+  CHECK(run_bin(f + " -o " + out + " --contact-pair granite,terrain,friction_angle=30", &err) == 1);
+  CHECK(err.find("no material 'granite'") != std::string::npos);
+  CHECK(run_bin(f + " -o " + out + " --contact-pair default,terrain,phi=30", &err) == 1);
+  CHECK(err.find("unknown key 'phi'") != std::string::npos);
+}
+
 TEST_CASE("obj2blk: bad inputs give one clear error and no output file", "[obj2blk]") {
   const Terrain t = make_terrain(4, 3, 10, 0, 0, 40);
   struct Case {

@@ -2,6 +2,8 @@
 //
 // The reader is a line-oriented state machine: top-level keywords open sections, sections hold
 // "key values" lines and counted data lines, and every error is reported as "name:line: what".
+// One concept, one file: the one state machine over the format's sections (splitting the
+// sections' parsers from it would split its state).
 #include "io/blk.h"
 
 #include <algorithm>

@@ -1,6 +1,8 @@
 // Checkpoint writer and reader (docs/checkpoint-format.md). The byte layout is written out field by
 // field in one order by put_* and read back in the same order by the Reader; both walk the
 // structures in the same functions (checkpoint_bytes / parse_checkpoint), so the two stay in step.
+// One concept: the one walk over every field and its checks on reading; split, the writer and the
+// reader would drift apart.
 #include "run/checkpoint.h"
 
 #include <cmath>

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "sim/contacts.h"
+#include "sim/obstacle_loads.h"
+#include "sim/pair_laws.h"
 
 namespace dda {
 
@@ -39,65 +41,6 @@ double characteristic_block_size(const Scene& scene) {
 }
 
 namespace {
-
-// One set of joint properties under the run control's penalty and shear_stiffness_ratio.
-PairLaw resolve_law(const ContactProperties& c, const RunControl& rc) {
-  PairLaw p;
-  p.penalty = rc.penalty > 0 ? rc.penalty : c.normal_stiffness;
-  if (rc.shear_stiffness_ratio > 0)
-    p.shear_stiffness = rc.shear_stiffness_ratio * p.penalty;
-  else if (c.shear_stiffness > 0 && !(rc.penalty > 0))
-    p.shear_stiffness = c.shear_stiffness;
-  else if (c.shear_stiffness > 0)  // keep the scene's ratio under a penalty override
-    p.shear_stiffness = c.shear_stiffness / c.normal_stiffness * p.penalty;
-  else
-    p.shear_stiffness = p.penalty;
-  const double kPi = 3.14159265358979323846;
-  p.tan_phi = std::tan(c.friction_angle_deg * kPi / 180.0);
-  p.cohesion = c.cohesion;
-  return p;
-}
-
-// The table of contact properties per pair of materials (StepParams::laws), left empty when the
-// scene has one set and the run control overrides no pair: then every contact uses the one set.
-void resolve_pair_laws(const Scene& scene, const RunControl& rc, StepParams& p) {
-  if (scene.contact_pairs.empty() && rc.contact_overrides.empty()) return;
-  const int nm = static_cast<int>(scene.materials.size());
-  auto material = [&](const std::string& name) {
-    for (int m = 0; m < nm; ++m)
-      if (scene.materials[static_cast<size_t>(m)].name == name) return m;
-    return -1;
-  };
-  p.materials = nm;
-  p.pair_law.assign(static_cast<size_t>(nm * nm), 0);
-  for (int a = 0; a < nm; ++a)
-    for (int b = a; b < nm; ++b) {
-      ContactProperties c = scene.contact;
-      for (const ContactPair& cp : scene.contact_pairs)
-        if ((cp.material_a == a && cp.material_b == b) || (cp.material_a == b && cp.material_b == a)) c = cp.properties;
-      PairLaw law = resolve_law(c, rc);
-      for (const ContactOverride& o : rc.contact_overrides) {
-        const int oa = material(o.material_a), ob = material(o.material_b);
-        if (!((oa == a && ob == b) || (oa == b && ob == a))) continue;
-        // The run control's values for the pair are final (above penalty / shear_stiffness_ratio);
-        // a new normal stiffness keeps the pair's k_s / p unless k_s is given too.
-        const double kPi = 3.14159265358979323846;
-        if (o.friction_angle_deg) law.tan_phi = std::tan(*o.friction_angle_deg * kPi / 180.0);
-        if (o.cohesion) law.cohesion = *o.cohesion;
-        if (o.normal_stiffness) {
-          law.shear_stiffness *= *o.normal_stiffness / law.penalty;
-          law.penalty = *o.normal_stiffness;
-        }
-        if (o.shear_stiffness) law.shear_stiffness = *o.shear_stiffness > 0 ? *o.shear_stiffness : law.penalty;
-      }
-      p.pair_law[static_cast<size_t>(a * nm + b)] = p.pair_law[static_cast<size_t>(b * nm + a)] =
-          static_cast<int>(p.laws.size());
-      p.laws.push_back(law);
-    }
-  for (const Block& b : scene.blocks) p.body_material.push_back(b.material);
-  for (const Block& b : scene.obstacles) p.body_material.push_back(b.material);
-  p.terrain_material = scene.terrain ? scene.terrain->material : 0;
-}
 
 StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
   StepParams p;
@@ -444,27 +387,6 @@ void Simulation::drop_obstacle_pairs(std::vector<ContactGeometry>& g) const {
   g.erase(std::remove_if(g.begin(), g.end(), [n](const ContactGeometry& c) { return c.block_i >= n; }), g.end());
 }
 
-void Simulation::accumulate_obstacle_loads(double dt) {
-  if (obstacle_loads_.empty()) return;
-  const size_t n = blocks_.size();
-  for (ObstacleLoad& o : obstacle_loads_) o.force.setZero();
-  for (const ContactRecord& c : records_) {
-    if (c.geom.block_j < static_cast<int>(n) || c.history.state == ContactState::Open) continue;
-    ObstacleLoad& o = obstacle_loads_[static_cast<size_t>(c.geom.block_j) - n];
-    // The force on the block is N n - k_s s (n from the obstacle towards the block; s the shear
-    // spring's elastic elongation, which sits on the cone while sliding): the obstacle takes minus it.
-    o.force += law_of(c, params_).shear_stiffness * c.history.shear - c.history.normal_force * c.geom.normal;
-    auto at = std::lower_bound(o.struck_by.begin(), o.struck_by.end(), c.geom.block_i);
-    if (at == o.struck_by.end() || *at != c.geom.block_i) o.struck_by.insert(at, c.geom.block_i);
-  }
-  for (ObstacleLoad& o : obstacle_loads_) {
-    o.impulse += dt * o.force;  // the step's momentum balance takes the end-of-step forces (3.6)
-    if (o.force.norm() > o.peak_force) {
-      o.peak_force = o.force.norm();
-      o.peak_time = time_ + dt;
-    }
-  }
-}
 
 StepReport Simulation::step() {
   StepReport rep;
@@ -508,7 +430,7 @@ StepReport Simulation::step() {
   // stresses and velocities.
   spring_energy_ = 0;
   friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
-  accumulate_obstacle_loads(dt);
+  add_obstacle_loads(obstacle_loads_, records_, blocks_.size(), params_, time_, dt);
   for (size_t i = 0; i < blocks_.size(); ++i)
     integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
   if (params_.strain_damping > 0) {  // work of the strain-rate damping: D_s . C v1_s

@@ -106,9 +106,9 @@ class Simulation {
   std::vector<ContactGeometry> detect_now();
   void drop_removed(std::vector<ContactGeometry>& geometry) const;
   /// Obstacles (fixed blocks) go to the finder after the landslide blocks, with no unknowns: their
-  /// contacts with the terrain and each other are dropped, and each step's forces on them summed.
+  /// contacts with the terrain and each other are dropped (each step's forces on them are summed
+  /// by sim/obstacle_loads.h).
   void drop_obstacle_pairs(std::vector<ContactGeometry>& geometry) const;
-  void accumulate_obstacle_loads(double dt);
   Scene scene_;
   RunControl rc_;
   StepParams params_;

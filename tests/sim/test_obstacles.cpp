@@ -95,7 +95,7 @@ TEST_CASE("a row of piers splits a stream of blocks: the outer blocks pass on bo
   CHECK(pier.struck_by == std::vector<int>{1});
 }
 
-TEST_CASE("BLK version 3: contact pairs and obstacles read back byte-identical; older versions refuse them",
+TEST_CASE("BLK version 3: contact pairs and obstacles read back byte-identical, older versions refuse them",
           "[io][blk][obstacles][pairs]") {
   const Scene s = wall_scene(2, 0.3);
   std::ostringstream a;

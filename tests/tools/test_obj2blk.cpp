@@ -373,7 +373,7 @@ TEST_CASE("obj2blk: landslide blocks with materials, merged faces and points", "
   CHECK_THROWS_WITH(obj_to_scene(o), Catch::Contains("unknown block 'nope'"));
 }
 
-TEST_CASE("obj2blk: objects named obstacle* / fixed* or of --obstacle-material are obstacles; --contact-pair sets a pair",
+TEST_CASE("obj2blk: objects named obstacle* / fixed* or of --obstacle-material are obstacles, --contact-pair sets a pair",
           "[obj2blk][obstacles][pairs]") {
   const Terrain t = make_terrain(4, 4, 10, 0, 0, 40);
   const std::string f = tmp("obstacles.obj"), out = tmp("obstacles.blk");

@@ -400,15 +400,17 @@ struct FloatWritten {
 }  // namespace
 
 std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& opt) {
-  const bool is_stdin = path == "-";
+  // Standard input can be read once only: a declined stream would leave the general path an empty
+  // one. Pipes take the general path.
+  if (path == "-") return std::nullopt;
   if (opt.y_up) return std::nullopt;
-  if (struct stat st {}; !is_stdin && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return std::nullopt;
-  const std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : (is_stdin ? "obj" : extension_of(path));
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return std::nullopt;
+  const std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : extension_of(path);
   if (!(opt.reader == MeshReaderKind::Native || (opt.reader == MeshReaderKind::Auto && ext == "obj")))
     return std::nullopt;
   FileView view(path);
   const std::string_view text = view.text();
-  const std::string name = is_stdin ? "<stdin>" : path;
+  const std::string& name = path;
   CanonicalObt out;
   {
     std::optional<GridSidecar> h = header_grid_of(text, name);

@@ -1,6 +1,8 @@
 // Checkpoint writer and reader (docs/checkpoint-format.md). The byte layout is written out field by
 // field in one order by put_* and read back in the same order by the Reader; both walk the
 // structures in the same functions (checkpoint_bytes / parse_checkpoint), so the two stay in step.
+// One concept: the one walk over every field and its checks on reading; split, the writer and the
+// reader would drift apart.
 #include "run/checkpoint.h"
 
 #include <cmath>
@@ -16,7 +18,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 3;  // 2: the per-step peaks and stop_at_rest; 3: the ground motion's work
+constexpr std::uint32_t kVersion = 4;  // 2: the per-step peaks and stop_at_rest; 3: the ground motion's work or the obstacle loads (two branches); 4: both
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -329,6 +331,16 @@ void walk(IO& io, C& c) {
   io.flag(s.solver.valid);
   io.count(s.solver.blocks, 144 * 8, "preconditioner blocks");
   for (auto& m : s.solver.blocks) io.mat(m);
+  io.element("obstacle loads");
+  io.count(s.obstacle_loads, 8 * 8 + 8, "obstacle loads");
+  for (auto& o : s.obstacle_loads) {
+    io.mat(o.force);
+    io.mat(o.impulse);
+    io.f64(o.peak_force);
+    io.f64(o.peak_time);
+    io.count(o.struck_by, 4, "blocks that struck an obstacle");
+    for (auto& b : o.struck_by) io.i32(b);
+  }
   walk_peaks(io, c.peaks);
   io.element("");
 }
@@ -437,17 +449,22 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
   // counts, model/obt_block.h: the top vertices and 4 base corners, the triangles and 5 walls).
   const long long terrain_vertices = scene.terrain ? scene.terrain->grid.vertex_count() + 4 : 0;
   const long long terrain_faces = scene.terrain ? scene.terrain->grid.triangle_count() + 5 : 0;
+  // A contact's other body: a landslide block, or an obstacle (indices after the blocks).
+  auto body = [&](int block) -> const Polyhedron& {
+    return static_cast<size_t>(block) >= nb ? scene.obstacles[static_cast<size_t>(block) - nb].shape
+                                            : scene.blocks[static_cast<size_t>(block)].shape;
+  };
   for (size_t i = 0; i < s.contacts.size(); ++i) {
     const ContactGeometry& g = s.contacts[i].geom;
     const std::string el = "contact " + std::to_string(i) + ": ";
     if (g.block_i < 0 || g.block_i >= static_cast<int>(nb) || g.block_j < kTerrain ||
-        g.block_j >= static_cast<int>(nb) || g.block_j == g.block_i || (g.block_j == kTerrain && !scene.terrain))
+        g.block_j >= static_cast<int>(nb + scene.obstacles.size()) || g.block_j == g.block_i ||
+        (g.block_j == kTerrain && !scene.terrain))
       fail(el + "blocks " + std::to_string(g.block_i) + " and " + std::to_string(g.block_j) + " are not a pair of the scene");
     auto check_feature = [&](const Feature& f, int block) {
       const long long limit =
           block == kTerrain ? (f.is_face ? terrain_faces : terrain_vertices)
-                            : static_cast<long long>(f.is_face ? scene.blocks[static_cast<size_t>(block)].shape.faces.size()
-                                                               : scene.blocks[static_cast<size_t>(block)].shape.vertices.size());
+                            : static_cast<long long>(f.is_face ? body(block).faces.size() : body(block).vertices.size());
       const bool a_ok = f.a >= 0 && f.a < limit;
       const bool b_ok = f.is_face ? f.b == -1 : (f.b == -1 || (f.b >= 0 && f.b < limit));
       if (!a_ok || !b_ok)
@@ -463,6 +480,12 @@ void bind_checkpoint(Checkpoint& c, const Scene& scene, std::uint64_t scene_dige
       if (s.detection_pose[b].size() != scene.blocks[b].shape.vertices.size())
         fail("detection pose: block " + std::to_string(b) + " has another vertex count than in the scene");
   }
+  if (s.obstacle_loads.size() != scene.obstacles.size())
+    fail("obstacle loads: " + std::to_string(s.obstacle_loads.size()) + " obstacles, the scene has " +
+         std::to_string(scene.obstacles.size()));
+  for (const ObstacleLoad& o : s.obstacle_loads)
+    for (int b : o.struck_by)
+      if (b < 0 || b >= static_cast<int>(nb)) fail("obstacle loads: block " + std::to_string(b) + " is not one of the scene");
   if (!s.solver.blocks.empty() && s.solver.blocks.size() != nb)
     fail("solver: preconditioner blocks for " + std::to_string(s.solver.blocks.size()) + " blocks");
 }

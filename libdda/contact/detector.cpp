@@ -1,6 +1,7 @@
 #include "contact/detector.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -332,7 +333,13 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
       NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
       tol.prune = settings.prune;
       const size_t from = out.size();
+      const bool block_block = r.j != kTerrain;
+      const auto t0 = block_block ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
       narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j, m.narrow, out);
+      if (block_block) {
+        ++m.counters.block_pairs;
+        m.counters.block_block_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
       stamp_ctl(out, from, r.ctl);
     }
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
@@ -345,6 +352,7 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   // Boxes and windows look as far as CTL + skin while recording: per block, reach / 2 each side.
   const int nb = static_cast<int>(blocks.size());
   auto half = [&](int b) { return 0.5 * (rch.ctl_of(b) + rch.skin_of(b)); };
+  const auto sweep_start = std::chrono::steady_clock::now();
   m.sweep.clear();
   for (int b = 0; b < nb; ++b) m.sweep.push_back({m.frames[b].lo.x() - half(b), m.frames[b].hi.x() + half(b), b});
   using Box = DetectionCache::Impl::Box;
@@ -363,6 +371,7 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
           fb.lo.z() > fa.hi.z() + reach)
         continue;
       const int i = std::min(a, s.b), j = std::max(a, s.b);
+      ++m.counters.block_pairs;
       const size_t from = out.size();
       m.pair_phase(d, i, j, FeatureSubset{}, rch.tolerances(i, j), rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
       stamp_ctl(out, from, rch.pair_ctl(i, j));
@@ -370,6 +379,9 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
     m.active.resize(w);
     m.active.push_back(s.b);
   }
+  if (nb >= 2)  // one block has no block-block stage (the sweep of one box is no work)
+    m.counters.block_block_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
   // Block-terrain via the OBT cell window.
   if (d.has_terrain) {
     for (int b = 0; b < nb; ++b) {

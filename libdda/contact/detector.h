@@ -29,6 +29,10 @@ struct DetectionSettings {
 /// How often detect() searched in full and how often it replayed recorded pairs.
 struct DetectionCounters {
   long full_searches = 0, replays = 0;
+  /// Block-block pairs sent to the narrow phase, and the wall time of the block-block broad and
+  /// narrow phases (s): none at all in a scene of one block.
+  long block_pairs = 0;
+  double block_block_seconds = 0;
 };
 
 /// What detect() carries from call to call, owned by its caller: the Verlet list (the feature

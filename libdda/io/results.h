@@ -63,6 +63,9 @@ struct ResultsSettings {
   double dynamic_ratio = 1;
   double contact_tolerance = 0, max_penetration = 0, max_displacement = 0, block_size = 0;
   std::vector<double> block_contact_tolerance, block_displacement_limit;  // per block
+  /// Per block: "deformable" (12 unknowns), "rigid" (6) or "fixed" (0); files written before
+  /// block_model existed lack it (read as all deformable).
+  std::vector<std::string> block_models;
 };
 
 struct ResultsMeasuredPoint {
@@ -82,6 +85,9 @@ struct ResultsHeader {
   int terrain_ncols = 0, terrain_nrows = 0;
   ResultsSettings settings;
   std::vector<ResultsMeasuredPoint> measured_points;
+  /// What the run left out because the scene cannot use it (docs/results-format.md, `omitted`);
+  /// empty in files written before it existed.
+  std::vector<std::string> omitted;
 };
 
 /// The `end` line.
@@ -91,6 +97,8 @@ struct ResultsEnd {
   double time = 0, wall_seconds = 0;
   double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;  // stage seconds
   long attempts = 0, open_close_iterations = 0;
+  double detect_block_block = 0;  // of detect: the block-block broad and narrow phases (s)
+  long block_pairs = 0;           // block pairs they looked at
 };
 
 /// The `peaks` line: per-step peaks accumulated by dda-run on the DEM grid split split x split

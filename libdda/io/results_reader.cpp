@@ -180,6 +180,28 @@ void read_header(const json& j, Results& r) {
   optional_number("max_displacement", rs.max_displacement);
   optional_number("block_size", rs.block_size);
   if (set.contains("gravity")) rs.gravity = fixed_at<3>(set, "gravity", "settings");
+  // Optional (files written before they existed lack them): each block's unknowns, and what the
+  // run left out.
+  auto strings = [](const json& a, const std::string& where) {
+    if (!a.is_array()) throw Bad(where + ": expected an array of strings");
+    std::vector<std::string> out;
+    for (size_t k = 0; k < a.size(); ++k) {
+      if (!a[k].is_string()) throw Bad(where + "[" + std::to_string(k) + "]: expected a string");
+      out.push_back(a[k].get<std::string>());
+    }
+    return out;
+  };
+  if (set.contains("block_models")) {
+    rs.block_models = strings(set["block_models"], "settings.block_models");
+    if (rs.block_models.size() != r.blocks.size())
+      throw Bad("settings.block_models: " + std::to_string(rs.block_models.size()) + " entries for " +
+                std::to_string(r.blocks.size()) + " blocks");
+    for (size_t k = 0; k < rs.block_models.size(); ++k)
+      if (rs.block_models[k] != "deformable" && rs.block_models[k] != "rigid" && rs.block_models[k] != "fixed")
+        throw Bad("settings.block_models[" + std::to_string(k) + "]: expected deformable, rigid or fixed (got " +
+                  excerpt(rs.block_models[k]) + ")");
+  }
+  if (j.contains("omitted")) r.omitted = strings(j["omitted"], "omitted");
 }
 
 ResultsStep read_step(const json& j) {

@@ -145,6 +145,8 @@ std::string ResultsWriter::header(const ResultsHeader& hd) {
                    {"block_size", p.block_size},
                    {"block_contact_tolerance", p.block_contact_tolerance},
                    {"block_displacement_limit", p.block_displacement_limit}};
+  if (!p.block_models.empty()) h["settings"]["block_models"] = p.block_models;
+  h["omitted"] = hd.omitted;
   h["run_control"] = hd.run_control;
   json mp = json::array();
   for (const ResultsMeasuredPoint& m : hd.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});
@@ -212,7 +214,9 @@ void ResultsWriter::finish(const ResultsEnd& end) {
   e["time"] = end.time;
   e["wall_seconds"] = end.wall_seconds;
   e["stage_seconds"] = {{"detect", end.detect}, {"match", end.match},   {"assemble", end.assemble},
-                        {"solve", end.solve},   {"states", end.states}, {"update", end.update}};
+                        {"solve", end.solve},   {"states", end.states}, {"update", end.update},
+                        {"detect_block_block", end.detect_block_block}};
+  e["block_pairs"] = end.block_pairs;
   e["attempts"] = end.attempts;
   e["open_close_iterations"] = end.open_close_iterations;
   line(e.dump(), true);

@@ -155,6 +155,12 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     else if (a[0] == "off") rc.impact_stiffness = false;
     else throw input_error(name, line, "impact_stiffness must be 'on' or 'off' (got " + excerpt(a[0]) + ")");
   }};
+  keys["block_model"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "auto") rc.block_model = BlockModelChoice::Auto;
+    else if (a[0] == "deformable") rc.block_model = BlockModelChoice::Deformable;
+    else if (a[0] == "rigid") rc.block_model = BlockModelChoice::Rigid;
+    else throw input_error(name, line, "block_model must be 'auto', 'rigid' or 'deformable' (got " + excerpt(a[0]) + ")");
+  }};
   keys["solver"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "cholmod") rc.solver = SolverChoice::Cholmod;
     else if (a[0] == "cg" || a[0] == "pcg") rc.solver = SolverChoice::BlockJacobiCG;
@@ -273,6 +279,9 @@ std::string format_run_control(const RunControl& rc) {
   o << "settle " << (rc.settle ? "on" : "off") << "\n";
   o << "off_terrain "
     << (rc.off_terrain == OffTerrain::Stop ? "stop" : rc.off_terrain == OffTerrain::Remove ? "remove" : "continue")
+    << "\n";
+  o << "block_model "
+    << (rc.block_model == BlockModelChoice::Auto ? "auto" : rc.block_model == BlockModelChoice::Rigid ? "rigid" : "deformable")
     << "\n";
   o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";

@@ -16,4 +16,10 @@ using Row12 = Eigen::Matrix<double, 1, 12>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;  // Voigt [s_x s_y s_z t_yz t_zx t_xy], tension positive
 
+/// How many of the 12 unknowns a block carries (run control block_model, docs/run-control.md):
+/// deformable all 12; rigid the leading 6 (translation of the centroid, rotation about it; its
+/// strains are held at 0); fixed none (it does not move: an obstacle, like the terrain).
+enum class BlockModel { Deformable, Rigid, Fixed };
+inline int block_unknowns(BlockModel m) { return m == BlockModel::Deformable ? 12 : m == BlockModel::Rigid ? 6 : 0; }
+
 }  // namespace dda

@@ -13,6 +13,9 @@ enum class TimeStepRule { Fixed, Automatic };
 enum class SolverChoice { Cholmod, BlockJacobiCG };
 /// What the run does with a block that leaves the OBT's footprint or falls below its base.
 enum class OffTerrain { Stop, Remove, Continue };
+/// run control block_model: every block deformable (12 unknowns), rigid (6), or chosen per block
+/// from its stiffness against its contact springs (sim/simulation.h resolve_block_models).
+enum class BlockModelChoice { Auto, Deformable, Rigid };
 
 struct RunControl {
   // time stepping
@@ -38,6 +41,7 @@ struct RunControl {
   bool impact_stiffness = true;         // stiffer springs for fast impacts (sim/step.h), or p for all
   OffTerrain off_terrain = OffTerrain::Stop;  // a block leaving the terrain ends the run (sim/run_checks.h)
   bool settle = true;                   // contacts touching at the start begin in equilibrium (Simulation::settle)
+  BlockModelChoice block_model = BlockModelChoice::Auto;  // rigid (6 unknowns) or deformable (12) blocks
   // solver
   SolverChoice solver = SolverChoice::Cholmod;
   double cg_tolerance = 1e-12;

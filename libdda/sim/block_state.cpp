@@ -56,6 +56,20 @@ StepMap step_map(const Vec3& centroid, const Vec12& D) {
 }
 
 void apply_increment(BlockState& b, const Vec12& D) {
+  if (b.model == BlockModel::Fixed) {
+    b.last_step.setZero();
+    return;
+  }
+  if (b.model == BlockModel::Rigid) {  // D's strains are 0: x_new = x_c + u_c + R (x - x_c)
+    const Mat3 R = rotation_matrix(D.segment<3>(3));
+    const Vec3 c = b.mass.centroid, u = D.head<3>();
+    for (Vec3& v : b.shape.vertices) v = c + u + R * (v - c);
+    b.mass.centroid = c + u;
+    b.mass.second_moments = R * b.mass.second_moments * R.transpose();
+    b.rotation = R * b.rotation;
+    b.last_step = D;
+    return;
+  }
   const StepMap m = step_map(b.mass.centroid, D);
   for (Vec3& v : b.shape.vertices) v = m.apply(v);
   const double volume0 = b.mass.volume;

@@ -23,6 +23,9 @@ struct BlockState {
   /// Taken out of the run (it left the terrain, run control off_terrain remove): it stays where it
   /// is, at rest, with no loads and no contacts.
   bool removed = false;
+  /// Its unknowns (model/dofs.h): resolved from the run control at the start of a run
+  /// (Simulation), not part of a checkpoint.
+  BlockModel model = BlockModel::Deformable;
 };
 
 /// The block states at the start of a run (zero stress; at rest unless the scene gives a block an initial velocity).
@@ -45,7 +48,10 @@ StepMap step_map(const Vec3& centroid, const Vec12& D);
 
 /// Moves the block by the converged increment D: vertices by step_map (exact rotation, not the
 /// printed eq. 4), mass properties recomputed, rotation accumulated, stress += E eps.
-/// Velocity is not touched (see update_velocity in sim/step.h).
+/// Velocity is not touched (see update_velocity in sim/step.h). A rigid block (strains 0) moves by
+/// the exact rotation R(r) about its centroid and the translation only: its volume and density
+/// are kept as they are, its second moments turned (R S R^T) instead of integrated again, and no
+/// stress is accumulated. A fixed block does not move.
 void apply_increment(BlockState& b, const Vec12& D);
 
 }  // namespace dda

@@ -46,6 +46,8 @@ ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_r
     return det->detect(shapes, ds, *cache);
   };
   h.full_searches = [cache] { return cache->counters().full_searches; };
+  h.block_block_seconds = [cache] { return cache->counters().block_block_seconds; };
+  h.block_pairs = [cache] { return cache->counters().block_pairs; };
   h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
                     double tol_open) { return match_records(prev, cur, tol_open, det.get()); };
   return h;

@@ -35,6 +35,9 @@ struct ContactHooks {
   /// How many full searches the finder's cache has made (the rest replayed its Verlet list): a
   /// run notes the pose of each, so that a resumed run can record the same list again.
   std::function<long()> full_searches;
+  /// The finder's block-block broad and narrow phases so far: wall time (s) and pairs looked at.
+  std::function<double()> block_block_seconds;
+  std::function<long()> block_pairs;
 };
 /// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances).
 ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio);

@@ -51,6 +51,23 @@ ResultsHeader results_header(const Simulation& sim, const std::string& scene_fil
   s.block_contact_tolerance = sim.block_contact_tolerance();
   s.block_displacement_limit = sim.displacement_limit();
   h.run_control = format_run_control(sim.run_control());
+  bool rigid = false, movable_pairs = false;
+  int movable = 0;
+  for (const BlockState& b : sim.blocks()) {
+    s.block_models.push_back(b.model == BlockModel::Deformable ? "deformable"
+                             : b.model == BlockModel::Rigid    ? "rigid"
+                                                               : "fixed");
+    rigid = rigid || b.model == BlockModel::Rigid;
+    movable += b.model != BlockModel::Fixed;
+  }
+  movable_pairs = movable >= 1 && sc.blocks.size() >= 2;  // a fixed block touches movable ones
+  // What the run leaves out because the scene cannot use it (docs/results-format.md).
+  if (rigid) h.omitted.push_back("strains");  // the rigid blocks' D[6:12], strain rates and stress are 0
+  if (!movable_pairs) h.omitted.push_back("block_block_contacts");
+  if (sc.fixed_points.empty()) h.omitted.push_back("fixed_points");
+  if (sc.load_points.empty()) h.omitted.push_back("load_points");
+  if (!(p.cohesion > 0)) h.omitted.push_back("cohesion");
+  if (sim.run_control().vertices_every == 0) h.omitted.push_back("frame_vertices");
   for (const MeasuredPoint& m : sc.measured_points) h.measured_points.push_back({m.block, m.position});
   return h;
 }
@@ -120,6 +137,8 @@ ResultsEnd results_end(const Simulation& sim, const std::string& status, double 
   e.solve = t.solve;
   e.states = t.states;
   e.update = t.update;
+  e.detect_block_block = t.detect_block_block;
+  e.block_pairs = t.block_pairs;
   e.attempts = t.attempts;
   e.open_close_iterations = t.iterations;
   return e;

@@ -38,6 +38,25 @@ double characteristic_block_size(const Scene& scene) {
   return L > 0 ? L : 1.0;
 }
 
+std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty) {
+  std::vector<BlockModel> out;
+  out.reserve(scene.blocks.size());
+  for (const Block& b : scene.blocks) {
+    BlockModel m = rc.block_model == BlockModelChoice::Rigid ? BlockModel::Rigid : BlockModel::Deformable;
+    if (rc.block_model == BlockModelChoice::Auto) {
+      const double E = scene.materials.at(static_cast<size_t>(b.material)).youngs_modulus;
+      if (E * block_box_size(b.shape) >= kAutoRigidStiffness * penalty) m = BlockModel::Rigid;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+void Simulation::set_block_models() {
+  const std::vector<BlockModel> m = resolve_block_models(scene_, rc_, params_.penalty);
+  for (size_t b = 0; b < blocks_.size() && b < m.size(); ++b) blocks_[b].model = m[b];
+}
+
 namespace {
 
 StepParams resolve_params(const Scene& scene, const RunControl& rc, double ctl) {
@@ -128,7 +147,11 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   ctl_ = block_ctl_.empty() ? 0 : *std::max_element(block_ctl_.begin(), block_ctl_.end());
   const double ctl_min = block_ctl_.empty() ? 0 : *std::min_element(block_ctl_.begin(), block_ctl_.end());
   params_ = resolve_params(scene_, rc_, ctl_min);
-  if (!finder) full_searches_ = std::move(h.full_searches);
+  if (!finder) {
+    full_searches_ = std::move(h.full_searches);
+    block_block_seconds_ = std::move(h.block_block_seconds);
+    block_pairs_ = std::move(h.block_pairs);
+  }
   finder_ = finder ? std::move(finder) : std::move(h.finder);
   matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
   solver_ = std::make_unique<Solver>(
@@ -138,6 +161,7 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
     return;
   }
   blocks_ = initial_block_states(scene_);
+  set_block_models();
   fixed_ = track(scene_.fixed_points);
   loads_ = track(scene_.load_points);
   measured_ = track(scene_.measured_points);
@@ -261,6 +285,7 @@ void Simulation::restore(const SimulationState& s) {
     throw std::invalid_argument("Simulation: the state has " + std::to_string(s.blocks.size()) + " blocks, the scene " +
                                 std::to_string(scene_.blocks.size()));
   blocks_ = s.blocks;
+  set_block_models();
   records_ = s.contacts;
   fixed_ = s.fixed_points;
   loads_ = s.load_points;
@@ -377,8 +402,12 @@ StepReport Simulation::step() {
   StepReport rep;
   StageClock clock;
   // Stage 1: detect contacts in the start-of-step geometry.
+  const double bb0 = block_block_seconds_ ? block_block_seconds_() : 0.0;
+  const long pairs0 = block_pairs_ ? block_pairs_() : 0;
   std::vector<ContactGeometry> geometry = detect_now();
   clock.lap(times_.detect);
+  if (block_block_seconds_) times_.detect_block_block += block_block_seconds_() - bb0;
+  if (block_pairs_) times_.block_pairs += block_pairs_() - pairs0;
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if
   // touching. Blocks taken out of the run (off_terrain remove) touch nothing.
   drop_removed(geometry);
@@ -416,10 +445,12 @@ StepReport Simulation::step() {
   spring_energy_ = 0;
   friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
   for (size_t i = 0; i < blocks_.size(); ++i)
-    integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
+    if (blocks_[i].model == BlockModel::Deformable)
+      integration_loss_ += elastic_integration_loss(blocks_[i], a.D.segment<12>(12 * static_cast<long>(i)));
   if (params_.strain_damping > 0) {  // work of the strain-rate damping: D_s . C v1_s
     for (size_t i = 0; i < blocks_.size(); ++i) {
       const BlockState& b = blocks_[i];
+      if (b.model != BlockModel::Deformable) continue;  // no strain rates
       const Vec12 Di = a.D.segment<12>(12 * static_cast<long>(i));
       const Vec6 v1 = (2.0 / dt) * Di.tail<6>() - b.velocity.tail<6>();
       damping_work_ += Di.tail<6>().dot(strain_damping_matrix(b, params_.strain_damping) * v1);

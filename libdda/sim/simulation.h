@@ -96,6 +96,7 @@ class Simulation {
   Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher,
              const SimulationState* resume);
   void restore(const SimulationState& state);
+  void set_block_models();  // blocks_[i].model from the run control (resolve_block_models)
   Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
                      StageClock& clock);
   void settle();
@@ -125,10 +126,20 @@ class Simulation {
   std::vector<RunWarning> warnings_;
   std::string stop_reason_;
   std::function<long()> full_searches_;  // the default detector's count of full searches (else empty)
+  std::function<double()> block_block_seconds_;  // the default detector's block-block stage (else empty)
+  std::function<long()> block_pairs_;
   std::vector<std::vector<Vec3>> detection_pose_;  // block vertices at the last full search
   std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };
+
+/// The unknowns of every block under run control `block_model` (docs/run-control.md):
+/// `deformable` 12 each, `rigid` 6 each, `auto` per block: rigid when the block is at least
+/// kAutoRigidStiffness times stiffer than its contact springs, E L >= kAutoRigidStiffness p
+/// (E its Young's modulus, L its size, p the contact stiffness): its strains then take at most
+/// about 1 / kAutoRigidStiffness of the compliance at its contacts.
+constexpr double kAutoRigidStiffness = 100;
+std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty);
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
 double characteristic_block_size(const Scene& scene);

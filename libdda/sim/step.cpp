@@ -43,19 +43,25 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
                           const StepParams& p, double dt) {
   const int n = static_cast<int>(blocks.size());
   sys.reset(n);
+  // Rigid blocks solve for their leading 6 unknowns, fixed ones for none (BlockSystem::unknowns).
+  if (std::any_of(blocks.begin(), blocks.end(), [](const BlockState& b) { return b.model != BlockModel::Deformable; })) {
+    sys.unknowns.resize(static_cast<size_t>(n));
+    for (size_t i = 0; i < blocks.size(); ++i) sys.unknowns[i] = block_unknowns(blocks[i].model);
+  }
   for (int i = 0; i < n; ++i) {
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
-    if (b.removed) {  // D = 0: a stiffness of the block's own scale and no load
+    if (b.removed || b.model == BlockModel::Fixed) {  // D = 0: a stiffness of the block's own scale and no load
       K = (b.elasticity(0, 0) * b.mass.volume) * Mat12::Identity();
       continue;
     }
-    add_elastic(K, b.mass.volume, b.elasticity);
-    add_initial_stress(F, b.mass.volume, b.stress);
+    const bool strains = b.model == BlockModel::Deformable;  // a rigid block's strain rows are not solved
+    if (strains) add_elastic(K, b.mass.volume, b.elasticity);
+    if (strains) add_initial_stress(F, b.mass.volume, b.stress);
     add_body_force(F, b.mass.volume, b.density * p.gravity);
     if (dt > 0) add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
-    if (dt > 0 && p.strain_damping > 0) {
+    if (strains && dt > 0 && p.strain_damping > 0) {
       const Mat6 C = strain_damping_matrix(b, p.strain_damping);
       K.bottomRightCorner<6, 6>() += (2.0 / dt) * C;
       F.tail<6>() += C * b.velocity.tail<6>();
@@ -63,13 +69,13 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
   }
   for (const TrackedPoint& lp : loads) {
     const BlockState& b = blocks[static_cast<size_t>(lp.block)];
-    if (b.removed) continue;
+    if (b.removed || b.model == BlockModel::Fixed) continue;
     add_point_load(sys.rhs[static_cast<size_t>(lp.block)], displacement_matrix(lp.current, b.mass.centroid),
                    lp.force);
   }
   for (const TrackedPoint& fp : fixed) {
     const BlockState& b = blocks[static_cast<size_t>(fp.block)];
-    if (b.removed) continue;
+    if (b.removed || b.model == BlockModel::Fixed) continue;
     add_fixed_point(sys.diag[static_cast<size_t>(fp.block)], sys.rhs[static_cast<size_t>(fp.block)],
                     displacement_matrix(fp.current, b.mass.centroid), p.fixed_point_penalty,
                     fp.original - fp.current);

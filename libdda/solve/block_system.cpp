@@ -19,6 +19,7 @@ void BlockSystem::reset(int n) {
   diag.assign(static_cast<size_t>(n), Mat12::Zero());
   rhs.assign(static_cast<size_t>(n), Vec12::Zero());
   off.clear();
+  unknowns.clear();
 }
 
 void BlockSystem::add_pair(int i, int j, const PairTerms& t) {
@@ -76,9 +77,71 @@ Vec rhs_vector(const BlockSystem& sys) {
   return F;
 }
 
-double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F) {
+// Where each block's unknowns sit in the solved vector when some block carries fewer than 12
+// (BlockSystem::unknowns): n[b] of them from off[b].
+struct Layout {
+  std::vector<int> n, off;
+  int total = 0;
+  bool uniform6 = false;  // every block rigid: fixed-size 6x6 products
+};
+
+// The layout of a system with fewer unknowns somewhere; false (L untouched) if all carry 12.
+bool reduced_layout(const BlockSystem& sys, Layout& L) {
+  if (sys.unknowns.empty() || std::all_of(sys.unknowns.begin(), sys.unknowns.end(), [](int k) { return k == 12; }))
+    return false;
+  L.n.assign(sys.unknowns.begin(), sys.unknowns.end());
+  L.off.resize(L.n.size());
+  L.total = 0;
+  for (size_t b = 0; b < L.n.size(); ++b) {
+    L.off[b] = L.total;
+    L.total += L.n[b];
+  }
+  L.uniform6 = std::all_of(L.n.begin(), L.n.end(), [](int k) { return k == 6; });
+  return true;
+}
+
+// y = K x over the reduced unknowns: N = 6 when every block is rigid, else Dynamic.
+template <int N>
+void reduced_multiply_n(const BlockSystem& sys, const Layout& L, const Vec& x, Vec& y) {
+  y.resize(L.total);
+  for (size_t b = 0; b < L.n.size(); ++b) {
+    const int n = L.n[b];
+    if (n == 0) continue;
+    y.segment<N>(L.off[b], n).noalias() = sys.diag[b].topLeftCorner<N, N>(n, n).lazyProduct(x.segment<N>(L.off[b], n));
+  }
+  for (const auto& o : sys.off) {
+    const int ni = L.n[static_cast<size_t>(o.i)], nj = L.n[static_cast<size_t>(o.j)];
+    if (ni == 0 || nj == 0) continue;
+    const int oi = L.off[static_cast<size_t>(o.i)], oj = L.off[static_cast<size_t>(o.j)];
+    y.segment<N>(oi, ni).noalias() += o.K.topLeftCorner<N, N>(ni, nj).lazyProduct(x.segment<N>(oj, nj));
+    y.segment<N>(oj, nj).noalias() += o.K.topLeftCorner<N, N>(ni, nj).transpose().lazyProduct(x.segment<N>(oi, ni));
+  }
+}
+
+// y = K x: all 12 unknowns per block (L null) or the reduced ones.
+void multiply_any(const BlockSystem& sys, const Layout* L, const Vec& x, Vec& y) {
+  if (!L) block_multiply(sys, x, y);
+  else if (L->uniform6) reduced_multiply_n<6>(sys, *L, x, y);
+  else reduced_multiply_n<Eigen::Dynamic>(sys, *L, x, y);
+}
+
+Vec reduced_rhs(const BlockSystem& sys, const Layout& L) {
+  Vec F(L.total);
+  for (size_t b = 0; b < L.n.size(); ++b) F.segment(L.off[b], L.n[b]) = sys.rhs[b].head(L.n[b]);
+  return F;
+}
+
+// D over all 12 unknowns of every block from the reduced solution (0 where a block has none).
+Vec expand(const Layout& L, const Vec& x) {
+  Vec D = Vec::Zero(12 * static_cast<Eigen::Index>(L.n.size()));
+  for (size_t b = 0; b < L.n.size(); ++b)
+    D.segment(12 * static_cast<Eigen::Index>(b), L.n[b]) = x.segment(L.off[b], L.n[b]);
+  return D;
+}
+
+double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F, const Layout* L = nullptr) {
   Vec KD;
-  block_multiply(sys, D, KD);
+  multiply_any(sys, L, D, KD);
   const double nf = F.norm();
   return nf > 0 ? (KD - F).norm() / nf : (KD - F).norm();
 }
@@ -95,16 +158,20 @@ struct Solver::Impl {
   bool analysed = false;
   int pattern_n = -1;
   std::vector<std::pair<int, int>> pattern;  // unique (i, j), i < j, sorted
+  std::vector<int> pattern_unknowns;  // the layout's unknowns per block (empty: 12 each)
   SpMat A;
+  Layout layout;  // of the current solve, when some block carries fewer than 12 unknowns
 
   // Block-Jacobi preconditioner: the inverse of each diagonal block (applied as one vectorised
   // 12x12 product per CG iteration) and the block it was made from, so that blocks that hardly
   // changed keep their inverse.
   std::vector<Mat12> pre_src, pre_inv;  // the block, its inverse
+  std::vector<int> pre_n;  // the unknowns each inverse was made for (its top-left n x n corner)
   bool pre_ok = false;
 
-  // Builds or refills A from sys; returns true when the block pattern is the cached one.
-  bool assemble(const BlockSystem& sys) {
+  // Builds or refills A from sys (over the unknowns of L, or all 12 per block); returns true when
+  // the block pattern is the cached one.
+  bool assemble(const BlockSystem& sys, const Layout* L) {
     const int n = sys.nblocks;
     // Sum entries that share (i, j); order them by (i, j).
     std::vector<int> idx(sys.off.size());
@@ -131,50 +198,61 @@ struct Solver::Impl {
         sum.push_back(K);
       }
     }
-    const bool same = analysed && n == pattern_n && pat == pattern;
+    auto sz = [L](int b) { return L ? L->n[static_cast<size_t>(b)] : 12; };
+    auto at = [L](int b) { return L ? L->off[static_cast<size_t>(b)] : 12 * b; };
+    const bool same = analysed && n == pattern_n && pat == pattern &&
+                      (L ? L->n == pattern_unknowns : pattern_unknowns.empty());
 
     // Per block column b: its off-diagonal partners j > b in increasing order.
     std::vector<int> first(static_cast<size_t>(n) + 1, 0);
     for (const auto& p : pat) ++first[static_cast<size_t>(p.first) + 1];
     for (int b = 0; b < n; ++b) first[static_cast<size_t>(b) + 1] += first[static_cast<size_t>(b)];
 
-    const Eigen::Index N = 12 * static_cast<Eigen::Index>(n);
+    const Eigen::Index N = L ? L->total : 12 * static_cast<Eigen::Index>(n);
     if (!same) {
-      // Lower triangle: column 12b+a holds rows 12b+a..12b+11, then 12 rows of each partner.
-      const Eigen::Index nnz = static_cast<Eigen::Index>(n) * 78 + 144 * static_cast<Eigen::Index>(pat.size());
+      // Lower triangle: column at(b)+a holds rows at(b)+a..at(b)+sz(b)-1, then sz(j) rows of
+      // each partner j (with 12 unknowns each: 78 + 144 per pair).
+      Eigen::Index nnz = 0;
+      for (int b = 0; b < n; ++b) nnz += sz(b) * (sz(b) + 1) / 2;
+      for (const auto& p : pat) nnz += static_cast<Eigen::Index>(sz(p.first)) * sz(p.second);
       A.resize(N, N);
       A.resizeNonZeros(nnz);
       int* outer = A.outerIndexPtr();
       int* inner = A.innerIndexPtr();
       Eigen::Index pos = 0;
       for (int b = 0; b < n; ++b)
-        for (int a = 0; a < 12; ++a) {
-          outer[12 * b + a] = static_cast<int>(pos);
-          for (int r = a; r < 12; ++r) inner[pos++] = 12 * b + r;
-          for (int q = first[static_cast<size_t>(b)]; q < first[static_cast<size_t>(b) + 1]; ++q)
-            for (int r = 0; r < 12; ++r) inner[pos++] = 12 * pat[static_cast<size_t>(q)].second + r;
+        for (int a = 0; a < sz(b); ++a) {
+          outer[at(b) + a] = static_cast<int>(pos);
+          for (int r = a; r < sz(b); ++r) inner[pos++] = at(b) + r;
+          for (int q = first[static_cast<size_t>(b)]; q < first[static_cast<size_t>(b) + 1]; ++q) {
+            const int j = pat[static_cast<size_t>(q)].second;
+            for (int r = 0; r < sz(j); ++r) inner[pos++] = at(j) + r;
+          }
         }
       outer[N] = static_cast<int>(pos);
       pattern = pat;
       pattern_n = n;
+      if (L) pattern_unknowns = L->n;
+      else pattern_unknowns.clear();
     }
     double* val = A.valuePtr();
     Eigen::Index pos = 0;
     for (int b = 0; b < n; ++b) {
       const Mat12 Kd = sys.diag[static_cast<size_t>(b)] + diag_extra[static_cast<size_t>(b)];
-      for (int a = 0; a < 12; ++a) {
-        for (int r = a; r < 12; ++r) val[pos++] = Kd(r, a);
+      for (int a = 0; a < sz(b); ++a) {
+        for (int r = a; r < sz(b); ++r) val[pos++] = Kd(r, a);
         for (int q = first[static_cast<size_t>(b)]; q < first[static_cast<size_t>(b) + 1]; ++q) {
-          const Mat12& K = sum[static_cast<size_t>(q)];  // K_bj; entry (12j+r, 12b+a) = K_bj(a, r)
-          for (int r = 0; r < 12; ++r) val[pos++] = K(a, r);
+          const Mat12& K = sum[static_cast<size_t>(q)];  // K_bj; entry (at(j)+r, at(b)+a) = K_bj(a, r)
+          const int j = pat[static_cast<size_t>(q)].second;
+          for (int r = 0; r < sz(j); ++r) val[pos++] = K(a, r);
         }
       }
     }
     return same;
   }
 
-  Vec solve_cholmod(const BlockSystem& sys, const Vec& F, SolveStats& st) {
-    const bool same = assemble(sys);
+  Vec solve_cholmod(const BlockSystem& sys, const Vec& F, SolveStats& st, const Layout* L) {
+    const bool same = assemble(sys, L);
     chol.cholmod().print = 0;  // the failure is reported by the exception below
     if (!same) {
       chol.analyzePattern(A);
@@ -189,7 +267,7 @@ struct Solver::Impl {
                                (st.fell_back ? ", after block-Jacobi CG fell back)" : ")"));
     }
     Vec D = chol.solve(F);
-    st.residual = relative_residual(sys, D, F);
+    st.residual = relative_residual(sys, D, F, L);
     return D;
   }
 
@@ -201,14 +279,25 @@ struct Solver::Impl {
   // In a DDA step the inertia 2M/dt^2 dominates each block (about 1e4 times one contact spring),
   // so the blocks change by ~1e-4 from one step to the next and were refactored every step.
   static constexpr double kReuse = 1e-3;
-  static bool close_in_jacobi_scale(const Mat12& old_block, const Mat12& block) {
+  static bool close_in_jacobi_scale(const Mat12& old_block, const Mat12& block, int n = 12) {
     const Vec12 d = block.diagonal().cwiseAbs().cwiseSqrt();
-    for (int a = 0; a < 12; ++a)
-      for (int c = 0; c < 12; ++c)
+    for (int a = 0; a < n; ++a)
+      for (int c = 0; c < n; ++c)
         if (std::abs(old_block(c, a) - block(c, a)) > kReuse * d[a] * d[c]) return false;
     return true;
   }
-  static bool invert(const Mat12& block, Mat12& inverse) {
+  static bool invert(const Mat12& block, Mat12& inverse, int n = 12) {
+    if (n == 6) {  // a rigid block: the inverse of its 6 x 6 corner, in the top-left of `inverse`
+      const Eigen::LLT<Mat6> llt(block.topLeftCorner<6, 6>());
+      if (llt.info() != Eigen::Success) return false;
+      inverse.setZero();
+      inverse.topLeftCorner<6, 6>() = llt.solve(Mat6::Identity());
+      return true;
+    }
+    if (n == 0) {  // a fixed block has no unknowns
+      inverse.setZero();
+      return true;
+    }
     const Eigen::LLT<Mat12> llt(block);
     if (llt.info() != Eigen::Success) return false;
     inverse = llt.solve(Mat12::Identity());
@@ -219,17 +308,20 @@ struct Solver::Impl {
     if (pre_src.size() != n) {
       pre_src.assign(n, Mat12::Zero());
       pre_inv.assign(n, Mat12::Zero());
+      pre_n.assign(n, 12);
       pre_ok = false;
     }
     bool all_reused = pre_ok;
     for (size_t b = 0; b < n; ++b) {
-      if (pre_ok) {
+      const int nb = sys.block_unknowns(static_cast<int>(b));
+      if (pre_ok && pre_n[b] == nb) {
         if (std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
-        if (!exact && close_in_jacobi_scale(pre_src[b], sys.diag[b])) continue;
+        if (!exact && close_in_jacobi_scale(pre_src[b], sys.diag[b], nb)) continue;
       }
       all_reused = false;
       pre_src[b] = sys.diag[b];
-      if (!invert(pre_src[b], pre_inv[b])) {
+      pre_n[b] = nb;
+      if (!invert(pre_src[b], pre_inv[b], nb)) {
         pre_ok = false;  // refactor everything next time
         return false;
       }
@@ -240,7 +332,18 @@ struct Solver::Impl {
     return true;
   }
 
-  void apply_pre(const Vec& r, Vec& z) const {
+  void apply_pre(const Vec& r, Vec& z, const Layout* L) const {
+    if (L) {
+      z.resize(r.size());
+      for (size_t b = 0; b < pre_inv.size(); ++b) {
+        const int n = L->n[b], o = L->off[b];
+        if (L->uniform6)
+          z.segment<6>(o).noalias() = pre_inv[b].topLeftCorner<6, 6>().lazyProduct(r.segment<6>(o));
+        else if (n > 0)
+          z.segment(o, n).noalias() = pre_inv[b].topLeftCorner(n, n).lazyProduct(r.segment(o, n));
+      }
+      return;
+    }
     z.resize(r.size());
     for (size_t b = 0; b < pre_inv.size(); ++b) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
@@ -249,7 +352,7 @@ struct Solver::Impl {
   }
 
   // Block-Jacobi PCG from D = 0. Returns false (stall or non-SPD) so the caller can fall back.
-  bool solve_cg(const BlockSystem& sys, const Vec& F, Vec& x, SolveStats& st) {
+  bool solve_cg(const BlockSystem& sys, const Vec& F, Vec& x, SolveStats& st, const Layout* L) {
     st.used = SolverKind::BlockJacobiCG;
     st.cg_iterations = 0;
     const Eigen::Index N = F.size();
@@ -261,17 +364,17 @@ struct Solver::Impl {
     }
     if (!prepare_preconditioner(sys, st, sys.off.empty())) return false;
     if (sys.off.empty()) {  // block diagonal: the preconditioner is the exact inverse
-      apply_pre(F, x);
+      apply_pre(F, x, L);
       st.block_diagonal = true;
-      st.residual = relative_residual(sys, x, F);
+      st.residual = relative_residual(sys, x, F, L);
       return true;
     }
     Vec r = F, z, p, Ap;
-    apply_pre(r, z);
+    apply_pre(r, z, L);
     p = z;
     double rz = r.dot(z);
     for (int it = 1; it <= max_it; ++it) {
-      block_multiply(sys, p, Ap);
+      multiply_any(sys, L, p, Ap);
       const double pAp = p.dot(Ap);
       if (!(pAp > 0) || !(rz > 0)) return false;  // not SPD (or NaN)
       const double alpha = rz / pAp;
@@ -279,11 +382,11 @@ struct Solver::Impl {
       r.noalias() -= alpha * Ap;
       st.cg_iterations = it;
       if (r.norm() <= tol * nf) {
-        st.residual = relative_residual(sys, x, F);
+        st.residual = relative_residual(sys, x, F, L);
         // the recursive residual can drift from the true one on ill-conditioned systems
         return st.residual <= 100 * tol;
       }
-      apply_pre(r, z);
+      apply_pre(r, z, L);
       const double rz_new = r.dot(z);
       p = z + (rz_new / rz) * p;
       rz = rz_new;
@@ -317,6 +420,9 @@ SolverMemory Solver::memory() const {
 void Solver::restore(const SolverMemory& m) {
   impl_->pre_src = m.blocks;
   impl_->pre_inv.assign(m.blocks.size(), Mat12::Zero());
+  // Inverted over all 12 unknowns; a block with fewer is inverted again from its corner at the
+  // next solve (prepare_preconditioner), as the uninterrupted run inverted it.
+  impl_->pre_n.assign(m.blocks.size(), 12);
   impl_->pre_ok = m.valid;
   for (size_t b = 0; b < m.blocks.size() && impl_->pre_ok; ++b)
     impl_->pre_ok = Impl::invert(m.blocks[b], impl_->pre_inv[b]);
@@ -324,24 +430,26 @@ void Solver::restore(const SolverMemory& m) {
 
 Eigen::VectorXd Solver::solve(const BlockSystem& sys, SolveStats* stats) {
   SolveStats st;
-  const Vec F = rhs_vector(sys);
+  // Some block carries fewer than 12 unknowns: solve over the reduced ones, then expand.
+  const Layout* L = reduced_layout(sys, impl_->layout) ? &impl_->layout : nullptr;
+  const Vec F = L ? reduced_rhs(sys, *L) : rhs_vector(sys);
   Vec D;
-  if (sys.nblocks == 0) {
+  if (sys.nblocks == 0 || (L && L->total == 0)) {  // nothing moves
     if (stats) *stats = st;
-    return D;
+    return L ? expand(*L, F) : D;
   }
   // CG whenever it is asked for, and for block-diagonal systems (one 12x12 solve per block).
   if (impl_->preferred == SolverKind::BlockJacobiCG || sys.off.empty()) {
-    if (impl_->solve_cg(sys, F, D, st)) {
+    if (impl_->solve_cg(sys, F, D, st, L)) {
       if (stats) *stats = st;
-      return D;
+      return L ? expand(*L, D) : D;
     }
     st.fell_back = impl_->preferred == SolverKind::BlockJacobiCG;
     st.block_diagonal = false;
   }
-  D = impl_->solve_cholmod(sys, F, st);
+  D = impl_->solve_cholmod(sys, F, st, L);
   if (stats) *stats = st;
-  return D;
+  return L ? expand(*L, D) : D;
 }
 
 }  // namespace dda

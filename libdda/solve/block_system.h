@@ -19,8 +19,14 @@ struct BlockSystem {
   /// Off-diagonal K_ij for i < j (K_ji = K_ij^T is implied). Several entries may share (i, j).
   struct OffDiag { int i, j; Mat12 K; };
   std::vector<OffDiag> off;
+  /// Unknowns of each block (12 deformable, 6 rigid, 0 fixed: model/dofs.h); empty = 12 for
+  /// every block. A block with fewer keeps the leading ones: the solve uses the top-left corners
+  /// of its K_ii and K_ij and the head of F_i, and its other unknowns are 0 in D (the constraint
+  /// D_k = 0 eliminated), so the global system has n_i n_j entries per pair instead of 144.
+  std::vector<int> unknowns;
+  int block_unknowns(int b) const { return unknowns.empty() ? 12 : unknowns[static_cast<size_t>(b)]; }
 
-  void reset(int n);  // n blocks, all zero
+  void reset(int n);  // n blocks, all zero, 12 unknowns each
   /// Adds a contact's terms; j < 0 means the fixed terrain (only Kii, Fi kept).
   void add_pair(int i, int j, const PairTerms& t);
   /// Adds K_ij (i != j, both >= 0; stored as (min, max), transposed if i > j), folding it into the
@@ -56,7 +62,7 @@ class Solver {
   explicit Solver(SolverKind preferred = SolverKind::Cholmod, double cg_tolerance = 1e-12,
                   int cg_max_iterations = 200);
   ~Solver();
-  /// Solves and returns D (12 * nblocks). Falls back to CHOLMOD when CG stalls or the matrix is
+  /// Solves and returns D (12 * nblocks; the unknowns a block does not carry are 0). Falls back to CHOLMOD when CG stalls or the matrix is
   /// not SPD. A system without off-diagonal blocks is solved block by block (either kind).
   /// CHOLMOD's symbolic analysis is reused while the set of (i, j) block pairs is unchanged; the
   /// block-Jacobi preconditioner keeps the inverse of every diagonal block that changed by at
@@ -69,7 +75,7 @@ class Solver {
   /// the same pattern with the same result.
   SolverMemory memory() const;
   void restore(const SolverMemory& memory);
-  /// y = K x using the block structure (no sparse matrix).
+  /// y = K x using the block structure (no sparse matrix), over all 12 unknowns of every block.
   static Eigen::VectorXd multiply(const BlockSystem& sys, const Eigen::VectorXd& x);
 
  private:

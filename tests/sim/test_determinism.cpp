@@ -61,9 +61,15 @@ std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps) {
   return state_hash(sim);
 }
 
-void check_site(const std::string& site, long steps, std::uint64_t recorded) {
+void check_site(const std::string& site, long steps, std::uint64_t recorded,
+                BlockModelChoice model = BlockModelChoice::Deformable) {
   const Scene scene = read_blk(site_blk(site).string());
-  const RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+  RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+  // The default (auto) picks deformable blocks for both sample scenes: the deformable hashes
+  // guard the default too.
+  if (model == BlockModelChoice::Deformable)
+    for (BlockModel m : resolve_block_models(scene, rc, scene.contact.normal_stiffness)) CHECK(m == BlockModel::Deformable);
+  rc.block_model = model;
   const std::uint64_t a = run_hash(scene, rc, steps);
   const std::uint64_t b = run_hash(scene, rc, steps);
   INFO(site << " after " << steps << " steps: hash " << hex(a) << " (recorded " << hex(recorded) << ")");
@@ -76,6 +82,10 @@ void check_site(const std::string& site, long steps, std::uint64_t recorded) {
 // The recorded hashes. Update them only in a commit that changes results on purpose, and say why.
 TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "[determinism][sim]") {
   check_site("paper-simple", 2000, 0xee988f87af1a95ffull);
+}
+
+TEST_CASE("determinism: paper-simple with rigid blocks, 2,000 steps, hash of every block state", "[determinism][sim]") {
+  check_site("paper-simple", 2000, 0x70cad36fc7869932ull, BlockModelChoice::Rigid);
 }
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {

@@ -243,3 +243,50 @@ TEST_CASE("a system without off-diagonal blocks is solved block by block", "[sol
     CHECK(rel_diff(D, dense_matrix(sys).ldlt().solve(dense_rhs(sys))) < 1e-14);
   }
 }
+
+TEST_CASE("blocks with 6 or 0 unknowns: both solvers give the 12-unknown system's solution with the others held at 0",
+          "[solve][rigid]") {
+  // Fact: a rigid block (6 unknowns) or a fixed one (0) is the full system with D_k = 0 for the
+  // unknowns it does not carry: its rows and columns eliminated. Checked against a dense solve of
+  // the full matrix restricted to the kept unknowns, for mixed and all-rigid scenes.
+  RandomScene sc;
+  sc.nblocks = 36;
+  sc.seed = 7;
+  for (int mix = 0; mix < 2; ++mix) {
+    BlockSystem sys = random_system(sc);
+    sys.unknowns.assign(36, 6);
+    if (mix == 1)
+      for (int b = 0; b < 36; ++b) sys.unknowns[static_cast<size_t>(b)] = b % 3 == 0 ? 12 : b % 3 == 1 ? 6 : 0;
+    std::vector<int> kept;
+    for (int b = 0; b < 36; ++b)
+      for (int k = 0; k < sys.unknowns[static_cast<size_t>(b)]; ++k) kept.push_back(12 * b + k);
+    const Eigen::MatrixXd K = dense_matrix(sys);
+    const Eigen::VectorXd F = dense_rhs(sys);
+    Eigen::MatrixXd Kr(kept.size(), kept.size());
+    Eigen::VectorXd Fr(kept.size());
+    for (size_t a = 0; a < kept.size(); ++a) {
+      Fr[static_cast<long>(a)] = F[kept[a]];
+      for (size_t c = 0; c < kept.size(); ++c) Kr(static_cast<long>(a), static_cast<long>(c)) = K(kept[a], kept[c]);
+    }
+    const Eigen::VectorXd xr = Kr.ldlt().solve(Fr);
+    Eigen::VectorXd expected = Eigen::VectorXd::Zero(12 * 36);
+    for (size_t a = 0; a < kept.size(); ++a) expected[kept[a]] = xr[static_cast<long>(a)];
+    Solver chol(SolverKind::Cholmod), cg(SolverKind::BlockJacobiCG, 1e-13, 200);
+    SolveStats s1, s2;
+    const Eigen::VectorXd D1 = chol.solve(sys, &s1), D2 = cg.solve(sys, &s2);
+    CAPTURE(mix, s1.residual, s2.residual, s2.cg_iterations);
+    CHECK(s1.used == SolverKind::Cholmod);
+    CHECK(s2.used == SolverKind::BlockJacobiCG);
+    CHECK(rel_diff(D1, expected) < 1e-12);
+    CHECK(rel_diff(D2, expected) < 1e-10);
+    for (int b = 0; b < 36; ++b)  // the unknowns a block does not carry are exactly 0
+      for (int k = sys.unknowns[static_cast<size_t>(b)]; k < 12; ++k) {
+        CHECK(D1[12 * b + k] == 0);
+        CHECK(D2[12 * b + k] == 0);
+      }
+    // Solved again with the same pattern: CHOLMOD's analysis is reused, the answer the same.
+    SolveStats s3;
+    CHECK(chol.solve(sys, &s3) == D1);
+    CHECK(s3.symbolic_reused);
+  }
+}

@@ -108,8 +108,9 @@ def polyhedron_mass(vertices, faces):
 
 # ---------------------------------------------------------------- the pipeline
 class Pipeline:
-    def __init__(self, bin_dir, work):
+    def __init__(self, bin_dir, work, block_model=""):
         self.bin, self.work = bin_dir, work
+        self.block_model = block_model  # run control block_model for every run ("": the default)
 
     def tool(self, name, *args, timeout=600):
         cmd = [os.path.join(self.bin, name)] + [str(a) for a in args]
@@ -157,6 +158,8 @@ class Pipeline:
         with open(f"{d}/run.ctl", "w") as f:
             for k, v in run_ctl.items():
                 f.write(f"{k} {v}\n")
+            if self.block_model:
+                f.write(f"block_model {self.block_model}\n")
         try:
             r, wall = self.tool("dda-run", f"{d}/site.blk", f"{d}/run.ctl", "-o", f"{d}/results.ddr", "-q",
                                 timeout=timeout)
@@ -721,13 +724,16 @@ def main():
     ap.add_argument("--quick", action="store_true", help="defaults only, no sweep, no report")
     ap.add_argument("--cases", default="", help="comma-separated substrings of case names")
     ap.add_argument("--work", default="", help="scratch folder (default: a temporary one)")
+    ap.add_argument("--block-model", default="", choices=["", "auto", "rigid", "deformable"],
+                    help="run control block_model of every run (default: the run control's default)")
+    ap.add_argument("--json", default="", help="also write every case's result to this JSON file")
     a = ap.parse_args()
     for t in ("asc2obj", "obj2blk", "dda-run"):
         if not os.access(os.path.join(a.bin, t), os.X_OK):
             sys.exit(f"suite: {a.bin}/{t} not found: build first (cmake --build build) or pass --bin")
     work = a.work or tempfile.mkdtemp(prefix="dda-verify-")
     os.makedirs(work, exist_ok=True)
-    pipe = Pipeline(a.bin, work)
+    pipe = Pipeline(a.bin, work, a.block_model)
     cases = make_cases()
     if a.cases:
         keys = [k.strip() for k in a.cases.split(",") if k.strip()]
@@ -755,6 +761,9 @@ def main():
                     print(f"  sweep {c.name} dt {dt:g} p {p:g}: {r['outcome']} {r['message']} "
                           f"[{r['loop_wall']:.2f} s]", flush=True)
         write_report(a.out, results, sweeps)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"block_model": a.block_model or "default", "cases": results}, f, indent=1, default=float)
     if not a.work:
         shutil.rmtree(work, ignore_errors=True)
     if bad:

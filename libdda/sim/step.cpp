@@ -143,13 +143,25 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
     contact_springs(c, t, p, C, f);  // F_i -= T_i^T f, F_j += T_j^T f
     const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
     const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
-    sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
+    // A rigid block's system keeps the 6 x 6 corner only (BlockSystem::unknowns): the same
+    // coefficients, a quarter of the products.
+    const bool rigid_i = blocks[static_cast<size_t>(i)].model != BlockModel::Deformable;
+    if (rigid_i) sys.diag[static_cast<size_t>(i)].topLeftCorner<6, 6>() += TiC.topRows<6>().lazyProduct(Ti.leftCols<6>());
+    else sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
     sys.rhs[static_cast<size_t>(i)].noalias() -= Ti.transpose() * f;
     if (j < 0) continue;  // the fixed terrain: D_j = 0 eliminated (4.6)
     const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
-    sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
+    const bool rigid_j = blocks[static_cast<size_t>(j)].model != BlockModel::Deformable;
+    if (rigid_j) sys.diag[static_cast<size_t>(j)].topLeftCorner<6, 6>() += (Tj.transpose() * C).topRows<6>().lazyProduct(Tj.leftCols<6>());
+    else sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
     sys.rhs[static_cast<size_t>(j)].noalias() += Tj.transpose() * f;
-    sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+    if (rigid_i && rigid_j) {
+      Mat12 Kij = Mat12::Zero();
+      Kij.topLeftCorner<6, 6>() = -TiC.topRows<6>().lazyProduct(Tj.leftCols<6>());
+      sys.add_off_diagonal(i, j, Kij);
+    } else {
+      sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+    }
   }
 }
 

@@ -10,6 +10,9 @@ endif()
 
 option(DDA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDA_BUILD_TESTS "Build the Catch2 test suite" ON)
+# Solver only (docs/install.md): libdda without GDAL, assimp, zlib and plotting (no cut, terrain,
+# post, rasters, meshes), dda-run alone (a run from a BLK), and the tests that need nothing else.
+option(DDA_SOLVER_ONLY "Build only dda-run and what it needs (no GDAL, assimp, zlib, plots)" OFF)
 
 add_compile_options(-Wall -Wextra -pedantic)
 option(DDA_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang; ASan + UBSan + coverage)" OFF)
@@ -30,12 +33,14 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(GDAL REQUIRED)
-find_package(assimp REQUIRED)
+if(NOT DDA_SOLVER_ONLY)
+  find_package(GDAL REQUIRED)
+  find_package(assimp REQUIRED)
+  find_package(ZLIB REQUIRED)
+endif()
 find_package(CHOLMOD REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
-find_package(ZLIB REQUIRED)
 
 # Installed layout (cmake --install, the Debian package): bin/ finds lib/ relative to itself, so
 # the tree can be moved anywhere (RUNPATH $ORIGIN/../lib; the build tree keeps absolute paths).
@@ -46,7 +51,7 @@ add_subdirectory(libdda)
 add_subdirectory(tools)
 include(cmake/install.cmake)
 option(DDA_BUILD_BENCH "Build the benchmark programs in bench/" ON)
-if(DDA_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+if(DDA_BUILD_BENCH AND NOT DDA_SOLVER_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
 

@@ -6,8 +6,8 @@
 set(DDA_TOOLS)
 file(GLOB _dda_tool_dirs LIST_DIRECTORIES true ${PROJECT_SOURCE_DIR}/tools/*)
 foreach(dir ${_dda_tool_dirs})
-  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp)
-    get_filename_component(n ${dir} NAME)
+  get_filename_component(n ${dir} NAME)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp AND TARGET ${n})  # DDA_SOLVER_ONLY: dda-run only
     list(APPEND DDA_TOOLS ${n})
   endif()
 endforeach()

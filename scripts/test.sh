@@ -7,6 +7,15 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 ctest --test-dir build -LE slow --output-on-failure -j"$(nproc)"
+echo "== solver-only build (-DDDA_SOLVER_ONLY=ON: dda-run from a BLK, no GDAL, assimp or plots) =="
+# Only libdda's solver part, dda-run and the tests that need nothing else (docs/install.md).
+cmake -S . -B build-solver -DCMAKE_BUILD_TYPE=Release -DDDA_SOLVER_ONLY=ON >/dev/null
+cmake --build build-solver -j"$(nproc)"
+if ldd build-solver/bin/dda-run | grep -E "libgdal|libassimp"; then
+  echo "solver-only dda-run links GDAL or assimp" >&2
+  exit 1
+fi
+ctest --test-dir build-solver -LE slow --output-on-failure -j"$(nproc)"
 echo "== sanitizer build (ASan + UBSan) =="
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON -DDDA_BUILD_BENCH=OFF >/dev/null
 cmake --build build-asan -j"$(nproc)"

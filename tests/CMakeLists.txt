@@ -3,8 +3,23 @@
 find_package(Catch2 REQUIRED)
 include(Catch)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(DDA_SOLVER_ONLY)
+  # Only the tests that need nothing the solver-only build leaves out: none that includes a cut,
+  # terrain, post, raster, mesh or GDAL header or runs a tool other than dda-run.
+  set(_kept)
+  foreach(src ${TEST_SOURCES})
+    file(READ ${src} _text)
+    if(NOT _text MATCHES "#include \"(\\.\\./)?(cut|terrain|post)/|io/(raster|mesh_reader|vector_polygon)\\.h|util/gdal\\.h|raster_test_util|fuzz_targets|asc2obj|obj2blk|cutblocks|dda-post|Makefile\\.pipeline|<gdal|<assimp|<zlib")
+      list(APPEND _kept ${src})
+    endif()
+  endforeach()
+  set(TEST_SOURCES ${_kept})
+endif()
 add_executable(dda_tests ${TEST_SOURCES})
-target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohmann_json GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD ZLIB::ZLIB)
+target_link_libraries(dda_tests PRIVATE dda Catch2::Catch2 nlohmann_json::nlohmann_json CHOLMOD::CHOLMOD)
+if(NOT DDA_SOLVER_ONLY)
+  target_link_libraries(dda_tests PRIVATE GDAL::GDAL assimp::assimp ZLIB::ZLIB)
+endif()
 target_compile_definitions(dda_tests PRIVATE
   DDA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DDA_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
@@ -17,6 +32,9 @@ catch_discover_tests(dda_tests TEST_SPEC "~[slow]" WORKING_DIRECTORY ${CMAKE_BIN
 catch_discover_tests(dda_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " PROPERTIES LABELS slow
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 
+if(DDA_SOLVER_ONLY)  # the pipelines, the verification suite and the install need the other tools
+  return()
+endif()
 # The sample pipelines end to end, through Makefile.pipeline, into the build tree.
 foreach(site paper-simple maunga-whau maunga-whau-contours)
   add_test(NAME "pipeline: ${site}"

@@ -1,8 +1,11 @@
 # One thin executable per pipeline stage: tools/<name>/main.cpp over one libdda call.
 file(GLOB TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${TOOL_DIRS})
+  get_filename_component(name ${dir} NAME)
+  if(DDA_SOLVER_ONLY AND NOT name STREQUAL "dda-run")
+    continue()  # the other tools read rasters or meshes, or write GIS and plots
+  endif()
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp)
-    get_filename_component(name ${dir} NAME)
     file(GLOB tool_src CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(${name} ${tool_src})
     target_link_libraries(${name} PRIVATE dda CLI11::CLI11)

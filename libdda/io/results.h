@@ -98,7 +98,6 @@ struct ResultsEnd {
   double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;  // stage seconds
   long attempts = 0, open_close_iterations = 0;
   double detect_block_block = 0;  // of detect: the block-block broad and narrow phases (s)
-  long block_pairs = 0;           // block pairs they looked at
 };
 
 /// The `peaks` line: per-step peaks accumulated by dda-run on the DEM grid split split x split

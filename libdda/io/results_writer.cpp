@@ -216,7 +216,6 @@ void ResultsWriter::finish(const ResultsEnd& end) {
   e["stage_seconds"] = {{"detect", end.detect}, {"match", end.match},   {"assemble", end.assemble},
                         {"solve", end.solve},   {"states", end.states}, {"update", end.update},
                         {"detect_block_block", end.detect_block_block}};
-  e["block_pairs"] = end.block_pairs;
   e["attempts"] = end.attempts;
   e["open_close_iterations"] = end.open_close_iterations;
   line(e.dump(), true);

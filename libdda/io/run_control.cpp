@@ -280,9 +280,10 @@ std::string format_run_control(const RunControl& rc) {
   o << "off_terrain "
     << (rc.off_terrain == OffTerrain::Stop ? "stop" : rc.off_terrain == OffTerrain::Remove ? "remove" : "continue")
     << "\n";
-  o << "block_model "
-    << (rc.block_model == BlockModelChoice::Auto ? "auto" : rc.block_model == BlockModelChoice::Rigid ? "rigid" : "deformable")
-    << "\n";
+  // Only when set (like checkpoint_interval): the text of runs at the default, and so their
+  // checkpoints, stay as before block_model existed; settings.block_models says what auto chose.
+  if (rc.block_model != BlockModelChoice::Auto)
+    o << "block_model " << (rc.block_model == BlockModelChoice::Rigid ? "rigid" : "deformable") << "\n";
   o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
   o << "output_interval " << rc.output_interval << "\n";

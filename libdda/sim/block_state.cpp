@@ -25,6 +25,30 @@ std::vector<BlockState> initial_block_states(const Scene& scene) {
   return out;
 }
 
+double block_box_size(const Polyhedron& shape) {
+  if (shape.vertices.empty()) return 0;
+  Vec3 lo = shape.vertices[0], hi = lo;
+  for (const Vec3& v : shape.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return (hi - lo).maxCoeff();
+}
+
+std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty) {
+  std::vector<BlockModel> out;
+  out.reserve(scene.blocks.size());
+  for (const Block& b : scene.blocks) {
+    BlockModel m = rc.block_model == BlockModelChoice::Rigid ? BlockModel::Rigid : BlockModel::Deformable;
+    if (rc.block_model == BlockModelChoice::Auto) {
+      const double E = scene.materials.at(static_cast<size_t>(b.material)).youngs_modulus;
+      if (E * block_box_size(b.shape) >= kAutoRigidStiffness * penalty) m = BlockModel::Rigid;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 Mat3 rotation_matrix(const Vec3& r) {
   const double th = r.norm();
   if (th == 0) return Mat3::Identity();

@@ -6,6 +6,7 @@
 
 #include "model/dofs.h"
 #include "geom/polyhedron.h"
+#include "model/run_control.h"
 #include "model/scene.h"
 
 namespace dda {
@@ -30,6 +31,17 @@ struct BlockState {
 
 /// The block states at the start of a run (zero stress; at rest unless the scene gives a block an initial velocity).
 std::vector<BlockState> initial_block_states(const Scene& scene);
+
+/// A block's size: the largest extent of its bounding box (m).
+double block_box_size(const Polyhedron& shape);
+
+/// The unknowns of every block under run control `block_model` (docs/run-control.md):
+/// `deformable` 12 each, `rigid` 6 each, `auto` per block: rigid when the block is at least
+/// kAutoRigidStiffness times stiffer than its contact springs, E L >= kAutoRigidStiffness p
+/// (E its Young's modulus, L its size, p the contact stiffness): its strains then take at most
+/// about 1 / kAutoRigidStiffness of the compliance at its contacts.
+constexpr double kAutoRigidStiffness = 100;
+std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty);
 
 /// Rodrigues: the exact rotation matrix of the rotation vector r (angle |r|, right-hand rule).
 Mat3 rotation_matrix(const Vec3& r);

@@ -138,7 +138,6 @@ ResultsEnd results_end(const Simulation& sim, const std::string& status, double 
   e.states = t.states;
   e.update = t.update;
   e.detect_block_block = t.detect_block_block;
-  e.block_pairs = t.block_pairs;
   e.attempts = t.attempts;
   e.open_close_iterations = t.iterations;
   return e;

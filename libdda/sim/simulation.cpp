@@ -11,16 +11,6 @@
 
 namespace dda {
 
-double block_box_size(const Polyhedron& shape) {
-  if (shape.vertices.empty()) return 0;
-  Vec3 lo = shape.vertices[0], hi = lo;
-  for (const Vec3& v : shape.vertices) {
-    lo = lo.cwiseMin(v);
-    hi = hi.cwiseMax(v);
-  }
-  return (hi - lo).maxCoeff();
-}
-
 namespace {
 
 // How often `reason` occurs in a step's comma-separated cut reasons.
@@ -36,20 +26,6 @@ double characteristic_block_size(const Scene& scene) {
   double L = 0;
   for (const Block& b : scene.blocks) L = std::max(L, block_box_size(b.shape));
   return L > 0 ? L : 1.0;
-}
-
-std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty) {
-  std::vector<BlockModel> out;
-  out.reserve(scene.blocks.size());
-  for (const Block& b : scene.blocks) {
-    BlockModel m = rc.block_model == BlockModelChoice::Rigid ? BlockModel::Rigid : BlockModel::Deformable;
-    if (rc.block_model == BlockModelChoice::Auto) {
-      const double E = scene.materials.at(static_cast<size_t>(b.material)).youngs_modulus;
-      if (E * block_box_size(b.shape) >= kAutoRigidStiffness * penalty) m = BlockModel::Rigid;
-    }
-    out.push_back(m);
-  }
-  return out;
 }
 
 void Simulation::set_block_models() {

@@ -133,17 +133,7 @@ class Simulation {
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
 };
 
-/// The unknowns of every block under run control `block_model` (docs/run-control.md):
-/// `deformable` 12 each, `rigid` 6 each, `auto` per block: rigid when the block is at least
-/// kAutoRigidStiffness times stiffer than its contact springs, E L >= kAutoRigidStiffness p
-/// (E its Young's modulus, L its size, p the contact stiffness): its strains then take at most
-/// about 1 / kAutoRigidStiffness of the compliance at its contacts.
-constexpr double kAutoRigidStiffness = 100;
-std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty);
-
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
 double characteristic_block_size(const Scene& scene);
-/// A block's size: the largest extent of its bounding box (m).
-double block_box_size(const Polyhedron& shape);
 
 }  // namespace dda

@@ -20,7 +20,8 @@ struct StageTimes {
   double detect = 0, match = 0, assemble = 0, solve = 0, states = 0, update = 0;
   long attempts = 0, iterations = 0;  // dt attempts and open-close iterations in them
   /// Of `detect`, the block-block broad and narrow phases (the default detector's; 0 with one
-  /// block, where they never run), and the block pairs they looked at. Not in a checkpoint.
+  /// block, where they never run), and the block pairs they looked at. Not in a checkpoint (so
+  /// block_pairs counts from the restart in a restarted run, and is not in the results).
   double detect_block_block = 0;
   long block_pairs = 0;
 };

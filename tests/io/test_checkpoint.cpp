@@ -61,9 +61,13 @@ std::string state_bytes(Checkpoint c) {
 TEST_CASE("checkpoint: written and read back, the state is bit-identical, and a resumed run steps identically",
           "[checkpoint]") {
   const Scene scene = stacks_scene();
-  for (const char* solver : {"cg", "cholmod"}) {
+  // deformable and rigid blocks (block_model; a rigid block's reduced preconditioner is made
+  // again from the restored blocks, as the uninterrupted run made it)
+  for (const char* solver : {"cg", "cholmod", "cg block_model rigid", "cholmod block_model rigid"}) {
     CAPTURE(solver);
-    const RunControl rc = parse_run_control(std::string("time_step 2e-3\nsteps 400\nsolver ") + solver + "\n", "r.ctl");
+    std::string text = std::string("time_step 2e-3\nsteps 400\nsolver ") + solver + "\n";
+    text.replace(text.find(" block_model") == std::string::npos ? text.size() : text.find(" block_model"), 1, "\n");
+    const RunControl rc = parse_run_control(text, "r.ctl");
     Simulation sim(scene, rc);
     for (int k = 0; k < 220; ++k) sim.step();  // past the collision
     REQUIRE(sim.contacts().size() > 8);
@@ -72,7 +76,7 @@ TEST_CASE("checkpoint: written and read back, the state is bit-identical, and a 
     REQUIRE(block_pair);
     const Checkpoint c = checkpoint_of(sim, scene, rc);
     REQUIRE_FALSE(c.state.detection_pose.empty());
-    if (std::string(solver) == "cg") REQUIRE(c.state.solver.valid);  // CG's preconditioner memory is in use
+    if (std::string(solver).rfind("cg", 0) == 0) REQUIRE(c.state.solver.valid);  // CG's preconditioner memory is in use
     const std::string bytes = checkpoint_bytes(c);
     Checkpoint back = parse_checkpoint(bytes, "t.ckpt");
     bind_checkpoint(back, scene, 42, rc, "t.ckpt");

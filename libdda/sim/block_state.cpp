@@ -25,6 +25,30 @@ std::vector<BlockState> initial_block_states(const Scene& scene) {
   return out;
 }
 
+double block_box_size(const Polyhedron& shape) {
+  if (shape.vertices.empty()) return 0;
+  Vec3 lo = shape.vertices[0], hi = lo;
+  for (const Vec3& v : shape.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return (hi - lo).maxCoeff();
+}
+
+std::vector<BlockModel> resolve_block_models(const Scene& scene, const RunControl& rc, double penalty) {
+  std::vector<BlockModel> out;
+  out.reserve(scene.blocks.size());
+  for (const Block& b : scene.blocks) {
+    BlockModel m = rc.block_model == BlockModelChoice::Rigid ? BlockModel::Rigid : BlockModel::Deformable;
+    if (rc.block_model == BlockModelChoice::Auto) {
+      const double E = scene.materials.at(static_cast<size_t>(b.material)).youngs_modulus;
+      if (E * block_box_size(b.shape) >= kAutoRigidStiffness * penalty) m = BlockModel::Rigid;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
 Mat3 rotation_matrix(const Vec3& r) {
   const double th = r.norm();
   if (th == 0) return Mat3::Identity();
@@ -56,6 +80,20 @@ StepMap step_map(const Vec3& centroid, const Vec12& D) {
 }
 
 void apply_increment(BlockState& b, const Vec12& D) {
+  if (b.model == BlockModel::Fixed) {
+    b.last_step.setZero();
+    return;
+  }
+  if (b.model == BlockModel::Rigid) {  // D's strains are 0: x_new = x_c + u_c + R (x - x_c)
+    const Mat3 R = rotation_matrix(D.segment<3>(3));
+    const Vec3 c = b.mass.centroid, u = D.head<3>();
+    for (Vec3& v : b.shape.vertices) v = c + u + R * (v - c);
+    b.mass.centroid = c + u;
+    b.mass.second_moments = R * b.mass.second_moments * R.transpose();
+    b.rotation = R * b.rotation;
+    b.last_step = D;
+    return;
+  }
   const StepMap m = step_map(b.mass.centroid, D);
   for (Vec3& v : b.shape.vertices) v = m.apply(v);
   const double volume0 = b.mass.volume;

@@ -98,6 +98,7 @@ class Simulation {
   Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher,
              const SimulationState* resume);
   void restore(const SimulationState& state);
+  void set_block_models();  // blocks_[i].model from the run control (resolve_block_models)
   Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
                      StageClock& clock);
   void settle();
@@ -134,6 +135,8 @@ class Simulation {
   std::vector<RunWarning> warnings_;
   std::string stop_reason_;
   std::function<long()> full_searches_;  // the default detector's count of full searches (else empty)
+  std::function<double()> block_block_seconds_;  // the default detector's block-block stage (else empty)
+  std::function<long()> block_pairs_;
   std::vector<std::vector<Vec3>> detection_pose_;  // block vertices at the last full search
   std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
@@ -141,7 +144,5 @@ class Simulation {
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
 double characteristic_block_size(const Scene& scene);
-/// A block's size: the largest extent of its bounding box (m).
-double block_box_size(const Polyhedron& shape);
 
 }  // namespace dda

@@ -43,19 +43,25 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
                           const StepParams& p, double dt) {
   const int n = static_cast<int>(blocks.size());
   sys.reset(n);
+  // Rigid blocks solve for their leading 6 unknowns, fixed ones for none (BlockSystem::unknowns).
+  if (std::any_of(blocks.begin(), blocks.end(), [](const BlockState& b) { return b.model != BlockModel::Deformable; })) {
+    sys.unknowns.resize(static_cast<size_t>(n));
+    for (size_t i = 0; i < blocks.size(); ++i) sys.unknowns[i] = block_unknowns(blocks[i].model);
+  }
   for (int i = 0; i < n; ++i) {
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
-    if (b.removed) {  // D = 0: a stiffness of the block's own scale and no load
+    if (b.removed || b.model == BlockModel::Fixed) {  // D = 0: a stiffness of the block's own scale and no load
       K = (b.elasticity(0, 0) * b.mass.volume) * Mat12::Identity();
       continue;
     }
-    add_elastic(K, b.mass.volume, b.elasticity);
-    add_initial_stress(F, b.mass.volume, b.stress);
+    const bool strains = b.model == BlockModel::Deformable;  // a rigid block's strain rows are not solved
+    if (strains) add_elastic(K, b.mass.volume, b.elasticity);
+    if (strains) add_initial_stress(F, b.mass.volume, b.stress);
     add_body_force(F, b.mass.volume, b.density * (p.gravity - p.ground_acceleration));  // g - 0 is g, bit for bit
     if (dt > 0) add_inertia(K, F, mass_matrix(b.density, b.mass.volume, b.mass.second_moments), b.velocity, dt);
-    if (dt > 0 && p.strain_damping > 0) {
+    if (strains && dt > 0 && p.strain_damping > 0) {
       const Mat6 C = strain_damping_matrix(b, p.strain_damping);
       K.bottomRightCorner<6, 6>() += (2.0 / dt) * C;
       F.tail<6>() += C * b.velocity.tail<6>();
@@ -63,13 +69,13 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
   }
   for (const TrackedPoint& lp : loads) {
     const BlockState& b = blocks[static_cast<size_t>(lp.block)];
-    if (b.removed) continue;
+    if (b.removed || b.model == BlockModel::Fixed) continue;
     add_point_load(sys.rhs[static_cast<size_t>(lp.block)], displacement_matrix(lp.current, b.mass.centroid),
                    lp.force);
   }
   for (const TrackedPoint& fp : fixed) {
     const BlockState& b = blocks[static_cast<size_t>(fp.block)];
-    if (b.removed) continue;
+    if (b.removed || b.model == BlockModel::Fixed) continue;
     add_fixed_point(sys.diag[static_cast<size_t>(fp.block)], sys.rhs[static_cast<size_t>(fp.block)],
                     displacement_matrix(fp.current, b.mass.centroid), p.fixed_point_penalty,
                     fp.original - fp.current);
@@ -142,13 +148,25 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
     contact_springs(c, t, law_of(c, p), C, f);  // F_i -= T_i^T f, F_j += T_j^T f
     const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
     const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
-    sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
+    // A rigid block's system keeps the 6 x 6 corner only (BlockSystem::unknowns): the same
+    // coefficients, a quarter of the products.
+    const bool rigid_i = blocks[static_cast<size_t>(i)].model != BlockModel::Deformable;
+    if (rigid_i) sys.diag[static_cast<size_t>(i)].topLeftCorner<6, 6>() += TiC.topRows<6>().lazyProduct(Ti.leftCols<6>());
+    else sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
     sys.rhs[static_cast<size_t>(i)].noalias() -= Ti.transpose() * f;
     if (!movable_partner(c.geom, blocks.size())) continue;  // the fixed terrain or an obstacle: D_j = 0 eliminated (4.6)
     const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
-    sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
+    const bool rigid_j = blocks[static_cast<size_t>(j)].model != BlockModel::Deformable;
+    if (rigid_j) sys.diag[static_cast<size_t>(j)].topLeftCorner<6, 6>() += (Tj.transpose() * C).topRows<6>().lazyProduct(Tj.leftCols<6>());
+    else sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
     sys.rhs[static_cast<size_t>(j)].noalias() += Tj.transpose() * f;
-    sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+    if (rigid_i && rigid_j) {
+      Mat12 Kij = Mat12::Zero();
+      Kij.topLeftCorner<6, 6>() = -TiC.topRows<6>().lazyProduct(Tj.leftCols<6>());
+      sys.add_off_diagonal(i, j, Kij);
+    } else {
+      sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+    }
   }
 }
 

@@ -2,8 +2,8 @@
 file(GLOB_RECURSE LIBDDA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(DDA_SOLVER_ONLY)
   # What dda-run needs from a BLK: no blocks cut from rasters, no terrain from DEMs or meshes, no
-  # post-processing (GDAL, assimp, zlib, plots).
-  list(FILTER LIBDDA_SOURCES EXCLUDE REGEX "/libdda/(cut|terrain|post)/")
+  # post-processing (GDAL, assimp, zlib, plots), no sweep merge (GeoTIFF maps).
+  list(FILTER LIBDDA_SOURCES EXCLUDE REGEX "/libdda/(cut|terrain|post|sweep)/")
   list(FILTER LIBDDA_SOURCES EXCLUDE REGEX "/libdda/(io/(raster|mesh_reader|vector_polygon)|util/gdal)\\.cpp$")
 endif()
 add_library(dda SHARED ${LIBDDA_SOURCES})

@@ -5,11 +5,11 @@ include(Catch)
 file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(DDA_SOLVER_ONLY)
   # Only the tests that need nothing the solver-only build leaves out: none that includes a cut,
-  # terrain, post, raster, mesh or GDAL header or runs a tool other than dda-run.
+  # terrain, post, sweep, raster, mesh or GDAL header or runs a tool other than dda-run.
   set(_kept)
   foreach(src ${TEST_SOURCES})
     file(READ ${src} _text)
-    if(NOT _text MATCHES "#include \"(\\.\\./)?(cut|terrain|post)/|io/(raster|mesh_reader|vector_polygon)\\.h|util/gdal\\.h|raster_test_util|fuzz_targets|asc2obj|obj2blk|cutblocks|dda-post|Makefile\\.pipeline|<gdal|<assimp|<zlib")
+    if(NOT _text MATCHES "#include \"(\\.\\./)?(cut|terrain|post|sweep)/|io/(raster|mesh_reader|vector_polygon)\\.h|util/gdal\\.h|raster_test_util|fuzz_targets|asc2obj|obj2blk|cutblocks|dda-post|dda-sweep|/obstacles |Makefile\\.pipeline|<gdal|<assimp|<zlib")
       list(APPEND _kept ${src})
     endif()
   endforeach()

@@ -399,26 +399,32 @@ struct FloatWritten {
 
 }  // namespace
 
-std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& opt) {
+std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& opt, std::string* why_not) {
+  long long line = 0;  // of the line being read, for the reason
+  auto decline = [&](const std::string& why) -> std::optional<CanonicalObt> {
+    if (why_not) *why_not = line > 0 ? "line " + std::to_string(line) + ": " + why : why;
+    return std::nullopt;
+  };
   // Standard input can be read once only: a declined stream would leave the general path an empty
   // one. Pipes take the general path.
-  if (path == "-") return std::nullopt;
-  if (opt.y_up) return std::nullopt;
-  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return std::nullopt;
+  if (path == "-") return decline("standard input (read once only)");
+  if (opt.y_up) return decline("--y-up");
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return decline("a directory");
   const std::string ext = !opt.format_hint.empty() ? lower(opt.format_hint) : extension_of(path);
   if (!(opt.reader == MeshReaderKind::Native || (opt.reader == MeshReaderKind::Auto && ext == "obj")))
-    return std::nullopt;
+    return decline("not read by the native OBJ reader");
   FileView view(path);
   const std::string_view text = view.text();
   const std::string& name = path;
   CanonicalObt out;
   {
     std::optional<GridSidecar> h = header_grid_of(text, name);
-    if (!h) return std::nullopt;
+    if (!h) return decline("no dda-grid header");
     out.header = *h;
   }
   const ObtGrid& g = out.header.grid;
-  if (g.first_top_vertex != 0 || g.start_fid != 0 || !grid_size_problem(g).empty()) return std::nullopt;
+  if (g.first_top_vertex != 0 || g.start_fid != 0 || !grid_size_problem(g).empty())
+    return decline("the dda-grid header has first_top_vertex or start_fid not 0, or an unusable size");
   const long long nv = g.vertex_count(), ntri = g.triangle_count();
   const int R = g.nrows, C = g.ncols;
   out.z.resize(static_cast<size_t>(nv));
@@ -455,52 +461,59 @@ std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const Me
     const char* q = p;
     const char* const line_end = eol;
     p = eol + 1;
+    ++line;
     view.drop_before(p);
-    if (std::memchr(q, '\0', static_cast<size_t>(line_end - q))) return std::nullopt;
+    if (std::memchr(q, '\0', static_cast<size_t>(line_end - q))) return decline("a NUL byte");
     while (q < line_end && is_space(*q)) ++q;
     if (q >= line_end || *q == '#') continue;
-    if (line_end - q < 2 || !is_space(q[1])) return std::nullopt;
+    if (line_end - q < 2 || !is_space(q[1])) return decline("not a one-letter statement (v, f, o)");
     const char key = *q;
     q += 2;
     if (phase == kHead) {
-      if (key != 'o') return std::nullopt;
+      if (key != 'o') return decline("expected the object line 'o NAME' after the header");
       while (q < line_end && is_space(*q)) ++q;
       const char* b = line_end;
       while (b > q && is_space(b[-1])) --b;
       out.object_name.assign(q, static_cast<size_t>(b - q));
-      if (out.object_name.empty()) return std::nullopt;
+      if (out.object_name.empty()) return decline("an object without a name");
       phase = kVertices;
     } else if (phase == kVertices) {
       double c[3];
-      if (key != 'v' || !three_numbers(q, line_end, c)) return std::nullopt;
+      if (key != 'v' || !three_numbers(q, line_end, c))
+        return decline("expected vertex " + std::to_string(k + 1) + " as 'v x y z' (three numbers)");
       for (double x : c) fw.see(x);
       if (k < nv) {
         const long long col = k / (R + 1), row = k % (R + 1);
-        if (c[0] != g.vertex_x(static_cast<int>(col)) || c[1] != g.vertex_y(static_cast<int>(row))) return std::nullopt;
+        if (c[0] != g.vertex_x(static_cast<int>(col)) || c[1] != g.vertex_y(static_cast<int>(row)))
+          return decline("top vertex " + std::to_string(k + 1) + " is not on its grid node");
         out.z[static_cast<size_t>(k)] = c[2];
       } else if (c[0] != corners[k - nv][0] || c[1] != corners[k - nv][1] || c[2] != out.header.base_z) {
-        return std::nullopt;
+        return decline("base corner " + std::to_string(k - nv + 1) + " is not at the grid's corner and base_z");
       }
       if (++k == nv + 4) phase = kFaces, k = 0;
     } else if (phase == kFaces) {
-      if (key != 'f') return std::nullopt;
+      if (key != 'f') return decline("expected face " + std::to_string(k + 1) + " ('f'), after " + std::to_string(nv + 4) + " vertices");
       expected_face(k);
       for (long long w : want) {
         while (q < line_end && is_space(*q)) ++q;
         long long idx = 0;
         const auto r = std::from_chars(q, line_end, idx);
-        if (r.ec != std::errc() || idx != w || (r.ptr < line_end && !is_space(*r.ptr))) return std::nullopt;
+        if (r.ec != std::errc() || idx != w || (r.ptr < line_end && !is_space(*r.ptr)))
+          return decline("face " + std::to_string(k + 1) + " has other vertex numbers than asc2obj's layout");
         q = r.ptr;
       }
       while (q < line_end && is_space(*q)) ++q;
-      if (q != line_end) return std::nullopt;
+      if (q != line_end) return decline("face " + std::to_string(k + 1) + " has more vertices than asc2obj's layout");
       if (++k == ntri + 5) phase = kTail;
     } else {
-      return std::nullopt;  // another object or statement after the terrain: the general reader
+      return decline("a statement after the terrain's last face");  // another object: the general reader
     }
   }
-  if (phase != kTail || fw.value()) return std::nullopt;  // float-written files are rounded first there
-  if (!(out.header.base_z < *std::min_element(out.z.begin(), out.z.end()))) return std::nullopt;
+  line = 0;
+  if (phase != kTail) return decline("the file ends before the terrain's last face");
+  if (fw.value()) return decline("float-written coordinates (rounded to float by the general reader)");
+  if (!(out.header.base_z < *std::min_element(out.z.begin(), out.z.end())))
+    return decline("base_z is not below every top vertex");
   return out;
 }
 

@@ -67,8 +67,10 @@ struct CanonicalObt {
 /// faces in order; comments anywhere): its elevations, without the mesh (8 bytes per top vertex;
 /// a mapped file's pages are released behind the reader). nullopt for anything else (another
 /// reader, --y-up, a re-saved, edited or float-written file, other objects): read_mesh and the
-/// grid recovery then read it, to the same terrain when this accepts it.
-std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& options = {});
+/// grid recovery then read it, to the same terrain when this accepts it. `why_not` (if given)
+/// receives the reason it declined ("line 12: ..."), for obj2blk --verbose.
+std::optional<CanonicalObt> read_canonical_obt(const std::string& path, const MeshReadOptions& options = {},
+                                               std::string* why_not = nullptr);
 
 /// The native OBJ parser on text already in memory; `name` is used in messages.
 Mesh parse_obj(std::string_view text, const std::string& name, bool y_up = false);

@@ -303,7 +303,7 @@ Polyhedron block_shape_from_object(const Mesh& mesh, const MeshObject& o, bool m
   return p;
 }
 
-Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) {
+Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes, std::string* terrain_read) {
   if (opt.terrain_path.empty()) throw InputError("no terrain file given");
   if (opt.terrain_path == "-" && opt.blocks_path == "-")
     throw InputError("only one of the terrain and the blocks file can be read from stdin");
@@ -311,7 +311,17 @@ Scene obj_to_scene(const ObjToBlkOptions& opt, std::vector<std::string>* notes) 
   // asc2obj's OBT as written: read in one pass without the mesh (io/mesh_reader.h); else the
   // general reader and the grid recovery (the same terrain for such a file).
   std::optional<CanonicalObt> canonical;
-  if (opt.canonical_fast_path && opt.grid_path.empty() && !opt.recovery.resample) canonical = read_canonical_obt(opt.terrain_path, opt.read);
+  std::string why_not = !opt.canonical_fast_path ? "the one-pass reader is switched off"
+                        : !opt.grid_path.empty()   ? "--grid given"
+                        : opt.recovery.resample    ? "--resample given"
+                                                   : "";
+  if (why_not.empty()) {
+    canonical = read_canonical_obt(opt.terrain_path, opt.read, &why_not);
+    why_not = "not asc2obj's layout as written: " + why_not;
+  }
+  if (terrain_read)
+    *terrain_read = canonical ? "read in one pass (asc2obj's layout)"
+                              : "read by the general OBJ reader and the grid recovery (" + why_not + ")";
   Mesh tm;
   if (canonical) {
     tm.source = opt.terrain_path == "-" ? "<stdin>" : opt.terrain_path;

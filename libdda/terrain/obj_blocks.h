@@ -51,8 +51,11 @@ struct ObjToBlkOptions {
 
 /// Reads, recovers, checks and assembles the scene. Throws InputError naming the file and the
 /// object / vertex / face at fault. Writes nothing. `notes` (if given) receives where the
-/// georeference came from when it was found by the terrain object's name.
-Scene obj_to_scene(const ObjToBlkOptions& options, std::vector<std::string>* notes = nullptr);
+/// georeference came from when it was found by the terrain object's name. `terrain_read` (if
+/// given) receives how the terrain was read: "one pass (asc2obj's layout)" or "general OBJ reader
+/// and grid recovery (...why...)" (obj2blk --verbose).
+Scene obj_to_scene(const ObjToBlkOptions& options, std::vector<std::string>* notes = nullptr,
+                   std::string* terrain_read = nullptr);
 
 /// One landslide block from a mesh object: vertices welded by position, optional coplanar merge,
 /// then dda::find_defect; throws "file: object NAME: defect".

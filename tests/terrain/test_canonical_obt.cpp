@@ -136,3 +136,45 @@ TEST_CASE("canonical OBT: anything but asc2obj's layout goes to the general read
   CHECK(read_canonical_obt(path).has_value());
   std::filesystem::remove(path);
 }
+
+TEST_CASE("canonical OBT: why it declines (obj2blk --verbose) names the line and what is not asc2obj's layout",
+          "[terrain][obj2blk]") {
+  const Terrain t = random_terrain(13);
+  const std::string text = obj_text(t);
+  auto reason = [&](const std::string& name, const std::string& variant) {
+    const std::string path = write_file(name, variant);
+    std::string why;
+    const bool read = read_canonical_obt(path, {}, &why).has_value();
+    std::filesystem::remove(path);
+    return read ? std::string("accepted") : why;
+  };
+  std::string moved = text;
+  const size_t at = moved.find("\nv -12.5 3.5 ");
+  REQUIRE(at != std::string::npos);
+  moved.replace(at, 13, "\nv -12.500001 3.5 ");
+  CHECK_THAT(reason("why_moved.obj", moved), Catch::Matches("line [0-9]+: top vertex 2 is not on its grid node"));
+  CHECK_THAT(reason("why_block.obj", text + "o block\nv 0 4 30\n"),
+             Catch::Contains("a statement after the terrain's last face"));
+  CHECK_THAT(reason("why_cut.obj", text.substr(0, text.rfind("\nf ") + 1)),
+             Catch::Contains("the file ends before the terrain's last face"));
+  CHECK_THAT(reason("why_nohead.obj", text.substr(text.find("\no ") + 1)), Catch::Contains("no dda-grid header"));
+  CHECK(reason("why_plain.obj", text) == "accepted");
+
+  // obj_to_scene says which path the terrain took (obj2blk -v prints it).
+  ObjToBlkOptions o;
+  o.auto_sidecar = false;
+  o.build_terrain_shape = false;
+  std::string how;
+  o.terrain_path = write_file("how_plain.obj", text);
+  obj_to_scene(o, nullptr, &how);
+  CHECK(how == "read in one pass (asc2obj's layout)");
+  std::filesystem::remove(o.terrain_path);
+  o.terrain_path = write_file("how_moved.obj", moved);
+  obj_to_scene(o, nullptr, &how);
+  CHECK_THAT(how, Catch::StartsWith("read by the general OBJ reader and the grid recovery") &&
+                      Catch::Contains("top vertex 2 is not on its grid node"));
+  o.recovery.resample = true;
+  obj_to_scene(o, nullptr, &how);
+  CHECK_THAT(how, Catch::EndsWith("(--resample given)"));
+  std::filesystem::remove(o.terrain_path);
+}

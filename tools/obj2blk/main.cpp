@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   std::string output, reader = "auto";
   std::vector<std::string> materials, fixed, loads, measured;
   std::string default_material, velocity, angular_velocity;
-  bool no_sidecar = false, no_merge = false;
+  bool no_sidecar = false, no_merge = false, verbose = false;
   app.add_option("terrain", o.terrain_path, "terrain mesh (OBJ, or any format assimp reads; - = stdin)")->required();
   app.add_option("--blocks", o.blocks_path, "a second mesh file whose objects are landslide blocks (- = stdin)");
   app.add_option("-o,--output", output, "output BLK file (- = stdout); written whole or not at all")->required();
@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   app.add_option("--velocity", velocity, "vx,vy,vz: initial velocity of every landslide block (m/s; default at rest)");
   app.add_option("--angular-velocity", angular_velocity,
                  "wx,wy,wz: initial angular velocity of every landslide block about its centroid (rad/s)");
+  app.add_flag("-v,--verbose", verbose, "say on stderr how the terrain was read (in one pass, or the general reader and why)");
   app.add_flag("--no-merge", no_merge, "keep the blocks' triangles (default: merge coplanar neighbours into polygons)");
 
   return dda::run_tool(app, argc, argv, [&] {
@@ -109,7 +110,9 @@ int main(int argc, char** argv) {
     for (const auto& s : loads) o.load_points.push_back(parse_point(s, true, "--load-point"));
     for (const auto& s : measured) o.measured_points.push_back(parse_point(s, false, "--measured-point"));
     std::vector<std::string> notes;
-    dda::Scene scene = dda::obj_to_scene(o, &notes);
+    std::string terrain_read;
+    dda::Scene scene = dda::obj_to_scene(o, &notes, &terrain_read);
+    if (verbose) std::cerr << "obj2blk: terrain " << o.terrain_path << ": " << terrain_read << "\n";
     for (const std::string& n : notes) std::cerr << "obj2blk: note: " << n << "\n";
     for (dda::Block& b : scene.blocks) {
       if (!velocity.empty()) b.velocity = dda::parse_vec3_option(velocity, "--velocity");

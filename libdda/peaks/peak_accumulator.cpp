@@ -74,23 +74,71 @@ int default_raster_split(double dem_cell, const std::vector<const std::vector<Ve
   return std::clamp(static_cast<int>(std::ceil(kPixelsPerBlock * dem_cell / smallest - 1e-9)), 1, kMaxSplit);
 }
 
-PeakMaps::PeakMaps(const PeakGrid& g)
-    : grid(g),
-      thickness(g.size(), 0),
-      speed(g.size(), std::nan("")),
-      pressure(g.size(), std::nan("")),
-      energy(g.size(), std::nan("")),
-      arrival(g.size(), std::nan("")),
-      reach(g.size(), 0) {}
+size_t PixelPages::hold(size_t i, bool& added) {
+  int& h = held_of[i / kPage];
+  added = h < 0;
+  if (added) {
+    h = static_cast<int>(grid_page.size());
+    grid_page.push_back(static_cast<int>(i / kPage));
+  }
+  return static_cast<size_t>(h) * kPage + i % kPage;
+}
 
-InstantSample::InstantSample(size_t n) : thickness(n, 0), energy(n, 0), speed(n, 0), pressure(n, 0), seen(n, 0) {}
+bool PixelPages::rebuild(size_t pixels) {
+  held_of.assign((pixels + kPage - 1) / kPage, -1);
+  for (size_t h = 0; h < grid_page.size(); ++h) {
+    const int p = grid_page[h];
+    if (p < 0 || static_cast<size_t>(p) >= held_of.size() || held_of[static_cast<size_t>(p)] >= 0) return false;
+    held_of[static_cast<size_t>(p)] = static_cast<int>(h);
+  }
+  return true;
+}
+
+PeakMaps::PeakMaps(const PeakGrid& g) : grid(g), pages(g.size()) {}
+
+size_t PeakMaps::slot(size_t i) {
+  bool added = false;
+  const size_t s = pages.hold(i, added);
+  if (added) {
+    const size_t n = pages.grid_page.size() * PixelPages::kPage;
+    thickness.resize(n, 0);
+    for (auto* v : {&speed, &pressure, &energy, &arrival}) v->resize(n, std::nan(""));
+    reach.resize(n, 0);
+  }
+  return s;
+}
+
+size_t PeakMaps::bytes() const {
+  size_t b = pages.bytes() + reach.capacity();
+  for (const auto* v : {&thickness, &speed, &pressure, &energy, &arrival}) b += v->capacity() * sizeof(double);
+  return b;
+}
+
+InstantSample::InstantSample(size_t n) : pages(n) {}
+
+size_t InstantSample::entry(size_t i) {
+  bool added = false;
+  const size_t s = pages.hold(i, added);
+  if (added) entry_of.resize(pages.grid_page.size() * PixelPages::kPage, -1);
+  int& e = entry_of[s];
+  if (e < 0) {
+    e = static_cast<int>(touched.size());
+    touched.push_back(i);
+    for (auto* v : {&thickness, &energy, &speed, &pressure}) v->push_back(0);
+  }
+  return static_cast<size_t>(e);
+}
 
 void InstantSample::clear() {
-  for (size_t i : touched) {
-    thickness[i] = energy[i] = speed[i] = pressure[i] = 0;
-    seen[i] = 0;
-  }
+  for (size_t i : touched) entry_of[pages.find(i)] = -1;
   touched.clear();
+  for (auto* v : {&thickness, &energy, &speed, &pressure}) v->clear();
+}
+
+size_t InstantSample::bytes() const {
+  size_t b = pages.bytes() + entry_of.capacity() * sizeof(int) + touched.capacity() * sizeof(size_t);
+  for (const auto* v : {&thickness, &energy, &speed, &pressure}) b += v->capacity() * sizeof(double);
+  return b;
 }
 
 void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrain, const PeakGrid& g, int samples,
@@ -129,25 +177,23 @@ void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrai
             }
           }
         if (vmax < 0) continue;  // no material over this pixel
-        if (!out.seen[i]) {
-          out.seen[i] = 1;
-          out.touched.push_back(i);
-        }
-        out.thickness[i] += th;
-        out.energy[i] += ke;
-        out.speed[i] = std::max(out.speed[i], vmax);
-        out.pressure[i] = std::max(out.pressure[i], 0.5 * b.density * vmax * vmax);
+        const size_t k = out.entry(i);
+        out.thickness[k] += th;
+        out.energy[k] += ke;
+        out.speed[k] = std::max(out.speed[k], vmax);
+        out.pressure[k] = std::max(out.pressure[k], 0.5 * b.density * vmax * vmax);
       }
   }
 }
 
 void add_lines(PeakMaps& m, const InstantSample& s, double time) {
-  for (size_t i : s.touched) {
-    if (!(s.thickness[i] > 0)) continue;
-    peak(m.thickness[i], s.thickness[i]);
-    peak(m.speed[i], s.speed[i]);
-    peak(m.pressure[i], s.pressure[i]);
-    peak(m.energy[i], s.energy[i]);
+  for (size_t k = 0; k < s.touched.size(); ++k) {
+    if (!(s.thickness[k] > 0)) continue;
+    const size_t i = m.slot(s.touched[k]);
+    peak(m.thickness[i], s.thickness[k]);
+    peak(m.speed[i], s.speed[k]);
+    peak(m.pressure[i], s.pressure[k]);
+    peak(m.energy[i], s.energy[k]);
     if (!(m.arrival[i] <= time)) m.arrival[i] = time;
     m.reach[i] = 1;
   }
@@ -166,7 +212,7 @@ double add_vertices(PeakMaps& m, const std::vector<BlockInstant>& blocks, double
       const long col = static_cast<long>(std::floor((p.x() - g.x_left) / g.cell));
       const long row = static_cast<long>(std::floor((g.y_top - p.y()) / g.cell));
       if (col < 0 || row < 0 || col >= g.ncols || row >= g.nrows) continue;
-      const size_t i = static_cast<size_t>(row) * g.ncols + static_cast<size_t>(col);
+      const size_t i = m.slot(static_cast<size_t>(row) * g.ncols + static_cast<size_t>(col));
       peak(m.speed[i], s);
       peak(m.pressure[i], 0.5 * b.density * s * s);
       if (!(m.energy[i] >= 0)) m.energy[i] = 0;
@@ -209,10 +255,11 @@ void resample_block(PeakAccumulator& acc, const Terrain& terrain, const std::vec
   InstantSample& s = acc.scratch;
   s.clear();
   sample_lines({blocks[b]}, terrain, m.grid, kPeakSamples, s);
-  for (size_t i : s.touched) {
-    if (!(s.thickness[i] > 0)) continue;
-    peak(m.speed[i], s.speed[i]);
-    peak(m.pressure[i], s.pressure[i]);
+  for (size_t k = 0; k < s.touched.size(); ++k) {
+    if (!(s.thickness[k] > 0)) continue;
+    const size_t i = m.slot(s.touched[k]);
+    peak(m.speed[i], s.speed[k]);
+    peak(m.pressure[i], s.pressure[k]);
     if (!(m.arrival[i] <= time)) m.arrival[i] = time;
     m.reach[i] = 1;
     if (!(m.energy[i] >= 0)) m.energy[i] = 0;
@@ -276,9 +323,9 @@ std::string peaks_line(const PeakAccumulator& acc) {
   j["full_samples"] = acc.full_samples;
   nlohmann::json px = nlohmann::json::array();
   const PeakMaps& m = acc.maps;
-  for (size_t i = 0; i < g.size(); ++i)
-    if (m.reach[i])
-      px.push_back({i, m.thickness[i], m.speed[i], m.pressure[i], m.energy[i], m.arrival[i]});
+  m.for_each_reached([&](size_t i, size_t s) {
+    px.push_back({i, m.thickness[s], m.speed[s], m.pressure[s], m.energy[s], m.arrival[s]});
+  });
   j["pixels"] = px;
   return j.dump();
 }

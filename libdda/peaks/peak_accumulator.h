@@ -30,12 +30,52 @@ PeakGrid peak_grid(const ObtGrid& g, int split);
 /// side of its plan bounding box at the start) to span 4 pixels, at most 16; 1 if it is large.
 int default_raster_split(double dem_cell, const std::vector<const std::vector<Vec3>*>& start_vertices);
 
-/// Per-pixel peaks. NaN in speed / pressure / energy / arrival: never reached.
+/// The pixels of a raster grid held in pages of kPage consecutive pixel indices, each allocated
+/// when a block first comes over it: the peak maps of a big DEM (10,000 x 6,000 cells split 5 x 5
+/// are 1.5e9 pixels) cost the pages the blocks reach, plus 4 bytes per kPage pixels of the grid.
+/// Storage slot of pixel i: held page * kPage + i % kPage; held pages in the order first touched.
+struct PixelPages {
+  static constexpr size_t kPage = 256;
+  static constexpr size_t npos = static_cast<size_t>(-1);
+  std::vector<int> held_of;    ///< per page of the grid: its held page, -1 if not held
+  std::vector<int> grid_page;  ///< per held page: its page of the grid
+  explicit PixelPages(size_t pixels = 0) : held_of((pixels + kPage - 1) / kPage, -1) {}
+  /// Slot of pixel i, npos if its page is not held.
+  size_t find(size_t i) const {
+    const int h = held_of[i / kPage];
+    return h < 0 ? npos : static_cast<size_t>(h) * kPage + i % kPage;
+  }
+  /// Slot of pixel i, holding its page (`added` = it was not held: the caller sizes its arrays).
+  size_t hold(size_t i, bool& added);
+  /// Rebuilds held_of for a grid of `pixels` from grid_page (a checkpoint's); false if a page is
+  /// out of range or listed twice.
+  bool rebuild(size_t pixels);
+  size_t bytes() const { return (held_of.capacity() + grid_page.capacity()) * sizeof(int); }
+};
+
+/// Per-pixel peaks, in the pages blocks have reached. NaN in speed / pressure / energy / arrival:
+/// never reached. Values per slot (PixelPages); a pixel whose page is not held has the defaults
+/// (thickness 0, the rest NaN, reach 0).
 struct PeakMaps {
   PeakGrid grid;
-  std::vector<double> thickness, speed, pressure, energy, arrival;
-  std::vector<char> reach;
+  PixelPages pages;
+  std::vector<double> thickness, speed, pressure, energy, arrival;  ///< per slot
+  std::vector<char> reach;                                          ///< per slot
   explicit PeakMaps(const PeakGrid& g = PeakGrid());
+  /// Slot of pixel i, holding its page (defaults) if it is not held.
+  size_t slot(size_t i);
+  /// f(pixel, slot) for every reached pixel, by increasing pixel index.
+  template <class F>
+  void for_each_reached(F&& f) const {
+    for (size_t p = 0; p < pages.held_of.size(); ++p) {
+      if (pages.held_of[p] < 0) continue;
+      const size_t s0 = static_cast<size_t>(pages.held_of[p]) * PixelPages::kPage;
+      for (size_t k = 0; k < PixelPages::kPage; ++k)
+        if (reach[s0 + k]) f(p * PixelPages::kPage + k, s0 + k);
+    }
+  }
+  /// Bytes held (the vectors' capacities).
+  size_t bytes() const;
 };
 
 /// One block at one instant, as the rasteriser sees it: rigid velocity field v + w x (p - c).
@@ -47,15 +87,20 @@ struct BlockInstant {
 };
 
 /// Per-pixel values of one instant (scratch, reused): thickness, kinetic energy per area and
-/// largest point speed / pressure over every block.
+/// largest point speed / pressure over every block, for the pixels with material only: entry k
+/// is pixel touched[k] (index pages of the grid held as blocks reach them).
 struct InstantSample {
-  std::vector<double> thickness, energy, speed, pressure;
-  std::vector<char> seen;
-  std::vector<size_t> touched;  // pixels with material, each once
+  std::vector<size_t> touched;  // pixels with material, each once, in the order first sampled
+  std::vector<double> thickness, energy, speed, pressure;  // per entry of touched
+  PixelPages pages;             // pixel -> its slot in entry_of
+  std::vector<int> entry_of;    // per slot: the pixel's entry in touched, -1 if none
   std::vector<std::pair<double, int>> cross;       // vertical_intervals' buffers
   std::vector<std::pair<double, double>> intervals;
   explicit InstantSample(size_t n = 0);
+  /// Entry of pixel i, added (zeros) if it has none.
+  size_t entry(size_t i);
   void clear();
+  size_t bytes() const;
 };
 
 /// Line sampling of one instant: samples x samples vertical lines per pixel through every block,

@@ -99,15 +99,14 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
       add_lines(m, fs, f.time);
       add_vertices(m, blocks, f.time);
     }
-    for (size_t i = 0; i < m.reach.size(); ++i) {
-      if (!m.reach[i]) continue;
-      thick.z[i] = m.thickness[i];
-      speed.z[i] = m.speed[i];
-      pressure.z[i] = m.pressure[i];
-      energy.z[i] = m.energy[i];
-      arrival.z[i] = m.arrival[i];
+    m.for_each_reached([&](size_t i, size_t s) {
+      thick.z[i] = m.thickness[s];
+      speed.z[i] = m.speed[s];
+      pressure.z[i] = m.pressure[s];
+      energy.z[i] = m.energy[s];
+      arrival.z[i] = m.arrival[s];
       reach.z[i] = 1;
-    }
+    });
     dep.peaks_over = "the written frames (" + std::to_string(r.frames.size()) + ")";
     if (r.has_peaks && !from_frames)
       rep.warnings.push_back("raster/: the run's per-step peaks are on " + std::to_string(r.peaks.split) + " x " +
@@ -120,9 +119,10 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
   if (!r.frames.empty()) {
     fs.clear();
     sample_lines(frame_instants(r, r.frames.back(), shapes), terrain, g, kDepositSamples, fs);
-    for (size_t i : fs.touched) {
-      deposit.z[i] = fs.thickness[i];
-      if (fs.thickness[i] > thick.z[i]) thick.z[i] = fs.thickness[i];
+    for (size_t k = 0; k < fs.touched.size(); ++k) {
+      const size_t i = fs.touched[k];
+      deposit.z[i] = fs.thickness[k];
+      if (fs.thickness[k] > thick.z[i]) thick.z[i] = fs.thickness[k];
     }
   }
   for (double z : deposit.z) {

@@ -18,7 +18,7 @@ namespace dda {
 namespace {
 
 constexpr char kMagic[8] = {'d', 'd', 'a', '-', 'c', 'k', 'p', 't'};
-constexpr std::uint32_t kVersion = 4;  // 2: the per-step peaks and stop_at_rest; 3: the ground motion's work or the obstacle loads (two branches); 4: both
+constexpr std::uint32_t kVersion = 5;  // 2: the per-step peaks and stop_at_rest; 3: the ground motion's work or the obstacle loads (two branches); 4: both; 5: the peak maps in held pages
 constexpr std::uint32_t kByteOrder = 0x01020304;  // written in the machine's order
 constexpr std::uint64_t kMaxFileBytes = 16ull << 30;
 
@@ -235,6 +235,8 @@ void walk_peaks(IO& io, A& a) {  // PeakAccumulator, const or not; its grid come
   io.count(a.sampled_vertices, 8, "peak block poses");
   for (auto& pose : a.sampled_vertices) walk_points(io, pose, "vertices");
   auto& m = a.maps;
+  io.count(m.pages.grid_page, 4, "peak pages");  // the held pages of the grid (PixelPages), in slot order
+  for (auto& p : m.pages.grid_page) io.i32(p);
   for (auto* v : {&m.thickness, &m.speed, &m.pressure, &m.energy, &m.arrival}) {
     io.count(*v, 8, "peak pixels");
     for (auto& x : *v) io.f64_or_nan(x);

@@ -92,9 +92,10 @@ void restore_peaks(PeakAccumulator& fresh, const PeakAccumulator& saved, const S
     fresh.scratch = InstantSample(fresh.maps.grid.size());
   }
   const size_t n = fresh.maps.grid.size();
-  auto fits = [&](size_t got) { return got == n; };
+  PixelPages pages = saved.maps.pages;  // the held pages, as saved; their index rebuilt for this grid
+  auto fits = [&](size_t got) { return got == pages.grid_page.size() * PixelPages::kPage; };
   const PeakMaps& m = saved.maps;
-  if (saved.active != fresh.active || !fits(m.thickness.size()) || !fits(m.speed.size()) || !fits(m.pressure.size()) ||
+  if (saved.active != fresh.active || !pages.rebuild(n) || !fits(m.thickness.size()) || !fits(m.speed.size()) || !fits(m.pressure.size()) ||
       !fits(m.energy.size()) || !fits(m.arrival.size()) || !fits(m.reach.size()))
     throw InputError(name + ": peaks: the per-step peak maps do not fit this scene's raster grid (" + std::to_string(n) +
                      " pixels)");
@@ -106,6 +107,7 @@ void restore_peaks(PeakAccumulator& fresh, const PeakAccumulator& saved, const S
   const PeakGrid grid = fresh.maps.grid;
   fresh = saved;
   fresh.maps.grid = grid;
+  fresh.maps.pages = std::move(pages);
   fresh.scratch = std::move(scratch);
 }
 

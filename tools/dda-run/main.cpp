@@ -147,8 +147,10 @@ int main(int argc, char** argv) {
     if (checkpoint_path.empty()) checkpoint_path = dda::default_checkpoint_path(out_path);
     dda::refuse_overwrite(out_path, {blk_path, ctl_path, restart_path});
     dda::refuse_overwrite(checkpoint_path, {blk_path, ctl_path, out_path});
-    const std::string blk_text = dda::read_all(blk_path);
+    std::string blk_text = dda::read_all(blk_path);
     const dda::Scene scene = dda::parse_blk(blk_text, blk_path);
+    const std::uint64_t scene_digest = dda::content_digest(blk_text);
+    std::string().swap(blk_text);  // a big OBT's text (0.5 GB for 10,000 x 6,000 cells) is not held through the run
     const dda::RunControl rc = dda::read_run_control(ctl_path);
     dda::validate_scene_for_run(scene, rc, blk_path);
     if (out_path == "-" && (rc.checkpoint_steps > 0 || rc.checkpoint_time > 0))
@@ -158,7 +160,7 @@ int main(int argc, char** argv) {
     dda::RunOptions opt;
     opt.scene_file = shown(blk_path, "<stdin>");
     opt.control_file = shown(ctl_path, "<stdin>");
-    opt.scene_digest = dda::content_digest(blk_text);
+    opt.scene_digest = scene_digest;
     opt.strict = strict;
     opt.interrupt = &g_interrupted;
     opt.checkpoint_file = checkpoint_path;

@@ -257,11 +257,14 @@ ContactDetector& ContactDetector::operator=(ContactDetector&&) noexcept = defaul
 
 double ContactDetector::default_ctl() const { return impl_->ctl_default; }
 
-double ContactDetector::default_block_ctl(int b) const {
-  const Topology& t = impl_->topo.at(static_cast<size_t>(b));
+double default_block_ctl(const Topology& t, double terrain_cell_size) {
   double ctl = std::min(0.05 * t.size, 0.25 * t.shortest_edge);
-  if (impl_->has_terrain) ctl = std::min(ctl, 0.25 * impl_->grid.cell_size);
+  if (terrain_cell_size > 0) ctl = std::min(ctl, 0.25 * terrain_cell_size);
   return ctl;
+}
+
+double ContactDetector::default_block_ctl(int b) const {
+  return dda::default_block_ctl(impl_->topo.at(static_cast<size_t>(b)), impl_->has_terrain ? impl_->grid.cell_size : 0);
 }
 
 const Topology& ContactDetector::block_topology(int b) const {

@@ -57,6 +57,11 @@ class DetectionCache {
 
 class TerrainGrid;
 
+/// A block's default contact tolerance from its topology: min(0.05 L_b, 0.25 h_b, and 0.25 h of
+/// the terrain top when terrain_cell_size > 0), section 2; ContactDetector::default_block_ctl
+/// without building a detector (whose OBT costs seconds on a big DEM).
+double default_block_ctl(const Topology& block, double terrain_cell_size);
+
 /// Up to this many triangles the detector holds the whole OBT as one patch (polyhedron, topology
 /// and frame, ~1.3 kB per top vertex: 80,000 triangles in 50 MiB) and looks at each block's window
 /// in it; above, it holds the OBT as a grid (~20 bytes per top vertex) and builds each window's

@@ -4,6 +4,7 @@
 #include "contact/terrain_grid.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -16,6 +17,7 @@ namespace dda {
 
 namespace {
 constexpr int kSouth = 0, kEast = 1, kNorth = 2, kWest = 3, kBase = 4;  // wall f = triangles + k
+constexpr int kAlongX = 0, kAlongY = 1, kDiagonal = 2;  // top edges from vertex (c, r): to (c+1, r), (c, r+1), (c+1, r+1)
 
 template <class T>
 size_t held(const std::vector<T>& v) {
@@ -56,6 +58,16 @@ TerrainGrid::TerrainGrid(const Terrain& t, double flat_length, double eps_ang)
   shortest_edge_ = 1e300;
   convex_ = true;
   std::vector<int> la, lb;
+  auto record = [&](long long e, int a, int b, EdgeKind kind) {
+    edge_kind_[static_cast<size_t>(e)] = kind;
+    if (kind == EdgeKind::Flat) return;
+    if (kind == EdgeKind::Reflex) convex_ = false;
+    for (int v : {a, b}) {
+      VertexKind& vk = vertex_kind_[static_cast<size_t>(v)];
+      if (kind == EdgeKind::Reflex) vk = VertexKind::Concave;
+      else if (vk == VertexKind::Flat) vk = VertexKind::Convex;
+    }
+  };
   // The normals of the triangles of columns c - 1 and c (the edges of vertex column c lie in them).
   std::vector<Vec3> prev_n(2 * static_cast<size_t>(R)), cur_n(2 * static_cast<size_t>(R));
   int cur_c = -1;
@@ -81,28 +93,73 @@ TerrainGrid::TerrainGrid(const Terrain& t, double flat_length, double eps_ang)
       face_loop(f[static_cast<size_t>(swap ? 1 - s : s)], l);
       return reach_across(l.size(), [&](size_t k) { return vertex(l[k]); }, xa, xb);
     });
-    edge_kind_[static_cast<size_t>(e)] = kind;
-    if (kind == EdgeKind::Flat) return;
-    if (kind == EdgeKind::Reflex) convex_ = false;
-    for (int v : {a, b}) {
-      VertexKind& vk = vertex_kind_[static_cast<size_t>(v)];
-      if (kind == EdgeKind::Reflex) vk = VertexKind::Concave;
-      else if (vk == VertexKind::Flat) vk = VertexKind::Convex;
-    }
+    record(e, a, b, kind);
+  };
+  // An edge between two top triangles: classify's arithmetic, with the faces (edge_faces' rule:
+  // t0 the one whose loop runs from a to b), their normals and vertices (face_loop's order) known
+  // from the cell, without the id arithmetic (most of the build on a big OBT).
+  // classify_edge asks reach(s) only for kink * reach(s) < flat_length. A triangle's reach_across
+  // is the distance of its third vertex from the edge's line up to rounding (~1e-14 of the longest
+  // edge L of a top triangle): estimated from one cross product, the answer is certain unless
+  // kink * reach is within 1e-12 L of flat_length; 0 or infinity then give classify_edge that
+  // answer, reach_across itself the close ones. The same kinds, at a third of the cost.
+  using Tri = std::array<Vec3, 3>;
+  double shortest2 = HUGE_VAL;  // of the top-triangle edges classified below: min norm = sqrt(min squaredNorm)
+  const auto [zlo, zhi] = std::minmax_element(z_.begin(), z_.end());
+  const double reach_slack = 1e-12 * std::sqrt(2 * g.cell_size * g.cell_size + (*zhi - *zlo) * (*zhi - *zlo)) + 1e-300;
+  auto classify_top = [&](long long e, int a, int b, const Vec3& xa, const Vec3& xb, const Vec3& n1, const Vec3& n2,
+                          const Tri& t0, int third0, const Tri& t1, int third1) {
+    const Vec3 ev = xb - xa;
+    const double e2 = ev.squaredNorm();
+    shortest2 = std::min(shortest2, e2);
+    const double kink = n1.cross(n2).norm();  // as classify_edge computes it
+    const EdgeKind kind = classify_edge(xa, xb, n1, n2, eps_ang, flat_length, [&](int s) {
+      const Tri& t = s == 0 ? t0 : t1;
+      const double d = std::sqrt((t[s == 0 ? third0 : third1] - xa).cross(ev).squaredNorm() / e2);
+      if (kink * (d + reach_slack) < flat_length) return 0.0;
+      if (kink * (d - reach_slack) >= flat_length) return HUGE_VAL;
+      return reach_across(t.size(), [&](size_t k) { return t[k]; }, xa, xb);
+    });
+    record(e, a, b, kind);
+  };
+  auto at = [&](int c, int r) { return Vec3(g.vertex_x(c), g.vertex_y(r), z_[static_cast<size_t>(top(c, r))]); };
+  auto tri = [&](int c, int r, int k) {  // face_loop of face_id(c, r, k)
+    return k == 0 ? Tri{at(c, r), at(c + 1, r), at(c + 1, r + 1)} : Tri{at(c, r), at(c + 1, r + 1), at(c, r + 1)};
   };
   for (int c = 0; c <= C; ++c) {
     std::swap(prev_n, cur_n);
     cur_c = -1;  // while it is filled
-    if (c < C)
-      for (int f = 2 * R * c; f < 2 * R * (c + 1); ++f) cur_n[static_cast<size_t>(f - 2 * R * c)] = face_normal_of(f, la);
+    if (c < C)  // face_normal_of(face_id(c, r, k)), from the cell's vertices
+      for (int r = 0; r < R; ++r)
+        for (int k = 0; k < 2; ++k) {
+          const Tri t = tri(c, r, k);
+          cur_n[2 * static_cast<size_t>(r) + static_cast<size_t>(k)] = loop_normal(t.size(), [&](size_t i) { return t[i]; });
+        }
     cur_c = c;
     for (int r = 0; r <= R; ++r) {
-      if (c < C) classify(top(c, r), top(c + 1, r));
-      if (r < R) classify(top(c, r), top(c, r + 1));
-      if (c < C && r < R) classify(top(c, r), top(c + 1, r + 1));
+      const int v = top(c, r);
+      const Vec3 xv = at(c, r);
+      if (c < C) {  // along x: faces (c, r, 0) and (c, r - 1, 1)
+        if (r > 0 && r < R)
+          classify_top(top_edge_id(c, r, kAlongX), v, top(c + 1, r), xv, at(c + 1, r), cur_n[2 * static_cast<size_t>(r)],
+                       cur_n[2 * static_cast<size_t>(r - 1) + 1], tri(c, r, 0), 2, tri(c, r - 1, 1), 0);
+        else
+          classify(v, top(c + 1, r));
+      }
+      if (r < R) {  // along y: faces (c - 1, r, 0) and (c, r, 1)
+        if (c > 0 && c < C)
+          classify_top(top_edge_id(c, r, kAlongY), v, top(c, r + 1), xv, at(c, r + 1), prev_n[2 * static_cast<size_t>(r)],
+                       cur_n[2 * static_cast<size_t>(r) + 1], tri(c - 1, r, 0), 0, tri(c, r, 1), 1);
+        else
+          classify(v, top(c, r + 1));
+      }
+      if (c < C && r < R)  // the diagonal: faces (c, r, 1) and (c, r, 0)
+        classify_top(top_edge_id(c, r, kDiagonal), v, top(c + 1, r + 1), xv, at(c + 1, r + 1), cur_n[2 * static_cast<size_t>(r) + 1],
+                     cur_n[2 * static_cast<size_t>(r)], tri(c, r, 1), 2, tri(c, r, 0), 1);
     }
   }
   cur_c = -1;
+  shortest_edge_ = std::min(shortest_edge_, std::sqrt(shortest2));
   const int V = static_cast<int>(nv_top_);
   const int b00 = V, b10 = V + 1, b11 = V + 2, b01 = V + 3;
   for (const auto& ab : {std::make_pair(b00, b10), std::make_pair(top(C, 0), b10), std::make_pair(top(0, 0), b00),
@@ -116,17 +173,28 @@ TerrainGrid::TerrainGrid(const Terrain& t, double flat_length, double eps_ang)
   cluster_.resize(static_cast<size_t>(F));
   std::iota(cluster_.begin(), cluster_.end(), 0);
   auto join = [&](int a, int b) {
+    if (edge_kind_[static_cast<size_t>(edge_id(a, b))] != EdgeKind::Flat) return;
     std::array<int, 2> f{};
     edge_faces(a, b, f);
-    if (edge_kind_[static_cast<size_t>(edge_id(a, b))] != EdgeKind::Flat) return;
     const int x = cluster_root(cluster_, f[0]), y = cluster_root(cluster_, f[1]);
+    if (x != y) cluster_[std::max(x, y)] = std::min(x, y);
+  };
+  auto join_top = [&](long long e, int f0, int f1) {  // join's rule, the faces known from the cell
+    if (edge_kind_[static_cast<size_t>(e)] != EdgeKind::Flat) return;
+    const int x = cluster_root(cluster_, f0), y = cluster_root(cluster_, f1);
     if (x != y) cluster_[std::max(x, y)] = std::min(x, y);
   };
   for (int c = 0; c <= C; ++c)
     for (int r = 0; r <= R; ++r) {
-      if (c < C) join(top(c, r), top(c + 1, r));
-      if (r < R) join(top(c, r), top(c, r + 1));
-      if (c < C && r < R) join(top(c, r), top(c + 1, r + 1));
+      if (c < C) {
+        if (r > 0 && r < R) join_top(top_edge_id(c, r, kAlongX), g.face_id(c, r, 0), g.face_id(c, r - 1, 1));
+        else join(top(c, r), top(c + 1, r));
+      }
+      if (r < R) {
+        if (c > 0 && c < C) join_top(top_edge_id(c, r, kAlongY), g.face_id(c - 1, r, 0), g.face_id(c, r, 1));
+        else join(top(c, r), top(c, r + 1));
+      }
+      if (c < C && r < R) join_top(top_edge_id(c, r, kDiagonal), g.face_id(c, r, 1), g.face_id(c, r, 0));
     }
   for (const auto& ab : {std::make_pair(b00, b10), std::make_pair(top(C, 0), b10), std::make_pair(top(0, 0), b00),
                          std::make_pair(b10, b11), std::make_pair(top(C, R), b11), std::make_pair(b11, b01),
@@ -199,17 +267,9 @@ long long TerrainGrid::edge_id(int a, int b) const {
   if (a < 0 || b >= V + 4 || a == b) return -1;
   if (b < V) {
     const int ca = a / (R + 1), ra = a % (R + 1), cb = b / (R + 1), rb = b % (R + 1);
-    // First edge of cell (c, r) in build_topology's order: cells before it add 3 edges, one more
-    // on row 0 (the bottom edge) and on column 0 (the left edge).
-    auto base = [&](long long c, long long r) {
-      return (c == 0 ? 4 * r : 4LL * R + 1 + (c - 1) * (3LL * R + 1) + 3 * r) + (r > 0 ? 1 : 0);
-    };
-    auto bottom = [](int r) { return r == 0 ? 1LL : 0LL; };
-    if (cb == ca && rb == ra + 1)  // along y: the left edge of (0, r) or the right edge of (c - 1, r)
-      return ca == 0 ? base(0, ra) + bottom(ra) + 3 : base(ca - 1, ra) + bottom(ra);
-    if (cb == ca + 1 && rb == ra)  // along x: the bottom edge of (c, 0) or the top edge of (c, r - 1)
-      return ra == 0 ? base(ca, 0) : base(ca, ra - 1) + bottom(ra - 1) + 2;
-    if (cb == ca + 1 && rb == ra + 1) return base(ca, ra) + bottom(ra) + 1;  // the diagonal
+    if (cb == ca && rb == ra + 1) return top_edge_id(ca, ra, kAlongY);
+    if (cb == ca + 1 && rb == ra) return top_edge_id(ca, ra, kAlongX);
+    if (cb == ca + 1 && rb == ra + 1) return top_edge_id(ca, ra, kDiagonal);
     return -1;
   }
   const int b00 = V, b10 = V + 1, b11 = V + 2, b01 = V + 3;
@@ -223,6 +283,21 @@ long long TerrainGrid::edge_id(int a, int b) const {
   if (a == top(0, R) && b == b01) return E + 6;
   if (a == b00 && b == b01) return E + 7;
   return -1;
+}
+
+long long TerrainGrid::top_edge_id(int c, int r, int dir) const {
+  const int R = grid_.nrows;
+  // First edge of cell (c, r) in build_topology's order: cells before it add 3 edges, one more
+  // on row 0 (the bottom edge) and on column 0 (the left edge).
+  auto base = [&](long long cc, long long rr) {
+    return (cc == 0 ? 4 * rr : 4LL * R + 1 + (cc - 1) * (3LL * R + 1) + 3 * rr) + (rr > 0 ? 1 : 0);
+  };
+  auto bottom = [](int rr) { return rr == 0 ? 1LL : 0LL; };
+  if (dir == kAlongY)  // the left edge of (0, r) or the right edge of (c - 1, r)
+    return c == 0 ? base(0, r) + bottom(r) + 3 : base(c - 1, r) + bottom(r);
+  if (dir == kAlongX)  // the bottom edge of (c, 0) or the top edge of (c, r - 1)
+    return r == 0 ? base(c, 0) : base(c, r - 1) + bottom(r - 1) + 2;
+  return base(c, r) + bottom(r) + 1;  // the diagonal
 }
 
 bool TerrainGrid::edge_faces(int a, int b, std::array<int, 2>& f) const {

@@ -116,6 +116,8 @@ class TerrainGrid {
   double shortest_edge_ = 0;
 
   int top(int c, int r) const { return c * (grid_.nrows + 1) + r; }
+  /// Edge id of the top edge from vertex (c, r) along x (dir 0), along y (1) or the diagonal (2).
+  long long top_edge_id(int c, int r, int dir) const;
   Vec3 face_normal_of(int f, std::vector<int>& loop) const;
   int star_faces(int v, std::array<int, 10>& out) const;
 };

@@ -9,18 +9,28 @@
 
 namespace dda {
 
-std::vector<double> default_block_tolerances(const ContactDetector& det, const Scene& scene,
-                                             double max_displacement_ratio) {
+namespace {
+
+template <class BlockCtl>
+std::vector<double> tolerances_of(const Scene& scene, double max_displacement_ratio, const BlockCtl& block_ctl) {
   std::vector<double> ctl(scene.blocks.size());
   for (size_t b = 0; b < ctl.size(); ++b)
-    ctl[b] = std::max(det.default_block_ctl(static_cast<int>(b)),
-                      2.5 * max_displacement_ratio * block_box_size(scene.blocks[b].shape));
+    ctl[b] = std::max(block_ctl(b), 2.5 * max_displacement_ratio * block_box_size(scene.blocks[b].shape));
   return ctl;
 }
 
+}  // namespace
+
+std::vector<double> default_block_tolerances(const ContactDetector& det, const Scene& scene,
+                                             double max_displacement_ratio) {
+  return tolerances_of(scene, max_displacement_ratio, [&](size_t b) { return det.default_block_ctl(static_cast<int>(b)); });
+}
+
 std::vector<double> default_block_tolerances(const Scene& scene, double max_displacement_ratio) {
-  const ContactDetector det(scene);  // builds the OBT shape itself when the scene has none
-  return default_block_tolerances(det, scene, max_displacement_ratio);
+  // The detector's rule without the detector: its OBT grid (seconds on a big DEM) is not needed.
+  const double cell = scene.terrain ? scene.terrain->grid.cell_size : 0;
+  return tolerances_of(scene, max_displacement_ratio,
+                       [&](size_t b) { return default_block_ctl(build_topology(scene.blocks[b].shape), cell); });
 }
 
 std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc) {

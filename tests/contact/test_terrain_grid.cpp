@@ -128,6 +128,46 @@ TEST_CASE("TerrainGrid: ids, edge faces, kinds, clusters and face keys are build
   }
 }
 
+TEST_CASE("TerrainGrid: kinds and clusters are build_topology's with the flat length right at an edge's kink x reach",
+          "[contact][terrain_grid]") {
+  // The grid classifies an edge between top triangles from an estimate of each triangle's reach,
+  // exact only for the close calls: flat lengths equal to some edges' kink x reach, and the
+  // doubles either side of it, are all close calls.
+  std::mt19937 rng(7u);
+  const Terrain t = random_dem(rng, 9, 7, 0.5);
+  const Polyhedron P = build_obt_polyhedron(t.grid, t.z, t.base_z);
+  const Topology T0 = build_topology(P, 1e-6, 0.01);
+  auto at = [&](const std::vector<int>& l) { return [&](size_t k) { return P.vertices[static_cast<size_t>(l[k])]; }; };
+  auto normal = [&](int f) { const auto& l = P.faces[static_cast<size_t>(f)]; return loop_normal(l.size(), at(l)); };
+  std::vector<double> lengths;
+  for (int e = 0; e < T0.num_edges(); e += 5) {
+    const int f0 = T0.edge_f[e][0], f1 = T0.edge_f[e][1];
+    const Vec3 xa = P.vertices[static_cast<size_t>(T0.edge_v[e][0])], xb = P.vertices[static_cast<size_t>(T0.edge_v[e][1])];
+    const double kink = normal(f0).cross(normal(f1)).norm();
+    for (int f : {f0, f1}) {
+      const auto& l = P.faces[static_cast<size_t>(f)];
+      const double x = kink * reach_across(l.size(), at(l), xa, xb);
+      if (x > 0 && x < 1) lengths.insert(lengths.end(), {x, std::nextafter(x, 0.0), std::nextafter(x, 1.0)});
+    }
+  }
+  REQUIRE(lengths.size() > 60);
+  int differ = 0;  // flat lengths whose kinds differ from T0's: the test moves edges across the line
+  for (double flat : lengths) {
+    const Topology T = build_topology(P, 1e-6, flat);
+    const TerrainGrid G(t, flat);
+    INFO("flat length " << flat);
+    bool same = true;
+    for (int e = 0; e < T.num_edges(); ++e) {
+      REQUIRE(G.edge_kind(e) == T.edge_kind[e]);
+      same = same && T.edge_kind[e] == T0.edge_kind[e];
+    }
+    for (int v = 0; v < T.num_vertices; ++v) REQUIRE(G.vertex_kind(v) == T.vertex_kind[v]);
+    for (int f = 0; f < T.num_faces; ++f) REQUIRE(G.cluster(f) == T.cluster[f]);
+    differ += !same;
+  }
+  CHECK(differ > 0);
+}
+
 TEST_CASE("TerrainGrid: the whole-OBT patch is the polyhedron with build_topology's topology and frame",
           "[contact][terrain_grid]") {
   std::mt19937 rng(7u);

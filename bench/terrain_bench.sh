@@ -52,7 +52,8 @@ secs() { awk -F: '{ if (NF == 3) print $1 * 3600 + $2 * 60 + $3; else print $1 *
 
 echo "terrain_bench: ${N} x ${M} cells ($(( (N + 1) * (M + 1) )) top vertices, $(( 2 * N * M )) triangles), load $(cut -d' ' -f1-3 /proc/loadavg)"
 measure asc2obj "$BIN/asc2obj" "$WORK/dem.tif" "$WORK/terrain.obj" -q
-measure obj2blk "$BIN/obj2blk" "$WORK/terrain.obj" -o "$WORK/site.blk"
+measure obj2blk "$BIN/obj2blk" -v "$WORK/terrain.obj" -o "$WORK/site.blk"
+sed -n 's/^obj2blk: terrain [^:]*: /obj2blk          terrain /p' "$WORK/obj2blk.err"  # one pass, or the general reader and why
 for run in $(seq 2 "${RUNS:-1}"); do  # RUNS=2: obj2blk once more (the figure twice)
   measure "obj2blk-run$run" "$BIN/obj2blk" "$WORK/terrain.obj" -o "$WORK/site$run.blk"
 done

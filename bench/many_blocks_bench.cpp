@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "util/heap.h"
+#include "util/parallel.h"
 #include "bench_util.h"
 #include "sim/contacts.h"
 #include "sim/simulation.h"
@@ -108,7 +109,7 @@ Scene make_scene(int n) {
   return s;
 }
 
-Result run_case(int n, long steps, int validate_max) {
+Result run_case(int n, long steps, int validate_max, int threads) {
   Result r;
   r.blocks = n;
   const auto t0 = bench::Clock::now();
@@ -121,25 +122,25 @@ Result run_case(int n, long steps, int validate_max) {
   rc.dynamic_ratio = 1;
   rc.open_close_limit = 6;
   rc.solver = SolverChoice::BlockJacobiCG;
+  rc.threads = threads;
   if (n <= validate_max) {
     const auto tv = bench::Clock::now();
     validate_scene_for_run(scene, rc, "many_blocks");
     r.validate_s = bench::seconds_since(tv);
   }
-  ContactHooks hooks = default_contact_hooks(scene, rc.max_displacement_ratio);
+  ContactHooks hooks = default_contact_hooks(scene, rc.max_displacement_ratio, resolve_threads(threads));
   double det_s = 0, match_s = 0;
-  ContactFinder finder = [&](const std::vector<Polyhedron>& shapes, const std::vector<double>& ctl) {
+  ContactFinder finder = [&](const std::vector<Polyhedron>& shapes, const std::vector<double>& ctl,
+                             std::vector<ContactGeometry>& out) {
     const auto t = bench::Clock::now();
-    auto out = hooks.finder(shapes, ctl);
+    hooks.finder(shapes, ctl, out);
     det_s += bench::seconds_since(t);
-    return out;
   };
   RecordMatcher matcher = [&](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
-                              double tol) {
+                              double tol, std::vector<ContactRecord>& out) {
     const auto t = bench::Clock::now();
-    auto out = hooks.matcher(prev, cur, tol);
+    hooks.matcher(prev, cur, tol, out);
     match_s += bench::seconds_since(t);
-    return out;
   };
   Simulation sim(scene, rc, finder, matcher);
   r.setup_s = bench::seconds_since(t0);
@@ -195,25 +196,28 @@ int main(int argc, char** argv) {
   dda::keep_freed_heap();  // as dda-run does
   long steps = 200;
   int validate_max = 300;
+  int threads = 0;
   std::vector<int> counts;
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     if (s == "--steps" && a + 1 < argc) steps = std::atol(argv[++a]);
     else if (s == "--validate-max" && a + 1 < argc) validate_max = std::atoi(argv[++a]);
+    else if (s == "--threads" && a + 1 < argc) threads = std::atoi(argv[++a]);
     else if (!s.empty() && s[0] != '-' && std::atoi(s.c_str()) > 0) counts.push_back(std::atoi(s.c_str()));
     else {
-      std::fprintf(stderr, "usage: many_blocks_bench [--steps N] [--validate-max N] [counts ...]\n");
+      std::fprintf(stderr, "usage: many_blocks_bench [--steps N] [--validate-max N] [--threads N] [counts ...]\n");
       return 2;
     }
   }
   if (counts.empty()) counts = {36, 300, 1000, 3000};
   std::printf("many_blocks_bench: 8 m boxes 8.4 m apart, tilted to the slope, 1 mm above a 1000 m x 1000 m OBT "
-              "(5 m cells, 80000 triangles, slope 0.2, 1 m waves, 5 cm noise); Table 2 materials, dt 2e-4 s, cg; %ld steps per case; load average %s\n",
-              steps, bench::load_average().c_str());
+              "(5 m cells, 80000 triangles, slope 0.2, 1 m waves, 5 cm noise); Table 2 materials, dt 2e-4 s, cg; %ld steps per case; %d threads; load average %s\n",
+              steps, resolve_threads(threads), bench::load_average().c_str());
   std::printf("%6s %9s %9s %9s | %9s %8s | %8s %8s %8s %8s %8s | %6s %5s %5s %8s %8s | %8s %8s\n", "blocks",
               "setup_s", "valid_s", "run_s", "ms/step", "steps/s", "det_ms", "match_ms", "asm_ms", "solve_ms",
               "other_ms", "oc", "oc_mx", "cuts", "contacts", "closed", "peak_MiB", "drop_mm");
   bool all_ok = true;
+  std::vector<std::pair<int, double>> rates;  // blocks, steps/s
   for (int n : counts) {
     std::fflush(stdout);
     int fd[2];
@@ -223,7 +227,7 @@ int main(int argc, char** argv) {
       close(fd[0]);
       Result r;
       try {
-        r = run_case(n, steps, validate_max);
+        r = run_case(n, steps, validate_max, threads);
       } catch (const std::exception& e) {
         r.blocks = n;
         std::snprintf(r.error, sizeof r.error, "%s", e.what());
@@ -251,12 +255,24 @@ int main(int argc, char** argv) {
                 n, r.setup_s, r.validate_s, r.run_s, 1e3 * per, 1 / per, 1e3 * det, 1e3 * mat, 1e3 * r.assemble_s,
                 1e3 * r.solve_s, 1e3 * other, r.mean_oc, r.max_oc, r.cuts, r.contacts_mean, r.closed_last,
                 ru.ru_maxrss / 1024.0, 1e3 * r.drop);
+    const double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
+    std::printf("       %d blocks: CPU %.2f s for the whole case (setup, run, timing repeats), load average %s\n", n, cpu,
+                bench::load_average().c_str());
+    rates.emplace_back(n, 1 / per);
     if (r.cuts > 0 || r.forced > 0)
       std::printf("       %d blocks: %ld dt cuts, %ld forced steps, first cut at %s\n", n, r.cuts, r.forced, r.cut_reasons);
     if (n == 1000)
       std::printf("       1000 blocks: %.1f steps/s (target >= 50), peak %.0f MiB (target < 2048)\n", 1 / per,
                   ru.ru_maxrss / 1024.0);
   }
+  for (size_t k = 1; k < rates.size(); ++k)
+    std::printf("growth %d -> %d blocks: steps/s ~ blocks^%.3f\n", rates[k - 1].first, rates[k].first,
+                std::log(rates[k].second / rates[k - 1].second) /
+                    std::log(static_cast<double>(rates[k].first) / rates[k - 1].first));
+  if (rates.size() > 2)
+    std::printf("growth %d -> %d blocks: steps/s ~ blocks^%.3f\n", rates.front().first, rates.back().first,
+                std::log(rates.back().second / rates.front().second) /
+                    std::log(static_cast<double>(rates.back().first) / rates.front().first));
   std::printf("columns: det/match = per step inside the run (wrapped hooks); asm/solve = one open-close iteration on "
               "the final state; oc = mean open-close iterations per step; valid_s = validate_scene_for_run "
               "(-1: skipped); load average %s\n",

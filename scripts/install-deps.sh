@@ -10,7 +10,7 @@ set -euo pipefail
 PKGS=(build-essential cmake git make pkg-config
       libgdal-dev gdal-bin python3-gdal libeigen3-dev libassimp-dev assimp-utils
       libsuitesparse-dev catch2 libcli11-dev nlohmann-json3-dev python3-numpy python3-matplotlib python3-pil
-      zlib1g-dev time bc
+      zlib1g-dev time bc libgomp1
       help2man dpkg-dev binutils)  # man pages from --help; cpack -G DEB (dpkg-shlibdeps); readelf
 # python3-paraview (pvpython, with VTK's Python modules) conflicts with python3-vtk9 in Debian 12:
 # the slow VTK tests run VTK's readers under pvpython, so python3-vtk9 is not needed.

@@ -10,6 +10,7 @@
 
 #include "contact/narrow_phase.h"
 #include "model/obt_block.h"
+#include "util/parallel.h"
 
 namespace dda {
 
@@ -61,6 +62,26 @@ struct DetectionCache::Impl {
   std::vector<Box> sweep;
   std::vector<int> active;
   NarrowScratch narrow;
+  // The narrow phase on several threads: per thread its scratch and OBT window, per candidate
+  // pair (in the order of the serial search) its contacts, joined in that order.
+  struct ThreadScratch {
+    NarrowScratch narrow;
+    std::vector<int> faces, verts, edges;
+  };
+  std::vector<ThreadScratch> per_thread;
+  struct Job {
+    int i, j;  // i < j, or j = kTerrain
+  };
+  std::vector<Job> jobs;
+  std::vector<std::vector<ContactGeometry>> slots;
+  void prepare_threads(int threads, size_t njobs) {
+    if (per_thread.size() < static_cast<size_t>(threads)) per_thread.resize(static_cast<size_t>(threads));
+    if (slots.size() < njobs) slots.resize(njobs);
+  }
+  /// out = the slots of the first n jobs, in job order.
+  void join(size_t n, std::vector<ContactGeometry>& out) const {
+    for (size_t k = 0; k < n; ++k) out.insert(out.end(), slots[k].begin(), slots[k].end());
+  }
 
   // Verlet list (DetectionSettings::skin): the pairs recorded by the last full search and the
   // block vertices and settings at that time.
@@ -105,28 +126,33 @@ struct DetectionCache::Impl {
     frames.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], det.topo[b]);
   }
+  void prepare_frames(const ContactDetector::Impl& det, const std::vector<Polyhedron>& blocks, int threads) {
+    if (blocks.size() != det.topo.size())
+      throw std::invalid_argument("ContactDetector: block count differs from the scene");
+    frames.resize(blocks.size());
+    const int n = static_cast<int>(blocks.size());
+    parallel_for(n, threads, 32, [&](long b_) { const int b = static_cast<int>(b_); frames[static_cast<size_t>(b)].prepare(blocks[static_cast<size_t>(b)], det.topo[static_cast<size_t>(b)]);
+    });
+  }
 
   const BlockFrame& frame(const ContactDetector::Impl& det, int b) const {
     return b == kTerrain ? det.terrain_frame : frames[b];
   }
 
   /// Runs the narrow phase of the pair i < j (or j = kTerrain) in its roles; with a skin,
-  /// records its feature pairs.
+  /// records its feature pairs into `r` (left empty if there are none).
   void pair_phase(const ContactDetector::Impl& det, int i, int j, const FeatureSubset& sub,
-                  const NarrowTolerances& tol, double skin, std::vector<ContactGeometry>& out) {
+                  const NarrowTolerances& tol, double skin, NarrowScratch& scratch, PairRecord* r,
+                  std::vector<ContactGeometry>& out) const {
     const auto [a, b] = det.roles(i, j);
     if (skin <= 0) {
-      narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out);
+      narrow_phase(frames[a], frame(det, b), sub, tol, a, b, scratch, out);
       return;
     }
-    if (n_recorded == recorded.size()) recorded.emplace_back();
-    PairRecord& r = recorded[n_recorded];
-    narrow_phase(frames[a], frame(det, b), sub, tol, a, b, narrow, out, &r.pairs, skin);
-    if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
-    r.i = a;
-    r.j = b;
-    r.ctl = tol.ctl;
-    ++n_recorded;
+    narrow_phase(frames[a], frame(det, b), sub, tol, a, b, scratch, out, &r->pairs, skin);
+    r->i = a;
+    r->j = b;
+    r->ctl = tol.ctl;
   }
 };
 
@@ -316,28 +342,41 @@ void stamp_ctl(std::vector<ContactGeometry>& out, size_t from, double ctl) {
 
 std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
                                                      const DetectionSettings& settings, DetectionCache& cache) const {
+  std::vector<ContactGeometry> out;
+  detect(blocks, settings, cache, out);
+  return out;
+}
+
+void ContactDetector::detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings,
+                             DetectionCache& cache, std::vector<ContactGeometry>& out) const {
   const Impl& d = *impl_;
   DetectionCache::Impl& m = *cache.impl_;
-  m.prepare_frames(d, blocks);
+  const int threads = std::max(1, settings.threads);
+  m.prepare_frames(d, blocks, threads);
   const Reach rch{settings, d.ctl_of(settings)};
   if (!settings.block_ctl.empty() && settings.block_ctl.size() != blocks.size())
     throw std::invalid_argument("ContactDetector: block_ctl has " + std::to_string(settings.block_ctl.size()) +
                                 " values for " + std::to_string(blocks.size()) + " blocks");
-  std::vector<ContactGeometry> out;
+  out.clear();
   if (rch.verlet() && m.replayable(&d, blocks, rch.ctl, settings, [&](int b) { return rch.skin_of(b); })) {
     // Replay: no block moved more than half its skin, every contact is among the recorded pairs.
     ++m.counters.replays;
-    for (size_t k = 0; k < m.n_recorded; ++k) {
-      const DetectionCache::Impl::PairRecord& r = m.recorded[k];
+    const long n = static_cast<long>(m.n_recorded);
+    m.prepare_threads(threads, m.n_recorded);
+    parallel_for_dynamic(n, threads, 8, 4, [&](long k) {
+      const DetectionCache::Impl::PairRecord& r = m.recorded[static_cast<size_t>(k)];
+      std::vector<ContactGeometry>& slot = m.slots[static_cast<size_t>(k)];
+      slot.clear();
       NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
       tol.prune = settings.prune;
-      const size_t from = out.size();
-      narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j, m.narrow, out);
-      stamp_ctl(out, from, r.ctl);
-    }
+      narrow_phase_recorded(m.frames[r.i], m.frame(d, r.j), r.pairs, tol, r.i, r.j,
+                            m.per_thread[static_cast<size_t>(thread_index())].narrow, slot);
+      stamp_ctl(slot, 0, r.ctl);
+    });
+    m.join(m.n_recorded, out);
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
     if (!std::is_sorted(out.begin(), out.end(), sort_less)) std::sort(out.begin(), out.end(), sort_less);
-    return out;
+    return;
   }
   ++m.counters.full_searches;
   m.n_recorded = 0;
@@ -349,6 +388,9 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   for (int b = 0; b < nb; ++b) m.sweep.push_back({m.frames[b].lo.x() - half(b), m.frames[b].hi.x() + half(b), b});
   using Box = DetectionCache::Impl::Box;
   std::sort(m.sweep.begin(), m.sweep.end(), [](const Box& a, const Box& b) { return a.lo < b.lo; });
+  // The candidate pairs in the order of the serial search: block pairs by sweep and prune, then
+  // each block against the terrain.
+  m.jobs.clear();
   m.active.clear();
   for (const Box& s : m.sweep) {
     size_t w = 0;
@@ -362,31 +404,48 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
       if (fa.lo.y() > fb.hi.y() + reach || fb.lo.y() > fa.hi.y() + reach || fa.lo.z() > fb.hi.z() + reach ||
           fb.lo.z() > fa.hi.z() + reach)
         continue;
-      const int i = std::min(a, s.b), j = std::max(a, s.b);
-      const size_t from = out.size();
-      m.pair_phase(d, i, j, FeatureSubset{}, rch.tolerances(i, j), rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
-      stamp_ctl(out, from, rch.pair_ctl(i, j));
+      m.jobs.push_back({std::min(a, s.b), std::max(a, s.b)});
     }
     m.active.resize(w);
     m.active.push_back(s.b);
   }
-  // Block-terrain via the OBT cell window.
-  if (d.has_terrain) {
-    for (int b = 0; b < nb; ++b) {
-      if (!d.terrain_window(m.frames[b], rch.ctl_of(b) + rch.skin_of(b), m.faces, m.verts, m.edges)) continue;
-      FeatureSubset sub;
-      sub.faces = &m.faces;
-      sub.vertices = &m.verts;
-      sub.edges = &m.edges;
-      const size_t from = out.size();
-      m.pair_phase(d, b, kTerrain, sub, rch.tolerances(b, kTerrain), rch.verlet() ? rch.pair_skin(b, kTerrain) : 0.0,
-                   out);
-      stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
+  if (d.has_terrain)  // block-terrain via the OBT cell window
+    for (int b = 0; b < nb; ++b) m.jobs.push_back({b, kTerrain});
+  const size_t njobs = m.jobs.size();
+  m.prepare_threads(threads, njobs);
+  const bool verlet = rch.verlet();
+  if (verlet && m.recorded.size() < njobs) m.recorded.resize(njobs);
+  const long nj = static_cast<long>(njobs);
+  parallel_for_dynamic(nj, threads, 8, 2, [&](long k) {
+    const auto [i, j] = m.jobs[static_cast<size_t>(k)];
+    DetectionCache::Impl::ThreadScratch& ts = m.per_thread[static_cast<size_t>(thread_index())];
+    std::vector<ContactGeometry>& slot = m.slots[static_cast<size_t>(k)];
+    slot.clear();
+    DetectionCache::Impl::PairRecord* rec = verlet ? &m.recorded[static_cast<size_t>(k)] : nullptr;
+    if (rec) rec->pairs.clear();
+    FeatureSubset sub;
+    if (j == kTerrain) {
+      if (!d.terrain_window(m.frames[i], rch.ctl_of(i) + rch.skin_of(i), ts.faces, ts.verts, ts.edges)) return;
+      sub.faces = &ts.faces;
+      sub.vertices = &ts.verts;
+      sub.edges = &ts.edges;
     }
-  }
-  if (rch.verlet()) {
-    // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
+    m.pair_phase(d, i, j, sub, rch.tolerances(i, j), verlet ? rch.pair_skin(i, j) : 0.0, ts.narrow, rec, slot);
+    stamp_ctl(slot, 0, rch.pair_ctl(i, j));
+  });
+  m.join(njobs, out);
+  if (verlet) {
+    // Keep the pairs that recorded something, in job order (swapped down: storage is reused).
     using PairRecord = DetectionCache::Impl::PairRecord;
+    size_t w = 0;
+    for (size_t k = 0; k < njobs; ++k) {
+      const PairRecord& r = m.recorded[k];
+      if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) continue;
+      if (w != k) std::swap(m.recorded[w], m.recorded[k]);
+      ++w;
+    }
+    m.n_recorded = w;
+    // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
     auto rank = [](const PairRecord& r) {
       if (r.j == kTerrain) return std::make_pair(r.i, std::numeric_limits<int>::max());
       return std::make_pair(std::min(r.i, r.j), std::max(r.i, r.j));
@@ -404,7 +463,6 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
     for (size_t b = 0; b < blocks.size(); ++b) m.recorded_pose[b] = blocks[b].vertices;
   }
   std::sort(out.begin(), out.end(), sort_less);
-  return out;
 }
 
 std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Polyhedron>& blocks,

@@ -24,6 +24,10 @@ struct DetectionSettings {
   std::vector<double> block_ctl;
   /// With it > 0, each block's Verlet skin is this fraction of its own CTL (instead of `skin`).
   double skin_ratio = 0;
+  /// Threads of the narrow phase (one candidate pair per item, each pair's contacts into its own
+  /// slot, the slots joined in pair order: the same output for any count). Not a search setting:
+  /// the Verlet list stays valid when it changes.
+  int threads = 1;
 };
 
 /// How often detect() searched in full and how often it replayed recorded pairs.
@@ -66,6 +70,10 @@ class ContactDetector {
   /// previous call and scratch: one cache per sequence of calls (per thread).
   std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings,
                                       DetectionCache& cache) const;
+  /// The same into `out` (cleared first; its storage and the cache's are reused, so a replay of
+  /// the Verlet list allocates nothing once the sizes are steady).
+  void detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings, DetectionCache& cache,
+              std::vector<ContactGeometry>& out) const;
   /// The same with the detector's own cache.
   std::vector<ContactGeometry> detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings);
   /// Counters of the detector's own cache.

@@ -22,6 +22,8 @@ struct Key {
     return bi == o.bi && bj == o.bj && type == o.type && owner == o.owner && fa == o.fa && fb == o.fb &&
            ga == o.ga && gb == o.gb;
   }
+  std::array<int, 8> packed() const { return {bi, bj, type, owner, fa, fb, ga, gb}; }
+  static Key unpack(const std::array<int, 8>& a) { return {a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]}; }
 };
 struct KeyHash {
   size_t operator()(const Key& k) const {
@@ -171,25 +173,41 @@ class PairIndex {
 std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previous,
                                          const std::vector<ContactGeometry>& current, double tol_open,
                                          const ContactDetector* detector) {
-  std::vector<ContactRecord> out(current.size());
-  std::vector<char> got(current.size(), 0), used(previous.size(), 0);
-  for (size_t k = 0; k < current.size(); ++k) out[k].geom = current[k];
+  MatchScratch scratch;
+  std::vector<ContactRecord> out;
+  match_records(previous, current, tol_open, detector, scratch, out);
+  return out;
+}
+
+void match_records(const std::vector<ContactRecord>& previous, const std::vector<ContactGeometry>& current,
+                   double tol_open, const ContactDetector* detector, MatchScratch& S,
+                   std::vector<ContactRecord>& out) {
+  out.resize(current.size());
+  std::vector<char>& got = S.got;
+  std::vector<char>& used = S.used;
+  got.assign(current.size(), 0);
+  used.assign(previous.size(), 0);
+  for (size_t k = 0; k < current.size(); ++k) {
+    out[k].geom = current[k];
+    out[k].history = ContactHistory{};
+  }
   // 1. Exact key match. Both lists come in the detector's order and mostly hold the same contacts,
   // so walk them side by side and hash only when they disagree (keys are unique within a step).
-  std::vector<Key> prev_keys(previous.size());
-  for (size_t p = 0; p < previous.size(); ++p) prev_keys[p] = make_key(previous[p].geom, detector);
+  std::vector<std::array<int, 8>>& prev_keys = S.prev_keys;
+  prev_keys.resize(previous.size());
+  for (size_t p = 0; p < previous.size(); ++p) prev_keys[p] = make_key(previous[p].geom, detector).packed();
   std::unordered_map<Key, size_t, KeyHash> index;
   bool indexed = false;
   size_t next = 0;  // the previous record expected to match current[k]
   for (size_t k = 0; k < current.size(); ++k) {
     const Key key = make_key(current[k], detector);
     size_t p = previous.size();
-    if (next < previous.size() && prev_keys[next] == key) {
+    if (next < previous.size() && Key::unpack(prev_keys[next]) == key) {
       p = next;
     } else {
       if (!indexed) {
         index.reserve(previous.size() * 2 + 1);
-        for (size_t q = 0; q < previous.size(); ++q) index.emplace(prev_keys[q], q);
+        for (size_t q = 0; q < previous.size(); ++q) index.emplace(Key::unpack(prev_keys[q]), q);
         indexed = true;
       }
       const auto it = index.find(key);
@@ -202,7 +220,8 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     carry(out[k], previous[p], true);
   }
   // A doubtful contact (contact.h) lives on only as the continuation of a record of its features.
-  std::vector<char> drop(current.size(), 0);
+  std::vector<char>& drop = S.drop;
+  drop.assign(current.size(), 0);
   for (size_t k = 0; k < current.size(); ++k)
     if (current[k].doubtful && !got[k]) drop[k] = got[k] = 1;
   // 2./3. Same vertex on an adjacent feature; E-E <-> V-E. Nearest previous point first.
@@ -237,7 +256,8 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
   }
   // 4. A lost record with shear history passes it to the nearest new point of the same pair and
   // normal, only if that point has none.
-  std::vector<char> gift(current.size(), 0);
+  std::vector<char>& gift = S.gift;
+  gift.assign(current.size(), 0);
   std::optional<PairIndex> cur_by_pair;
   for (size_t p = 0; p < previous.size(); ++p) {
     if (used[p] || previous[p].history.shear.squaredNorm() == 0) continue;
@@ -266,7 +286,6 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
     out.resize(w);
   }
   for (ContactRecord& r : out) r.geom.d0 += r.history.found_depth;
-  return out;
 }
 
 }  // namespace dda

@@ -1,5 +1,6 @@
 #pragma once
 // Persistent contact records across steps (contact-detection.md section 7).
+#include <array>
 #include <vector>
 
 #include "contact/contact.h"
@@ -19,5 +20,17 @@ class ContactDetector;
 std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previous,
                                          const std::vector<ContactGeometry>& current, double tol_open,
                                          const ContactDetector* detector = nullptr);
+
+/// Scratch of match_records, reused from call to call (owned by the caller).
+struct MatchScratch {
+  std::vector<char> got, used, drop, gift;
+  std::vector<std::array<int, 8>> prev_keys;
+};
+/// The same into `out` (must not be `previous`), with the caller's scratch: when the contacts
+/// are those of the last step in the same order (a resting or steadily sliding scene), nothing
+/// is allocated once the sizes are steady.
+void match_records(const std::vector<ContactRecord>& previous, const std::vector<ContactGeometry>& current,
+                   double tol_open, const ContactDetector* detector, MatchScratch& scratch,
+                   std::vector<ContactRecord>& out);
 
 }  // namespace dda

@@ -63,6 +63,10 @@ struct ResultsSettings {
   double dynamic_ratio = 1;
   double contact_tolerance = 0, max_penetration = 0, max_displacement = 0, block_size = 0;
   std::vector<double> block_contact_tolerance, block_displacement_limit;  // per block
+  // How the run was computed (not physics: results do not depend on the thread count): the
+  // threads of a step and the solver in use ("cholmod" or "cg"; `solver auto` resolved).
+  int threads = 0;  // 0 = not recorded (files before these fields)
+  std::string solver;
 };
 
 struct ResultsMeasuredPoint {

@@ -180,6 +180,8 @@ void read_header(const json& j, Results& r) {
   optional_number("max_displacement", rs.max_displacement);
   optional_number("block_size", rs.block_size);
   if (set.contains("gravity")) rs.gravity = fixed_at<3>(set, "gravity", "settings");
+  if (set.contains("threads")) rs.threads = int_at(set, "threads", "settings", 1);
+  rs.solver = optional_string(set, "solver", "settings");
 }
 
 ResultsStep read_step(const json& j) {

@@ -145,6 +145,8 @@ std::string ResultsWriter::header(const ResultsHeader& hd) {
                    {"block_size", p.block_size},
                    {"block_contact_tolerance", p.block_contact_tolerance},
                    {"block_displacement_limit", p.block_displacement_limit}};
+  if (p.threads > 0) h["settings"]["threads"] = p.threads;
+  if (!p.solver.empty()) h["settings"]["solver"] = p.solver;
   h["run_control"] = hd.run_control;
   json mp = json::array();
   for (const ResultsMeasuredPoint& m : hd.measured_points) mp.push_back({{"block", m.block}, {"position", vec(m.position)}});

@@ -158,7 +158,13 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   keys["solver"] = Key{1, 1, [&](const Args& a, long line) {
     if (a[0] == "cholmod") rc.solver = SolverChoice::Cholmod;
     else if (a[0] == "cg" || a[0] == "pcg") rc.solver = SolverChoice::BlockJacobiCG;
-    else throw input_error(name, line, "solver must be 'cholmod' or 'cg' (got " + excerpt(a[0]) + ")");
+    else if (a[0] == "auto") rc.solver = SolverChoice::Auto;
+    else throw input_error(name, line, "solver must be 'auto', 'cholmod' or 'cg' (got " + excerpt(a[0]) + ")");
+  }};
+  keys["threads"] = Key{1, 1, [&](const Args& a, long line) {
+    const long v = parse_count(a[0], name, line, "threads");
+    if (v < 0 || v > 1024) throw input_error(name, line, "threads must be in [0, 1024] (0 = every core; got " + excerpt(a[0]) + ")");
+    rc.threads = static_cast<int>(v);
   }};
   keys["cg_tolerance"] = positive("cg_tolerance", rc.cg_tolerance, 0.1);
   keys["output_interval"] = Key{1, 1, [&](const Args& a, long line) {
@@ -274,7 +280,8 @@ std::string format_run_control(const RunControl& rc) {
   o << "off_terrain "
     << (rc.off_terrain == OffTerrain::Stop ? "stop" : rc.off_terrain == OffTerrain::Remove ? "remove" : "continue")
     << "\n";
-  o << "solver " << (rc.solver == SolverChoice::Cholmod ? "cholmod" : "cg") << "\n";
+  o << "solver "
+    << (rc.solver == SolverChoice::Cholmod ? "cholmod" : rc.solver == SolverChoice::Auto ? "auto" : "cg") << "\n";
   o << "cg_tolerance " << fmt(rc.cg_tolerance) << "\n";
   o << "output_interval " << rc.output_interval << "\n";
   if (rc.output_time_interval > 0) o << "output_time_interval " << fmt(rc.output_time_interval) << "\n";

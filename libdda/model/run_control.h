@@ -10,7 +10,9 @@
 namespace dda {
 
 enum class TimeStepRule { Fixed, Automatic };
-enum class SolverChoice { Cholmod, BlockJacobiCG };
+/// `Auto` chooses per run (Simulation: block-Jacobi CG when inertia dominates the diagonal, else
+/// CHOLMOD; docs/run-control.md "solver").
+enum class SolverChoice { Cholmod, BlockJacobiCG, Auto };
 /// What the run does with a block that leaves the OBT's footprint or falls below its base.
 enum class OffTerrain { Stop, Remove, Continue };
 
@@ -39,8 +41,12 @@ struct RunControl {
   OffTerrain off_terrain = OffTerrain::Stop;  // a block leaving the terrain ends the run (sim/run_checks.h)
   bool settle = true;                   // contacts touching at the start begin in equilibrium (Simulation::settle)
   // solver
-  SolverChoice solver = SolverChoice::Cholmod;
+  SolverChoice solver = SolverChoice::Auto;
   double cg_tolerance = 1e-12;
+  // threads of a step (util/parallel.h); 0 = every core. Results do not depend on it, so it is
+  // a setting of the machine, not of the run: format_run_control leaves it out (a checkpoint may
+  // be resumed with any count) and the results header records the count used.
+  int threads = 0;
   // output
   long output_interval = 100;           // steps between result frames (0 = only first and last)
   double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval

@@ -274,6 +274,9 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
                              {"contact_tolerance", r.settings.contact_tolerance}};
   }
   ov["max_overlap"] = max_overlap(r, terrain, warnings);
+  // How the run was computed (results do not depend on the thread count); absent in old files.
+  if (r.settings.threads > 0) ov["threads"] = r.settings.threads;
+  if (!r.settings.solver.empty()) ov["solver"] = r.settings.solver;
   if (nf >= 1) {
     const ResultsEnergy& e0 = r.frames.front().energy;
     const ResultsEnergy& e1 = r.frames.back().energy;

@@ -30,24 +30,35 @@ std::vector<double> block_tolerances(const Scene& scene, const RunControl& rc) {
 
 Polyhedron build_terrain_shape(const Terrain& t) { return build_obt_polyhedron(t.grid, t.z, t.base_z); }
 
-ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio) {
+ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio, int threads) {
   auto det = std::make_shared<const ContactDetector>(scene);
-  auto cache = std::make_shared<DetectionCache>();  // the finder's Verlet list and scratch
+  // What the hooks carry from call to call: the finder's Verlet list and scratch, its settings
+  // (their per-block tolerances are refreshed in place) and the matcher's scratch.
+  struct State {
+    DetectionCache cache;
+    DetectionSettings settings;
+    MatchScratch match;
+  };
+  auto state = std::make_shared<State>();
   ContactHooks h;
   h.default_block_ctl = default_block_tolerances(*det, scene, max_displacement_ratio);
-  h.finder = [det, cache](const std::vector<Polyhedron>& shapes, const std::vector<double>& block_ctl) {
-    DetectionSettings ds;
+  h.finder = [det, state, threads](const std::vector<Polyhedron>& shapes, const std::vector<double>& block_ctl,
+                                   std::vector<ContactGeometry>& out) {
+    DetectionSettings& ds = state->settings;
     ds.ctl = *std::max_element(block_ctl.begin(), block_ctl.end());
-    ds.block_ctl = block_ctl;
+    ds.block_ctl = block_ctl;  // same size: no allocation
     // Verlet skin: a full search only after some vertex of a block moved a quarter of its CTL
     // (tens of steps when blocks slide at the displacement limit); between, the recorded feature
     // pairs are replayed.
     ds.skin_ratio = 0.5;
-    return det->detect(shapes, ds, *cache);
+    ds.threads = threads;
+    det->detect(shapes, ds, state->cache, out);
   };
-  h.full_searches = [cache] { return cache->counters().full_searches; };
-  h.matcher = [det](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
-                    double tol_open) { return match_records(prev, cur, tol_open, det.get()); };
+  h.full_searches = [state] { return state->cache.counters().full_searches; };
+  h.matcher = [det, state](const std::vector<ContactRecord>& prev, const std::vector<ContactGeometry>& cur,
+                           double tol_open, std::vector<ContactRecord>& out) {
+    match_records(prev, cur, tol_open, det.get(), state->match, out);
+  };
   return h;
 }
 

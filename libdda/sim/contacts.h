@@ -36,7 +36,8 @@ struct ContactHooks {
   /// run notes the pose of each, so that a resumed run can record the same list again.
   std::function<long()> full_searches;
 };
-/// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances).
-ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio);
+/// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances);
+/// the finder's narrow phase runs on `threads` threads (the same contacts for any count).
+ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio, int threads = 1);
 
 }  // namespace dda

@@ -50,6 +50,8 @@ ResultsHeader results_header(const Simulation& sim, const std::string& scene_fil
   s.block_size = sim.block_size();
   s.block_contact_tolerance = sim.block_contact_tolerance();
   s.block_displacement_limit = sim.displacement_limit();
+  s.threads = sim.threads();
+  s.solver = sim.solver_kind() == SolverKind::Cholmod ? "cholmod" : "cg";
   h.run_control = format_run_control(sim.run_control());
   for (const MeasuredPoint& m : sc.measured_points) h.measured_points.push_back({m.block, m.position});
   return h;

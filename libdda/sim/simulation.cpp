@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "sim/contacts.h"
+#include "util/parallel.h"
 
 namespace dda {
 
@@ -31,6 +33,21 @@ int count_cuts(const std::string& reasons, const std::string& reason) {
 }
 
 }  // namespace
+
+SolverKind solver_choice_rule(const Scene& scene, const RunControl& rc, double penalty) {
+  if (rc.solver == SolverChoice::Cholmod) return SolverKind::Cholmod;
+  if (rc.solver == SolverChoice::BlockJacobiCG) return SolverKind::BlockJacobiCG;
+  double lightest = std::numeric_limits<double>::infinity();
+  for (const Block& b : scene.blocks) {
+    const double rho = b.material >= 0 && static_cast<size_t>(b.material) < scene.materials.size()
+                           ? scene.materials[static_cast<size_t>(b.material)].density
+                           : 0.0;
+    lightest = std::min(lightest, rho * mass_properties(b.shape).volume);
+  }
+  if (!std::isfinite(lightest) || !(penalty > 0) || !(rc.time_step > 0)) return SolverKind::Cholmod;
+  const double inertia = 2 * lightest / (rc.time_step * rc.time_step);
+  return inertia >= 100 * penalty ? SolverKind::BlockJacobiCG : SolverKind::Cholmod;
+}
 
 double characteristic_block_size(const Scene& scene) {
   double L = 0;
@@ -114,8 +131,9 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   if (scene_.terrain && scene_.terrain->shape.vertices.empty())
     scene_.terrain->shape = build_terrain_shape(*scene_.terrain);
   block_size_ = characteristic_block_size(scene_);
+  threads_ = resolve_threads(rc.threads);
   ContactHooks h;  // one detector serves the hooks and the default tolerances
-  if (!finder || !matcher) h = default_contact_hooks(scene_, rc.max_displacement_ratio);
+  if (!finder || !matcher) h = default_contact_hooks(scene_, rc.max_displacement_ratio, threads_);
   // Each block has its own contact tolerance and displacement limit from its own size: a 1 mm
   // block beside a 10 m one is neither looked at from 25 cm nor allowed to jump 10 cm a step.
   if (rc.contact_tolerance > 0)
@@ -128,11 +146,15 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
   ctl_ = block_ctl_.empty() ? 0 : *std::max_element(block_ctl_.begin(), block_ctl_.end());
   const double ctl_min = block_ctl_.empty() ? 0 : *std::min_element(block_ctl_.begin(), block_ctl_.end());
   params_ = resolve_params(scene_, rc_, ctl_min);
+  params_.threads = threads_;
   if (!finder) full_searches_ = std::move(h.full_searches);
   finder_ = finder ? std::move(finder) : std::move(h.finder);
   matcher_ = matcher ? std::move(matcher) : std::move(h.matcher);
-  solver_ = std::make_unique<Solver>(
-      rc.solver == SolverChoice::Cholmod ? SolverKind::Cholmod : SolverKind::BlockJacobiCG, rc.cg_tolerance);
+  solver_kind_ = solver_choice_rule(scene_, rc_, params_.penalty);
+  solver_ = std::make_unique<Solver>(solver_kind_, rc.cg_tolerance);
+  solver_->set_threads(threads_);
+  attempt_ = std::make_unique<Attempt>();
+  point_lists_ = {&fixed_, &loads_, &measured_};
   if (resume) {
     restore(*resume);
     return;
@@ -158,7 +180,8 @@ Simulation::Simulation(const Scene& scene, const RunControl& rc, ContactFinder f
 void Simulation::settle() {
   if (!rc_.settle || blocks_.empty()) return;
   StageClock clock;
-  records_ = matcher_(records_, detect_now(), smallest_band(params_));
+  detect_now();
+  match_now();
   std::vector<char> supported(blocks_.size(), 0);
   for (const ContactRecord& c : records_) {
     if (c.history.state == ContactState::Open) continue;
@@ -186,7 +209,8 @@ void Simulation::settle() {
   auto relax = [&]() {
     Eigen::VectorXd last = Eigen::VectorXd::Zero(12 * static_cast<long>(blocks_.size()));
     for (int it = 1; it <= kMaxSteps; ++it) {
-      Attempt a = open_close(0.0, start_trials(records_, params_), &reg, clock);
+      Attempt a;
+      open_close(0.0, start_trials(records_, params_), &reg, clock, a);
       for (size_t b = 0; b < blocks_.size(); ++b)
         if (!supported[b]) a.D.segment<12>(12 * static_cast<long>(b)).setZero();
       spring_energy_ = 0;
@@ -204,7 +228,8 @@ void Simulation::settle() {
         settle_.max_move = std::max(settle_.max_move, reach_[b]);
         if (moved[b] > tol) done = false;
       }
-      records_ = matcher_(records_, detect_now(), smallest_band(params_));
+      detect_now();
+      match_now();
       project_shear_history(records_);
       if (done) return;
     }
@@ -287,7 +312,7 @@ void Simulation::restore(const SimulationState& s) {
       shapes_.push_back(blocks_[b].shape);
       shapes_.back().vertices = s.detection_pose[b];
     }
-    finder_(shapes_, block_ctl_);
+    finder_(shapes_, block_ctl_, geometry_);
     detection_pose_ = s.detection_pose;
   }
 }
@@ -305,7 +330,7 @@ bool Simulation::finished() const {
   return time_ >= rc_.end_time * (1 - 1e-12);
 }
 
-std::vector<ContactGeometry> Simulation::detect_now() {
+void Simulation::detect_now() {
   // The finder takes shapes; keep one copy whose face lists never change and refresh the vertices.
   if (shapes_.size() != blocks_.size()) {
     shapes_.clear();
@@ -314,12 +339,16 @@ std::vector<ContactGeometry> Simulation::detect_now() {
     for (size_t b = 0; b < blocks_.size(); ++b) shapes_[b].vertices = blocks_[b].shape.vertices;
   }
   const long searches = full_searches_ ? full_searches_() : 0;
-  std::vector<ContactGeometry> found = finder_(shapes_, block_ctl_);
+  finder_(shapes_, block_ctl_, geometry_);
   if (full_searches_ && full_searches_() != searches) {  // a full search: note its pose
     detection_pose_.resize(shapes_.size());
     for (size_t b = 0; b < shapes_.size(); ++b) detection_pose_[b] = shapes_[b].vertices;
   }
-  return found;
+}
+
+void Simulation::match_now() {
+  matcher_(records_, geometry_, smallest_band(params_), next_records_);
+  records_.swap(next_records_);
 }
 
 Energies Simulation::energies() const {
@@ -333,20 +362,22 @@ Energies Simulation::energies() const {
 
 // Stage 3 of a step (and of the start-of-run equilibrium): assemble -> solve -> states until
 // every contact's force agrees with the law, at most open_close_limit times.
-Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactTrial>& start,
-                                           const std::vector<double>* regularization, StageClock& clock) {
-  Attempt a;
+void Simulation::open_close(double dt, const std::vector<ContactTrial>& start,
+                            const std::vector<double>* regularization, StageClock& clock, Attempt& a) {
   a.trials = start;
+  a.iterations = 0;
+  a.converged = false;
+  a.max_penetration = a.max_displacement = a.penetration_excess = a.displacement_excess = 0;
   BlockSystem& sys = system_;
   ++times_.attempts;
   for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
     ++times_.iterations;
-    assemble(sys, blocks_, records_, a.trials, fixed_, loads_, params_, dt);  // stage 3a
+    assemble(sys, blocks_, records_, a.trials, fixed_, loads_, params_, dt, assembly_);  // stage 3a
     if (regularization) add_settle_regularization(sys, blocks_, *regularization);
     clock.lap(times_.assemble);
-    a.D = solver_->solve(sys);  // stage 3b
+    solver_->solve(sys, a.D);  // stage 3b
     clock.lap(times_.solve);
-    vertex_reach(blocks_, a.D, reach_);  // stage 3c
+    vertex_reach(blocks_, a.D, reach_, threads_);  // stage 3c
     const StateUpdate u = update_contact_states(records_, a.trials, blocks_, a.D, reach_, params_);
     clock.lap(times_.states);
     a.max_penetration = u.max_penetration;  // of this D: the last iteration's is the try's
@@ -361,7 +392,6 @@ Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactT
     }
   }
   a.iterations = std::min(a.iterations, params_.open_close_limit);
-  return a;
 }
 
 void Simulation::drop_removed(std::vector<ContactGeometry>& g) const {
@@ -377,25 +407,26 @@ StepReport Simulation::step() {
   StepReport rep;
   StageClock clock;
   // Stage 1: detect contacts in the start-of-step geometry.
-  std::vector<ContactGeometry> geometry = detect_now();
+  detect_now();
   clock.lap(times_.detect);
   // Stage 2: match them to last step's records (state, shear history), new ones start locked if
   // touching. Blocks taken out of the run (off_terrain remove) touch nothing.
-  drop_removed(geometry);
-  records_ = matcher_(records_, geometry, smallest_band(params_));
+  drop_removed(geometry_);
+  match_now();
   project_shear_history(records_);
   // Stage 2b: every contact starts the step in the state it ended the last one; contacts that
   // were open choose their spring from their approach speed.
-  std::vector<ContactTrial> start = start_trials(records_, params_);
+  std::vector<ContactTrial>& start = start_;
+  start_trials(records_, params_, start);
   choose_contact_stiffness(records_, start, blocks_, params_);
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
   double dt = dt_control_.current();
   if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
-  Attempt a;
+  Attempt& a = *attempt_;
   for (;;) {
-    a = open_close(dt, start, nullptr, clock);
+    open_close(dt, start, nullptr, clock, a);
     std::string why;
     if (!a.converged) why = "open-close";
     else if (a.penetration_excess > 1) why = "penetration";
@@ -433,7 +464,7 @@ StepReport Simulation::step() {
       damping_work_ += 0.5 * (1 - params_.dynamic_ratio * params_.dynamic_ratio) * v1.dot(M * v1);
     }
   }
-  update_blocks(blocks_, {&fixed_, &loads_, &measured_}, a.D, dt, params_.dynamic_ratio);
+  update_blocks(blocks_, point_lists_, a.D, dt, params_.dynamic_ratio, update_scratch_, threads_);
   time_ += dt;
   ++steps_;
   dt_control_.accepted(a.displacement_excess, 1.0);

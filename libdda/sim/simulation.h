@@ -22,13 +22,16 @@
 namespace dda {
 
 /// Contact detection as the simulation uses it: current block shapes and each block's contact
-/// tolerance in, basic contacts out (each with the tolerance of its pair, ContactGeometry::ctl).
-using ContactFinder = std::function<std::vector<ContactGeometry>(const std::vector<Polyhedron>& shapes,
-                                                                 const std::vector<double>& block_ctl)>;
-/// Matching of last step's persistent records to this step's geometry (state, shear history).
-using RecordMatcher = std::function<std::vector<ContactRecord>(
-    const std::vector<ContactRecord>& previous, const std::vector<ContactGeometry>& current,
-    double tol_open)>;
+/// tolerance in, basic contacts out (each with the tolerance of its pair, ContactGeometry::ctl),
+/// into `out` (the simulation's, reused from step to step: a finder that fills it in place
+/// allocates nothing in a steady step).
+using ContactFinder = std::function<void(const std::vector<Polyhedron>& shapes, const std::vector<double>& block_ctl,
+                                         std::vector<ContactGeometry>& out)>;
+/// Matching of last step's persistent records to this step's geometry (state, shear history),
+/// into `out` (never `previous`; reused from step to step).
+using RecordMatcher = std::function<void(const std::vector<ContactRecord>& previous,
+                                         const std::vector<ContactGeometry>& current, double tol_open,
+                                         std::vector<ContactRecord>& out)>;
 
 /// What happened in one accepted step.
 struct StepReport {
@@ -89,6 +92,10 @@ class Simulation {
   Energies energies() const;
   const StageTimes& stage_times() const { return times_; }
   const SettleReport& settle_report() const { return settle_; }
+  /// Threads the step's loops run on (run control `threads`, 0 resolved to every core).
+  int threads() const { return threads_; }
+  /// The solver the run uses (`solver auto` resolved at the start, solver_choice_rule).
+  SolverKind solver_kind() const { return solver_kind_; }
 
 
  private:
@@ -96,12 +103,14 @@ class Simulation {
   Simulation(const Scene& scene, const RunControl& rc, ContactFinder finder, RecordMatcher matcher,
              const SimulationState* resume);
   void restore(const SimulationState& state);
-  Attempt open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
-                     StageClock& clock);
+  void open_close(double dt, const std::vector<ContactTrial>& start, const std::vector<double>* regularization,
+                  StageClock& clock, Attempt& a);
   void settle();
   /// Contacts of the current geometry (stage 1), found on shapes_ (the finder takes plain
-  /// polyhedra; the copy is kept to reuse its storage).
-  std::vector<ContactGeometry> detect_now();
+  /// polyhedra; the copy is kept to reuse its storage), into geometry_.
+  void detect_now();
+  /// records_ = the matcher's records of geometry_ (through next_records_: no allocation).
+  void match_now();
   void drop_removed(std::vector<ContactGeometry>& geometry) const;
   Scene scene_;
   RunControl rc_;
@@ -128,7 +137,25 @@ class Simulation {
   std::vector<std::vector<Vec3>> detection_pose_;  // block vertices at the last full search
   std::vector<Polyhedron> shapes_;  // detect_now's copy of the block shapes
   std::vector<double> reach_;  // per block, scratch of the state update (vertex_reach)
+  // What a steady step reuses instead of allocating (docs/performance.md, "No allocation"): this
+  // step's contacts, the next records, the start trials, the accepted try, the scratch of the
+  // assembly and of the block update, the tracked point lists.
+  int threads_ = 1;
+  SolverKind solver_kind_ = SolverKind::Cholmod;
+  std::vector<ContactGeometry> geometry_;
+  std::vector<ContactRecord> next_records_;
+  std::vector<ContactTrial> start_;
+  std::unique_ptr<Attempt> attempt_;
+  AssemblyWorkspace assembly_;
+  BlockUpdateScratch update_scratch_;
+  std::vector<std::vector<TrackedPoint>*> point_lists_;
 };
+
+/// `solver auto`: block-Jacobi CG when inertia dominates the diagonal of every block, i.e. the
+/// lightest block's 2 m / dt^2 is at least 100 times the contact stiffness p (its contact springs
+/// are then small corrections, and CG converges in a few iterations); else CHOLMOD. Decided once
+/// per run from the largest time step; cholmod / cg are taken as given.
+SolverKind solver_choice_rule(const Scene& scene, const RunControl& rc, double penalty);
 
 /// Characteristic block size: the largest bounding-box extent over the landslide blocks (m).
 double characteristic_block_size(const Scene& scene);

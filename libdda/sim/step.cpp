@@ -2,7 +2,10 @@
 #include "sim/step.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+
+#include "util/parallel.h"
 
 namespace dda {
 namespace {
@@ -43,13 +46,13 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
                           const StepParams& p, double dt) {
   const int n = static_cast<int>(blocks.size());
   sys.reset(n);
-  for (int i = 0; i < n; ++i) {
+  parallel_for(n, p.threads, 32, [&](long i_) { const int i = static_cast<int>(i_);
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
     if (b.removed) {  // D = 0: a stiffness of the block's own scale and no load
       K = (b.elasticity(0, 0) * b.mass.volume) * Mat12::Identity();
-      continue;
+      return;
     }
     add_elastic(K, b.mass.volume, b.elasticity);
     add_initial_stress(F, b.mass.volume, b.stress);
@@ -60,7 +63,7 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
       K.bottomRightCorner<6, 6>() += (2.0 / dt) * C;
       F.tail<6>() += C * b.velocity.tail<6>();
     }
-  }
+  });
   for (const TrackedPoint& lp : loads) {
     const BlockState& b = blocks[static_cast<size_t>(lp.block)];
     if (b.removed) continue;
@@ -92,11 +95,16 @@ FrictionLaw friction_law(const StepParams& p) {
 }
 
 std::vector<ContactTrial> start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p) {
-  const FrictionLaw law = friction_law(p);
   std::vector<ContactTrial> trials;
   trials.reserve(contacts.size());
-  for (const ContactRecord& c : contacts) trials.push_back(start_trial(c.history, law));
+  start_trials(contacts, p, trials);
   return trials;
+}
+
+void start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p, std::vector<ContactTrial>& trials) {
+  const FrictionLaw law = friction_law(p);
+  trials.clear();
+  for (const ContactRecord& c : contacts) trials.push_back(start_trial(c.history, law));
 }
 
 namespace {
@@ -126,25 +134,95 @@ void contact_springs(const ContactRecord& c, const ContactTrial& t, const StepPa
 void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
               const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
               const std::vector<TrackedPoint>& loads, const StepParams& p, double dt) {
+  AssemblyWorkspace ws;
+  assemble(sys, blocks, contacts, trials, fixed, loads, p, dt, ws);
+}
+
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
+              const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
+              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt, AssemblyWorkspace& ws) {
   assemble_block_terms(sys, blocks, fixed, loads, p, dt);
-  for (size_t k = 0; k < contacts.size(); ++k) {  // contact terms, formulation 4.2-4.6
-    const ContactTrial& t = trials[k];
-    if (t.state == ContactState::Open) continue;
-    const ContactRecord& c = contacts[k];
-    const int i = c.geom.block_i, j = c.geom.block_j;
-    Mat3 C;
-    Vec3 f;
-    contact_springs(c, t, p, C, f);  // F_i -= T_i^T f, F_j += T_j^T f
-    const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
-    const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
-    sys.diag[static_cast<size_t>(i)] += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
-    sys.rhs[static_cast<size_t>(i)].noalias() -= Ti.transpose() * f;
-    if (j < 0) continue;  // the fixed terrain: D_j = 0 eliminated (4.6)
-    const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
-    sys.diag[static_cast<size_t>(j)] += (Tj.transpose() * C).lazyProduct(Tj);
-    sys.rhs[static_cast<size_t>(j)].noalias() += Tj.transpose() * f;
-    sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
+  // Contact terms, formulation 4.2-4.6. The serial form: per closed contact k (in order),
+  // K_ii += T_i^T C T_i, F_i -= T_i^T f, and for a block pair K_jj += T_j^T C T_j, F_j += T_j^T f,
+  // K_ij -= T_i^T C T_j folded into the last off-diagonal block when it has the same pair. Here the
+  // same sums in the same order: per block over its contacts, per off-diagonal run over its.
+  ws.closed.clear();
+  for (size_t k = 0; k < contacts.size(); ++k)
+    if (trials[k].state != ContactState::Open) ws.closed.push_back(static_cast<int>(k));
+  const int nc = static_cast<int>(ws.closed.size());
+  ws.C.resize(ws.closed.size());
+  ws.f.resize(ws.closed.size());
+  parallel_for(nc, p.threads, kParallelMinItems, [&](long q_) { const int q = static_cast<int>(q_);
+    const size_t k = static_cast<size_t>(ws.closed[static_cast<size_t>(q)]);
+    contact_springs(contacts[k], trials[k], p, ws.C[static_cast<size_t>(q)], ws.f[static_cast<size_t>(q)]);
+  });
+  // Each block's closed contacts in contact order, and the runs of one off-diagonal block.
+  const size_t nb = blocks.size();
+  ws.block_start.assign(nb + 1, 0);
+  ws.runs.clear();
+  ws.pair_contacts.clear();
+  for (int q = 0; q < nc; ++q) {
+    const ContactGeometry& g = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])].geom;
+    ++ws.block_start[static_cast<size_t>(g.block_i) + 1];
+    if (g.block_j < 0) continue;
+    ++ws.block_start[static_cast<size_t>(g.block_j) + 1];
+    const int a = std::min(g.block_i, g.block_j), b = std::max(g.block_i, g.block_j);
+    if (ws.runs.empty() || ws.runs.back().i != a || ws.runs.back().j != b) {
+      const int at = static_cast<int>(ws.pair_contacts.size());
+      ws.runs.push_back({a, b, at, at});
+    }
+    ws.pair_contacts.push_back(q);
+    ++ws.runs.back().last;
   }
+  for (size_t b = 0; b < nb; ++b) ws.block_start[b + 1] += ws.block_start[b];
+  ws.block_terms.resize(static_cast<size_t>(ws.block_start[nb]));
+  ws.cursor.assign(ws.block_start.begin(), ws.block_start.end() - 1);
+  for (int q = 0; q < nc; ++q) {
+    const ContactGeometry& g = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])].geom;
+    ws.block_terms[static_cast<size_t>(ws.cursor[static_cast<size_t>(g.block_i)]++)] = 2 * q;
+    if (g.block_j >= 0) ws.block_terms[static_cast<size_t>(ws.cursor[static_cast<size_t>(g.block_j)]++)] = 2 * q + 1;
+  }
+  const int nbi = static_cast<int>(nb);
+  parallel_for_dynamic(nbi, p.threads, kParallelMinItems, 8, [&](long b_) { const int b = static_cast<int>(b_);
+    Mat12& K = sys.diag[static_cast<size_t>(b)];
+    Vec12& F = sys.rhs[static_cast<size_t>(b)];
+    for (int t = ws.block_start[static_cast<size_t>(b)]; t < ws.block_start[static_cast<size_t>(b) + 1]; ++t) {
+      const int term = ws.block_terms[static_cast<size_t>(t)], q = term >> 1;
+      const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
+      const Mat3& C = ws.C[static_cast<size_t>(q)];
+      const Vec3& f = ws.f[static_cast<size_t>(q)];
+      if ((term & 1) == 0) {  // F_i -= T_i^T f
+        const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(b)].mass.centroid);
+        const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
+        K += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
+        F.noalias() -= Ti.transpose() * f;
+      } else {  // F_j += T_j^T f
+        const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
+        K += (Tj.transpose() * C).lazyProduct(Tj);
+        F.noalias() += Tj.transpose() * f;
+      }
+    }
+  });
+  // Off-diagonal blocks (the fixed terrain has none: D_j = 0 eliminated, 4.6).
+  const size_t first_off = sys.off.size();
+  for (const AssemblyWorkspace::Run& r : ws.runs) sys.off.push_back({r.i, r.j, Mat12::Zero()});
+  const int nr = static_cast<int>(ws.runs.size());
+  parallel_for(nr, p.threads, 32, [&](long r_) { const int r = static_cast<int>(r_);
+    const AssemblyWorkspace::Run& run = ws.runs[static_cast<size_t>(r)];
+    Mat12& K = sys.off[first_off + static_cast<size_t>(r)].K;
+    for (int u = run.first; u < run.last; ++u) {
+      const int q = ws.pair_contacts[static_cast<size_t>(u)];
+      const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
+      const int i = c.geom.block_i, j = c.geom.block_j;
+      const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
+      const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * ws.C[static_cast<size_t>(q)];
+      const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
+      const Mat12 Kij = -TiC.lazyProduct(Tj);
+      if (u == run.first) K = i < j ? Kij : Mat12(Kij.transpose());
+      else if (i < j) K += Kij;
+      else K += Kij.transpose();
+    }
+  });
 }
 
 void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
@@ -224,7 +302,20 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
   StateUpdate out;
   for (double r : reach) out.max_displacement = std::max(out.max_displacement, r);
   const FrictionLaw law = friction_law(p);
-  for (size_t k = 0; k < contacts.size(); ++k) {
+  // Each contact on its own. Per chunk of contacts: its change count and deepest penetrations,
+  // combined after (a sum of integers and maxima: the same in any order).
+  struct Partial {
+    int changes = 0;
+    double max_pen = 0, pen_excess = 0;
+  };
+  std::array<Partial, kMaxChunks> part{};
+  const long n = static_cast<long>(contacts.size());
+  const int chunks = parallel_chunks(n, p.threads, kParallelMinItems, [&](long begin, long end, int chunk) {
+  int& changes = part[static_cast<size_t>(chunk)].changes;
+  double& max_pen = part[static_cast<size_t>(chunk)].max_pen;
+  double& pen_excess = part[static_cast<size_t>(chunk)].pen_excess;
+  for (long kk = begin; kk < end; ++kk) {
+    const size_t k = static_cast<size_t>(kk);
     const ContactRecord& c = contacts[k];
     ContactTrial& t = trials[k];
     if (t.state == ContactState::Open) {
@@ -238,8 +329,8 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
     const double band = contact_band(c, p);
     // How deep it is against its limit; a redo follows when some contact is deeper than its own.
     auto deepest = [&](double d) {
-      out.max_penetration = std::max(out.max_penetration, -d);
-      if (p.max_penetration_ratio > 0) out.penetration_excess = std::max(out.penetration_excess, -d / penetration_limit(c, p));
+      max_pen = std::max(max_pen, -d);
+      if (p.max_penetration_ratio > 0) pen_excess = std::max(pen_excess, -d / penetration_limit(c, p));
     };
     if (t.state == ContactState::Open) {
       if (ev.d < -band) {  // it penetrates: close, locked with a fresh shear spring
@@ -251,7 +342,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
         else
           t.stiffness = c.history.stiffness;
         t.normal_force = -normal_stiffness(t, p) * ev.d;
-        ++out.changes;
+        ++changes;
         deepest(ev.d);
       }
       continue;
@@ -260,23 +351,37 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
       const double k = t.stiffness;
       t = ContactTrial{};
       t.stiffness = k;  // kept for the try; a contact that closes again in it is the same spring
-      ++out.changes;
+      ++changes;
       continue;
     }
     const LawOutcome law_out = return_map(t, -normal_stiffness(t, p) * ev.d, ev.shear, c.geom.area, law);
-    if (!law_out.consistent) ++out.changes;
+    if (!law_out.consistent) ++changes;
     t = law_out.next;
     deepest(ev.d);
   }
+  });
+  int changes = 0;
+  double max_pen = 0, pen_excess = 0;
+  for (int c = 0; c < chunks; ++c) {
+    changes += part[static_cast<size_t>(c)].changes;
+    max_pen = std::max(max_pen, part[static_cast<size_t>(c)].max_pen);
+    pen_excess = std::max(pen_excess, part[static_cast<size_t>(c)].pen_excess);
+  }
+  out.changes = changes;
+  out.max_penetration = max_pen;
+  out.penetration_excess = pen_excess;
   return out;
 }
 
-void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach) {
+void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach,
+                  int threads) {
   reach.assign(blocks.size(), 0.0);
-  for (size_t b = 0; b < blocks.size(); ++b) {
+  const int n = static_cast<int>(blocks.size());
+  parallel_for(n, threads, 32, [&](long bi_) { const int bi = static_cast<int>(bi_);
+    const size_t b = static_cast<size_t>(bi);
     const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
     for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
-  }
+  });
 }
 
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
@@ -335,7 +440,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
 }
 
 void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
-                 const Eigen::VectorXd& D) {
+                 const Eigen::VectorXd& D, int threads) {
   for (std::vector<TrackedPoint>* list : points) {  // points first: they use the old centroids
     if (!list) continue;
     for (TrackedPoint& tp : *list) {
@@ -343,11 +448,20 @@ void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<
       tp.current = step_map(b.mass.centroid, block_D(D, tp.block)).apply(tp.current);
     }
   }
-  for (size_t i = 0; i < blocks.size(); ++i) apply_increment(blocks[i], block_D(D, static_cast<int>(i)));
+  const int n = static_cast<int>(blocks.size());
+  parallel_for(n, threads, 32, [&](long i_) { const int i = static_cast<int>(i_); apply_increment(blocks[static_cast<size_t>(i)], block_D(D, i));
+  });
 }
 
 void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
                    const Eigen::VectorXd& D, double dt, double dynamic_ratio) {
+  BlockUpdateScratch scratch;
+  update_blocks(blocks, points, D, dt, dynamic_ratio, scratch, 1);
+}
+
+void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                   const Eigen::VectorXd& D, double dt, double dynamic_ratio, BlockUpdateScratch& scratch,
+                   int threads) {
   // The step's momentum balance is M_n (v1 - v0) = impulse, with M_n of the geometry at the start
   // of the step; its rotation rows hold the angular momentum about the centroid. Formulation 3.6
   // (v1 = 2 D / dt - v0, D_r = dt (w0 + w1) / 2 with both spins against the start inertia) keeps
@@ -360,15 +474,20 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
   // Translation and strain rates are kept as solved; the strain rates' share of L is left out
   // (in a small block they alternate in sign from step to step).
   auto inertia = [](const BlockState& b) { return rotational_inertia(b.density, b.mass.second_moments); };
-  Eigen::VectorXd Dm = D;
-  std::vector<Vec3> momentum(blocks.size());
-  std::vector<Vec12> v1(blocks.size());
-  for (size_t i = 0; i < blocks.size(); ++i) {
+  Eigen::VectorXd& Dm = scratch.D;
+  Dm = D;
+  std::vector<Vec3>& momentum = scratch.momentum;
+  std::vector<Vec12>& v1 = scratch.v1;
+  momentum.resize(blocks.size());
+  v1.resize(blocks.size());
+  const int n = static_cast<int>(blocks.size());
+  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+    const size_t i = static_cast<size_t>(ii);
     const BlockState& b = blocks[i];
     v1[i] = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
     const Mat3 I0 = inertia(b);
     momentum[i] = I0 * v1[i].segment<3>(3);
-    if (I0.determinant() <= 0) continue;
+    if (I0.determinant() <= 0) return;
     const Vec3 w0 = b.velocity.segment<3>(3);
     Vec3 r = Dm.segment<3>(12 * static_cast<long>(i) + 3);
     for (int it = 0; it < 4; ++it) {
@@ -377,13 +496,14 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
       r = 0.5 * dt * (w0 + w1);
     }
     Dm.segment<3>(12 * static_cast<long>(i) + 3) = r;
-  }
-  move_blocks(blocks, points, Dm);
-  for (size_t i = 0; i < blocks.size(); ++i) {
+  });
+  move_blocks(blocks, points, Dm, threads);
+  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+    const size_t i = static_cast<size_t>(ii);
     const Mat3 I = inertia(blocks[i]);
     if (I.determinant() > 0) v1[i].segment<3>(3) = I.ldlt().solve(momentum[i]);
     blocks[i].velocity = dynamic_ratio * v1[i];
-  }
+  });
 }
 
 void add_settle_regularization(BlockSystem& sys, const std::vector<BlockState>& blocks,

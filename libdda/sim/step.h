@@ -36,6 +36,23 @@ struct StepParams {
   bool stick = false;  // every closed contact sticks, whatever its shear (FrictionLaw::stick)
   /// Force consistency of the open-close loop (FrictionLaw::tolerance): relative to the cone.
   double friction_tolerance = 1e-3;
+  /// Threads of the step's loops (util/parallel.h); results do not depend on it.
+  int threads = 1;
+};
+
+/// Scratch of `assemble`, reused from call to call (owned by the caller, e.g. the Simulation):
+/// the closed contacts, their folded springs, each block's closed contacts in contact order and
+/// the runs of contacts that fold into one off-diagonal block.
+struct AssemblyWorkspace {
+  std::vector<int> closed;       // indices of the closed contacts, in contact order
+  std::vector<Mat3> C;           // per closed contact: folded spring stiffness
+  std::vector<Vec3> f;           // and load
+  std::vector<int> block_start;  // per block, into block_terms
+  std::vector<int> block_terms;  // 2 q + side: closed contact q acts on the block as i (0) or j (1)
+  std::vector<int> cursor;
+  struct Run { int i, j, first, last; };  // off-diagonal (i, j): pair_contacts[first, last)
+  std::vector<Run> runs;
+  std::vector<int> pair_contacts;  // closed contacts between two blocks, in contact order
 };
 
 /// C of the strain-rate damping of block b (6x6, on the strain unknowns): damping ratio `ratio` at
@@ -66,6 +83,8 @@ inline double normal_stiffness(const ContactTrial& t, const StepParams& p) {
 
 /// Every contact's state at the start of a try, from the history it ended the last step with.
 std::vector<ContactTrial> start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p);
+/// The same into `trials` (its storage reused).
+void start_trials(const std::vector<ContactRecord>& contacts, const StepParams& p, std::vector<ContactTrial>& trials);
 
 /// A fixed or loaded point that moves with its block.
 struct TrackedPoint {
@@ -85,6 +104,12 @@ struct TrackedPoint {
 void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
               const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
               const std::vector<TrackedPoint>& loads, const StepParams& p, double dt);
+/// The same with the caller's scratch, on p.threads threads: the terms of every block, every
+/// contact and every off-diagonal block computed in parallel, each sum of K_ii, F_i and K_ij
+/// taken in contact order (bit-identical to the serial loop for any thread count).
+void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std::vector<ContactRecord>& contacts,
+              const std::vector<ContactTrial>& trials, const std::vector<TrackedPoint>& fixed,
+              const std::vector<TrackedPoint>& loads, const StepParams& p, double dt, AssemblyWorkspace& ws);
 /// Reference for `assemble`: every contact term through the separate functions of
 /// assembly/terms.h (add_normal_spring, add_shear_spring, add_projected_spring, add_friction).
 void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
@@ -131,7 +156,9 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
 
 /// Per block, the largest displacement of its vertices under the step map of D (m): no point of
 /// the block moves further (the map is affine).
-void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach);
+/// On `threads` threads (one block each; the same values for any count).
+void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D, std::vector<double>& reach,
+                  int threads = 1);
 /// Largest vertex displacement of the step map of D over all blocks (m).
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 
@@ -148,11 +175,21 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
 /// v1 = 2 D / dt - v0, then v0(next) = k_d v1. Also moves the tracked points with their blocks.
 void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
                    const Eigen::VectorXd& D, double dt, double dynamic_ratio);
+/// Scratch of update_blocks, reused from step to step (owned by the caller).
+struct BlockUpdateScratch {
+  Eigen::VectorXd D;
+  std::vector<Vec3> momentum;
+  std::vector<Vec12> v1;
+};
+/// The same with the caller's scratch, one block per item on `threads` threads (same results).
+void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
+                   const Eigen::VectorXd& D, double dt, double dynamic_ratio, BlockUpdateScratch& scratch,
+                   int threads);
 
 /// Moves every block and its tracked points by D (exact rotation, stress += E eps); velocities
 /// are not touched.
 void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<TrackedPoint>*>& points,
-                 const Eigen::VectorXd& D);
+                 const Eigen::VectorXd& D, int threads = 1);
 
 /// The start-of-run equilibrium's stand-in for inertia (sim/simulation.h settle): factor_i M_i on
 /// the translation and rotation rows of block i.

@@ -6,11 +6,14 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+
+#include "util/parallel.h"
 
 namespace dda {
 
@@ -58,27 +61,66 @@ namespace {
 using Vec = Eigen::VectorXd;
 using SpMat = Eigen::SparseMatrix<double>;  // column major, int indices
 
-// Coefficient-based (lazy) 12x12 products: Eigen sends `*` of this size to its general
-// matrix-vector kernel, with run-time dispatch, at twice the instructions.
-void block_multiply(const BlockSystem& sys, const Vec& x, Vec& y) {
-  y.resize(12 * sys.nblocks);
-  for (int b = 0; b < sys.nblocks; ++b)
-    y.segment<12>(12 * b).noalias() = sys.diag[static_cast<size_t>(b)].lazyProduct(x.segment<12>(12 * b));
-  for (const auto& o : sys.off) {
-    y.segment<12>(12 * o.i).noalias() += o.K.lazyProduct(x.segment<12>(12 * o.j));
-    y.segment<12>(12 * o.j).noalias() += o.K.transpose().lazyProduct(x.segment<12>(12 * o.i));
+// Per block row b, the off-diagonal entries of the system that add to row b of K x, in the order
+// of sys.off (entry k adds K_k x_j to row i and K_k^T x_i to row j): each row is then summed in
+// the same order whatever the thread count. Rebuilt per solve into reused storage.
+struct RowIndex {
+  std::vector<int> start;  // per block, into entries
+  std::vector<int> entries;  // 2 k + 0: row o.i of entry k; 2 k + 1: row o.j
+  void build(const BlockSystem& sys) {
+    const size_t n = static_cast<size_t>(sys.nblocks);
+    start.assign(n + 1, 0);
+    for (const auto& o : sys.off) {
+      ++start[static_cast<size_t>(o.i) + 1];
+      ++start[static_cast<size_t>(o.j) + 1];
+    }
+    for (size_t b = 0; b < n; ++b) start[b + 1] += start[b];
+    entries.resize(2 * sys.off.size());
+    std::vector<int>& fill = cursor;
+    fill.assign(start.begin(), start.end() - 1);
+    for (size_t k = 0; k < sys.off.size(); ++k) {  // increasing k: each row's list in entry order
+      entries[static_cast<size_t>(fill[static_cast<size_t>(sys.off[k].i)]++)] = static_cast<int>(2 * k);
+      entries[static_cast<size_t>(fill[static_cast<size_t>(sys.off[k].j)]++)] = static_cast<int>(2 * k + 1);
+    }
   }
+  std::vector<int> cursor;
+};
+
+// Coefficient-based (lazy) 12x12 products: Eigen sends `*` of this size to its general
+// matrix-vector kernel, with run-time dispatch, at twice the instructions. Row by row: y_b =
+// K_bb x_b, then the off-diagonal entries of row b in their order (as the serial loop over the
+// entries adds them).
+void block_multiply(const BlockSystem& sys, const RowIndex& rows, const Vec& x, Vec& y, int threads) {
+  y.resize(12 * sys.nblocks);
+  const int nb = sys.nblocks;
+  parallel_for(nb, threads, 32, [&](long b_) { const int b = static_cast<int>(b_);
+    auto yb = y.segment<12>(12 * b);
+    yb.noalias() = sys.diag[static_cast<size_t>(b)].lazyProduct(x.segment<12>(12 * b));
+    for (int q = rows.start[static_cast<size_t>(b)]; q < rows.start[static_cast<size_t>(b) + 1]; ++q) {
+      const int e = rows.entries[static_cast<size_t>(q)];
+      const auto& o = sys.off[static_cast<size_t>(e >> 1)];
+      if ((e & 1) == 0)
+        yb.noalias() += o.K.lazyProduct(x.segment<12>(12 * o.j));
+      else
+        yb.noalias() += o.K.transpose().lazyProduct(x.segment<12>(12 * o.i));
+    }
+  });
 }
 
-Vec rhs_vector(const BlockSystem& sys) {
-  Vec F(12 * sys.nblocks);
+void block_multiply(const BlockSystem& sys, const Vec& x, Vec& y) {
+  RowIndex rows;
+  rows.build(sys);
+  block_multiply(sys, rows, x, y, 1);
+}
+
+void rhs_vector(const BlockSystem& sys, Vec& F) {
+  F.resize(12 * sys.nblocks);
   for (int b = 0; b < sys.nblocks; ++b) F.segment<12>(12 * b) = sys.rhs[static_cast<size_t>(b)];
-  return F;
 }
 
-double relative_residual(const BlockSystem& sys, const Vec& D, const Vec& F) {
-  Vec KD;
-  block_multiply(sys, D, KD);
+double relative_residual(const BlockSystem& sys, const RowIndex& rows, const Vec& D, const Vec& F, Vec& KD,
+                         int threads) {
+  block_multiply(sys, rows, D, KD, threads);
   const double nf = F.norm();
   return nf > 0 ? (KD - F).norm() / nf : (KD - F).norm();
 }
@@ -89,6 +131,10 @@ struct Solver::Impl {
   SolverKind preferred;
   double tol;
   int max_it;
+  int threads = 1;
+  // Reused from solve to solve: the right-hand side, the CG vectors, the row index of K.
+  Vec F, r, z, p, Ap, KD;
+  RowIndex rows;
 
   // CHOLMOD state: the block pattern of the current factor and the lower-triangle CSC matrix.
   Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> chol;
@@ -189,7 +235,7 @@ struct Solver::Impl {
                                (st.fell_back ? ", after block-Jacobi CG fell back)" : ")"));
     }
     Vec D = chol.solve(F);
-    st.residual = relative_residual(sys, D, F);
+    st.residual = relative_residual(sys, rows, D, F, KD, threads);
     return D;
   }
 
@@ -221,18 +267,22 @@ struct Solver::Impl {
       pre_inv.assign(n, Mat12::Zero());
       pre_ok = false;
     }
-    bool all_reused = pre_ok;
-    for (size_t b = 0; b < n; ++b) {
-      if (pre_ok) {
-        if (std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) continue;
-        if (!exact && close_in_jacobi_scale(pre_src[b], sys.diag[b])) continue;
+    // Each block on its own; the flags only ever go one way, the same in any order.
+    std::atomic<bool> all_reused{pre_ok}, failed{false};
+    const bool was_ok = pre_ok;
+    parallel_for(static_cast<long>(n), threads, 32, [&](long bi) {
+      const size_t b = static_cast<size_t>(bi);
+      if (was_ok) {
+        if (std::memcmp(pre_src[b].data(), sys.diag[b].data(), sizeof(Mat12)) == 0) return;
+        if (!exact && close_in_jacobi_scale(pre_src[b], sys.diag[b])) return;
       }
-      all_reused = false;
+      all_reused.store(false, std::memory_order_relaxed);
       pre_src[b] = sys.diag[b];
-      if (!invert(pre_src[b], pre_inv[b])) {
-        pre_ok = false;  // refactor everything next time
-        return false;
-      }
+      if (!invert(pre_src[b], pre_inv[b])) failed.store(true, std::memory_order_relaxed);
+    });
+    if (failed) {
+      pre_ok = false;  // refactor everything next time
+      return false;
     }
     // pre_ok stays false until one full pass succeeded (blocks not compared before are factored).
     pre_ok = true;
@@ -242,10 +292,11 @@ struct Solver::Impl {
 
   void apply_pre(const Vec& r, Vec& z) const {
     z.resize(r.size());
-    for (size_t b = 0; b < pre_inv.size(); ++b) {
+    const int nb = static_cast<int>(pre_inv.size());
+    parallel_for(nb, threads, 32, [&](long b_) { const int b = static_cast<int>(b_);
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b);
-      z.segment<12>(o).noalias() = pre_inv[b].lazyProduct(r.segment<12>(o));
-    }
+      z.segment<12>(o).noalias() = pre_inv[static_cast<size_t>(b)].lazyProduct(r.segment<12>(o));
+    });
   }
 
   // Block-Jacobi PCG from D = 0. Returns false (stall or non-SPD) so the caller can fall back.
@@ -253,7 +304,7 @@ struct Solver::Impl {
     st.used = SolverKind::BlockJacobiCG;
     st.cg_iterations = 0;
     const Eigen::Index N = F.size();
-    x = Vec::Zero(N);
+    x.setZero(N);
     const double nf = F.norm();
     if (nf == 0) {
       st.residual = 0;
@@ -263,15 +314,15 @@ struct Solver::Impl {
     if (sys.off.empty()) {  // block diagonal: the preconditioner is the exact inverse
       apply_pre(F, x);
       st.block_diagonal = true;
-      st.residual = relative_residual(sys, x, F);
+      st.residual = relative_residual(sys, rows, x, F, KD, threads);
       return true;
     }
-    Vec r = F, z, p, Ap;
+    r = F;
     apply_pre(r, z);
     p = z;
     double rz = r.dot(z);
     for (int it = 1; it <= max_it; ++it) {
-      block_multiply(sys, p, Ap);
+      block_multiply(sys, rows, p, Ap, threads);
       const double pAp = p.dot(Ap);
       if (!(pAp > 0) || !(rz > 0)) return false;  // not SPD (or NaN)
       const double alpha = rz / pAp;
@@ -279,13 +330,13 @@ struct Solver::Impl {
       r.noalias() -= alpha * Ap;
       st.cg_iterations = it;
       if (r.norm() <= tol * nf) {
-        st.residual = relative_residual(sys, x, F);
+        st.residual = relative_residual(sys, rows, x, F, KD, threads);
         // the recursive residual can drift from the true one on ill-conditioned systems
         return st.residual <= 100 * tol;
       }
       apply_pre(r, z);
       const double rz_new = r.dot(z);
-      p = z + (rz_new / rz) * p;
+      p = z + (rz_new / rz) * p;  // elementwise: no temporary
       rz = rz_new;
     }
     return false;  // stalled
@@ -322,26 +373,36 @@ void Solver::restore(const SolverMemory& m) {
     impl_->pre_ok = Impl::invert(m.blocks[b], impl_->pre_inv[b]);
 }
 
+void Solver::set_threads(int threads) { impl_->threads = std::max(1, threads); }
+
 Eigen::VectorXd Solver::solve(const BlockSystem& sys, SolveStats* stats) {
-  SolveStats st;
-  const Vec F = rhs_vector(sys);
   Vec D;
+  solve(sys, D, stats);
+  return D;
+}
+
+void Solver::solve(const BlockSystem& sys, Eigen::VectorXd& D, SolveStats* stats) {
+  SolveStats st;
+  Impl& m = *impl_;
+  rhs_vector(sys, m.F);
+  const Vec& F = m.F;
   if (sys.nblocks == 0) {
+    D.resize(0);
     if (stats) *stats = st;
-    return D;
+    return;
   }
+  m.rows.build(sys);
   // CG whenever it is asked for, and for block-diagonal systems (one 12x12 solve per block).
-  if (impl_->preferred == SolverKind::BlockJacobiCG || sys.off.empty()) {
-    if (impl_->solve_cg(sys, F, D, st)) {
+  if (m.preferred == SolverKind::BlockJacobiCG || sys.off.empty()) {
+    if (m.solve_cg(sys, F, D, st)) {
       if (stats) *stats = st;
-      return D;
+      return;
     }
-    st.fell_back = impl_->preferred == SolverKind::BlockJacobiCG;
+    st.fell_back = m.preferred == SolverKind::BlockJacobiCG;
     st.block_diagonal = false;
   }
-  D = impl_->solve_cholmod(sys, F, st);
+  D = m.solve_cholmod(sys, F, st);
   if (stats) *stats = st;
-  return D;
 }
 
 }  // namespace dda

@@ -64,6 +64,12 @@ class Solver {
   /// solve itself, a system without off-diagonal blocks) and refactors only the others. Throws std::runtime_error if the
   /// matrix is not positive definite (a DDA matrix always is: inertia is SPD, the rest PSD).
   Eigen::VectorXd solve(const BlockSystem& sys, SolveStats* stats = nullptr);
+  /// The same into D (resized; its storage and the solver's CG vectors are reused, so a CG or
+  /// block-diagonal solve allocates nothing once sizes are steady; CHOLMOD allocates inside).
+  void solve(const BlockSystem& sys, Eigen::VectorXd& D, SolveStats* stats = nullptr);
+  /// Threads of the CG products and the preconditioner (per block row, each row summed in the
+  /// order of the system's entries: the same D for any count). Default 1.
+  void set_threads(int threads);
   /// The preconditioner's memory, and its restoration (the inverses are recomputed from the
   /// blocks, bit-identically). CHOLMOD's symbolic analysis needs no restoring: it is redone from
   /// the same pattern with the same result.

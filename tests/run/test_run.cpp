@@ -168,9 +168,10 @@ TEST_CASE("run(): a failure in a step is a breakdown, and the results end failed
   const ContactHooks hooks = default_contact_hooks(scene, rc.max_displacement_ratio);
   int calls = 0;
   RunOptions opt;
-  opt.finder = [&](const std::vector<Polyhedron>& shapes, const std::vector<double>& ctl) {
+  opt.finder = [&](const std::vector<Polyhedron>& shapes, const std::vector<double>& ctl,
+                   std::vector<ContactGeometry>& out) {
     if (++calls == 4) throw std::runtime_error("the detector gave up");  // in step 4
-    return hooks.finder(shapes, ctl);
+    hooks.finder(shapes, ctl, out);
   };
   opt.matcher = hooks.matcher;
   RunSummary s;

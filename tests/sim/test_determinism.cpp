@@ -54,21 +54,36 @@ fs::path site_blk(const std::string& site) {
   return out / "site.blk";
 }
 
-std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps) {
+std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps, int threads) {
   rc.steps = steps;
+  rc.threads = threads;
   Simulation sim(scene, rc);
+  REQUIRE(sim.threads() == threads);
   while (!sim.finished()) sim.step();
   return state_hash(sim);
 }
 
+RunControl site_control(const std::string& site) {
+  return read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+}
+
+// The solver is the run control's: paper-complex's says cg; paper-simple's says none (CHOLMOD
+// when the hash was recorded, `solver auto` now), but its one block has no off-diagonal system
+// block, solved block by block whatever the solver. The thread count must not change a bit:
+// every thread count gives the recorded hash.
 void check_site(const std::string& site, long steps, std::uint64_t recorded) {
   const Scene scene = read_blk(site_blk(site).string());
-  const RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
-  const std::uint64_t a = run_hash(scene, rc, steps);
-  const std::uint64_t b = run_hash(scene, rc, steps);
+  const RunControl rc = site_control(site);
+  const std::uint64_t a = run_hash(scene, rc, steps, 1);
+  const std::uint64_t b = run_hash(scene, rc, steps, 1);
   INFO(site << " after " << steps << " steps: hash " << hex(a) << " (recorded " << hex(recorded) << ")");
   CHECK(a == b);
   CHECK(a == recorded);
+  for (int threads : {2, 4}) {
+    const std::uint64_t t = run_hash(scene, rc, steps, threads);
+    INFO(threads << " threads: hash " << hex(t));
+    CHECK(t == recorded);
+  }
 }
 
 }  // namespace
@@ -80,4 +95,19 @@ TEST_CASE("determinism: paper-simple, 2,000 steps, hash of every block state", "
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
   check_site("paper-complex", 2000, 0xae5e9c0edf686e20ull);
+}
+
+TEST_CASE("determinism: paper-complex under solver auto takes CG and gives the recorded hash at 2 threads",
+          "[determinism][sim]") {
+  const Scene scene = read_blk(site_blk("paper-complex").string());
+  RunControl rc = site_control("paper-complex");
+  REQUIRE(rc.solver == SolverChoice::BlockJacobiCG);  // what the recorded hash was run with
+  rc.solver = SolverChoice::Auto;
+  {
+    RunControl one_step = rc;
+    one_step.steps = 1;
+    const Simulation sim(scene, one_step);
+    CHECK(sim.solver_kind() == SolverKind::BlockJacobiCG);  // inertia 2 m / dt^2 >> p
+  }
+  CHECK(run_hash(scene, rc, 2000, 2) == 0xae5e9c0edf686e20ull);
 }

@@ -111,6 +111,7 @@ int main(int argc, char** argv) {
                "dda-run"};
   std::string blk_path, ctl_path, out_path, checkpoint_path, restart_path;
   bool quiet = false, strict = false;
+  int threads = -1;
   app.add_option("scene", blk_path, "scene file (.blk, '-' = standard input); with --restart, default: the checkpoint's");
   app.add_option("control", ctl_path,
                  "run control file (docs/run-control.md, '-' = standard input); with --restart, default: the checkpoint's");
@@ -122,6 +123,10 @@ int main(int argc, char** argv) {
                  "docs/checkpoint-format.md)");
   app.add_option("--restart", restart_path,
                  "continue the run of this checkpoint into its results file (cut back to the checkpoint first)");
+  app.add_option("--threads", threads,
+                 "threads of a step, 0 = every core (overrides the run control's 'threads'; results are the same "
+                 "for any count: docs/performance.md)")
+      ->check(CLI::Range(0, 1024));
   app.add_flag("-q,--quiet", quiet, "no progress line on stderr (warnings are still printed)");
   app.add_flag("--strict", strict, "a warning about the run (forced steps, energy balance, a block off the terrain...) "
                                    "ends it with exit code 1");
@@ -149,7 +154,8 @@ int main(int argc, char** argv) {
     dda::refuse_overwrite(checkpoint_path, {blk_path, ctl_path, out_path});
     const std::string blk_text = dda::read_all(blk_path);
     const dda::Scene scene = dda::parse_blk(blk_text, blk_path);
-    const dda::RunControl rc = dda::read_run_control(ctl_path);
+    dda::RunControl rc = dda::read_run_control(ctl_path);
+    if (threads >= 0) rc.threads = threads;
     dda::validate_scene_for_run(scene, rc, blk_path);
     if (out_path == "-" && (rc.checkpoint_steps > 0 || rc.checkpoint_time > 0))
       throw dda::InputError(ctl_path + ": checkpoint_interval needs a results file (-o FILE): a restart cuts the file "

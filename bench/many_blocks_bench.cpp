@@ -46,6 +46,7 @@ struct Result {
   int blocks = 0;
   long steps = 0;
   double setup_s = 0, validate_s = -1, run_s = 0;
+  double run_cpu_s = 0;  // CPU seconds of the run loop, all threads (getrusage)
   double detect_s = 0, match_s = 0;  // totals over the run
   double assemble_s = 0, solve_s = 0;  // one open-close iteration on the final state
   double mean_oc = 0;
@@ -109,6 +110,12 @@ Scene make_scene(int n) {
   return s;
 }
 
+double process_cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
+}
+
 Result run_case(int n, long steps, int validate_max, int threads) {
   Result r;
   r.blocks = n;
@@ -145,6 +152,7 @@ Result run_case(int n, long steps, int validate_max, int threads) {
   Simulation sim(scene, rc, finder, matcher);
   r.setup_s = bench::seconds_since(t0);
   const auto tr = bench::Clock::now();
+  const double cpu0 = process_cpu_seconds();
   long oc = 0, contacts = 0;
   while (!sim.finished()) {
     const StepReport rep = sim.step();
@@ -159,6 +167,7 @@ Result run_case(int n, long steps, int validate_max, int threads) {
     r.closed_last = rep.locked + rep.sliding;
   }
   r.run_s = bench::seconds_since(tr);
+  r.run_cpu_s = process_cpu_seconds() - cpu0;
   r.steps = sim.steps_done();
   r.detect_s = det_s;
   r.match_s = match_s;
@@ -256,8 +265,9 @@ int main(int argc, char** argv) {
                 1e3 * r.solve_s, 1e3 * other, r.mean_oc, r.max_oc, r.cuts, r.contacts_mean, r.closed_last,
                 ru.ru_maxrss / 1024.0, 1e3 * r.drop);
     const double cpu = ru.ru_utime.tv_sec + 1e-6 * ru.ru_utime.tv_usec + ru.ru_stime.tv_sec + 1e-6 * ru.ru_stime.tv_usec;
-    std::printf("       %d blocks: CPU %.2f s for the whole case (setup, run, timing repeats), load average %s\n", n, cpu,
-                bench::load_average().c_str());
+    std::printf("       %d blocks: run %.2f s wall, %.2f s CPU (all threads): %.1f steps per CPU second, "
+                "wall/CPU %.2f; CPU %.2f s for the whole case; load average %s\n",
+                n, r.run_s, r.run_cpu_s, r.steps / r.run_cpu_s, r.run_s / r.run_cpu_s, cpu, bench::load_average().c_str());
     rates.emplace_back(n, 1 / per);
     if (r.cuts > 0 || r.forced > 0)
       std::printf("       %d blocks: %ld dt cuts, %ld forced steps, first cut at %s\n", n, r.cuts, r.forced, r.cut_reasons);

@@ -10,11 +10,13 @@
 
 namespace dda {
 
-/// The threads a run uses: `requested` if > 0, else every core (omp_get_num_procs); 1 without OpenMP.
+/// The threads a run uses: `requested` if > 0, else OpenMP's default, every core unless the
+/// environment's OMP_NUM_THREADS says otherwise (omp_get_max_threads; a shared machine or a test
+/// suite run in parallel sets OMP_NUM_THREADS=1); 1 without OpenMP.
 inline int resolve_threads(int requested) {
 #if defined(_OPENMP)
   if (requested > 0) return requested;
-  const int n = omp_get_num_procs();
+  const int n = omp_get_max_threads();
   return n > 0 ? n : 1;
 #else
   (void)requested;

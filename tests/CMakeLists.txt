@@ -14,10 +14,10 @@ foreach(t asc2obj obj2blk dda-run dda-post cutblocks)
   endif()
 endforeach()
 # OMP_NUM_THREADS=1: tests run side by side (ctest -j) on few cores; a run on more threads than
-# free cores waits at every parallel region's barrier (docs/performance.md). Tests that need
-# threads ask for them (run control `threads`).
+# free cores waits at every parallel region's barrier, and libgomp's waiting threads spin (passive:
+# they sleep) (docs/performance.md). Tests that need threads ask for them (run control `threads`).
 catch_discover_tests(dda_tests TEST_SPEC "~[slow]" WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-                     PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1)
+                     PROPERTIES ENVIRONMENT OMP_NUM_THREADS=1 ENVIRONMENT_MODIFICATION OMP_WAIT_POLICY=set:passive)
 catch_discover_tests(dda_tests TEST_SPEC "[slow]" TEST_PREFIX "slow: " PROPERTIES LABELS slow
   WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 
@@ -27,7 +27,7 @@ foreach(site paper-simple maunga-whau maunga-whau-contours)
     COMMAND make -s -f Makefile.pipeline SITE=samples/${site} BIN=${CMAKE_BINARY_DIR}/bin
             OUT=${CMAKE_BINARY_DIR}/pipeline/${site}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties("pipeline: ${site}" PROPERTIES LABELS "pipeline;nosan" ENVIRONMENT OMP_NUM_THREADS=1)
+  set_tests_properties("pipeline: ${site}" PROPERTIES LABELS "pipeline;nosan" ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 endforeach()
 
 # The verification suite (docs/verification.md) at the documented defaults: every case through the
@@ -41,7 +41,7 @@ add_test(NAME "verification: every case at the defaults"
   COMMAND ${DDA_PYTHON3} ${PROJECT_SOURCE_DIR}/verification/suite.py --quick --bin ${CMAKE_BINARY_DIR}/bin
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties("verification: every case at the defaults" PROPERTIES LABELS "verification;nosan" TIMEOUT 900
-                     ENVIRONMENT OMP_NUM_THREADS=1)
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
 
 # The architecture's rules, checked over the sources (no build needed): libdda's folders include
 # each other only downwards (README "Layout"), and every code name the docs cite exists.

@@ -1,4 +1,6 @@
 // The DDA run loop: one accepted step = detect -> match -> open-close -> (cut and redo) -> update.
+// It is one concept over 500 lines: the Simulation class, whose members (the state of a run and the
+// storage its steps reuse) only its own stages touch; settle and restore are steps of the same run.
 #include "sim/simulation.h"
 
 #include <algorithm>

@@ -1,4 +1,6 @@
-// The stages of one DDA time step (formulation sections 3-5).
+// The stages of one DDA time step (formulation sections 3-5). It is one concept: the
+// stages share the contact kinematics (T_i, folded springs) and each is a loop over blocks or
+// contacts, serial or on threads with the same results (util/parallel.h).
 #include "sim/step.h"
 
 #include <algorithm>

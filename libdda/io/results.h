@@ -93,6 +93,10 @@ struct ResultsSettings {
   /// Per block: "deformable" (12 unknowns), "rigid" (6) or "fixed" (0); files written before
   /// block_model existed lack it (read as all deformable).
   std::vector<std::string> block_models;
+  // How the run was computed (not physics: results do not depend on the thread count): the
+  // threads of a step and the solver in use ("cholmod" or "cg"; `solver auto` resolved).
+  int threads = 0;  // 0 = not recorded (files before these fields)
+  std::string solver;
 };
 
 struct ResultsMeasuredPoint {

@@ -222,6 +222,8 @@ void read_header(const json& j, Results& r) {
         throw Bad("settings.block_models[" + std::to_string(k) + "]: expected deformable, rigid or fixed (got " +
                   excerpt(rs.block_models[k]) + ")");
   }
+  if (set.contains("threads")) rs.threads = int_at(set, "threads", "settings", 1);
+  rs.solver = optional_string(set, "solver", "settings");
   if (j.contains("omitted")) r.omitted = strings(j["omitted"], "omitted");
 }
 

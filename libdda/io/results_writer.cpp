@@ -146,6 +146,8 @@ std::string ResultsWriter::header(const ResultsHeader& hd) {
                    {"block_contact_tolerance", p.block_contact_tolerance},
                    {"block_displacement_limit", p.block_displacement_limit}};
   if (!p.block_models.empty()) h["settings"]["block_models"] = p.block_models;
+  if (p.threads > 0) h["settings"]["threads"] = p.threads;
+  if (!p.solver.empty()) h["settings"]["solver"] = p.solver;
   h["omitted"] = hd.omitted;
   h["run_control"] = hd.run_control;
   json mp = json::array();

@@ -39,7 +39,8 @@ struct ContactHooks {
   std::function<double()> block_block_seconds;
   std::function<long()> block_pairs;
 };
-/// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances).
-ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio);
+/// `max_displacement_ratio` sets the default per-block tolerances (default_block_tolerances);
+/// the finder's narrow phase runs on `threads` threads (the same contacts for any count).
+ContactHooks default_contact_hooks(const Scene& scene, double max_displacement_ratio, int threads = 1);
 
 }  // namespace dda

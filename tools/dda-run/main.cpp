@@ -25,6 +25,7 @@
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
 #include "util/heap.h"
+#include "util/parallel.h"
 #include "util/tool_main.h"
 
 namespace {
@@ -32,6 +33,26 @@ namespace {
 // Set by SIGINT/SIGTERM: the run stops after the current step (RunOptions::interrupt).
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int) { g_interrupted = true; }
+
+// On a machine busier than its cores, a step's threads wait at every barrier for the one the kernel
+// descheduled (and libgomp's waiters spin by default): a run on 2 threads measured 20x slower than
+// on 1 at load 8 on 2 cores (docs/performance.md). Say so, once, at the start.
+void note_busy_machine(int threads) {
+  if (threads <= 1) return;
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return;
+  double load = 0;
+  const bool read = std::fscanf(f, "%lf", &load) == 1;
+  std::fclose(f);
+  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (!read || cores <= 0 || load < static_cast<double>(cores)) return;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "dda-run: note: load average %.1f on %ld cores: %d threads wait for each other on a busy machine; "
+                "--threads 1 (or OMP_WAIT_POLICY=passive) is faster there, with the same results\n",
+                load, cores, threads);
+  std::cerr << buf;
+}
 
 std::string fmt_seconds(double s) {
   char buf[32];
@@ -179,6 +200,7 @@ int main(int argc, char** argv) {
         checkpoint ? std::make_unique<dda::ResultsWriter>(out_path, checkpoint->progress.results_bytes)
                    : std::make_unique<dda::ResultsWriter>(out_path);
     Progress progress(!quiet, ::isatty(STDERR_FILENO) == 1, rc);
+    if (!quiet) note_busy_machine(dda::resolve_threads(rc.threads));
     dda::RunCallbacks cb;
     cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
     cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };

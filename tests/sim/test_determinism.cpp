@@ -14,29 +14,13 @@
 #include "io/blk.h"
 #include "io/run_control.h"
 #include "sim/simulation.h"
+#include "state_hash.h"
 
 using namespace dda;
+using dda::testing::state_hash;
 namespace fs = std::filesystem;
 
 namespace {
-
-/// FNV-1a over the bytes of every block's vertices, velocity and accumulated stress.
-std::uint64_t state_hash(const Simulation& sim) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto eat = [&h](const double* p, size_t n) {
-    const unsigned char* b = reinterpret_cast<const unsigned char*>(p);
-    for (size_t k = 0; k < n * sizeof(double); ++k) {
-      h ^= b[k];
-      h *= 1099511628211ull;
-    }
-  };
-  for (const BlockState& b : sim.blocks()) {
-    for (const Vec3& v : b.shape.vertices) eat(v.data(), 3);
-    eat(b.velocity.data(), 12);
-    eat(b.stress.data(), 6);
-  }
-  return h;
-}
 
 std::string hex(std::uint64_t h) {
   char buf[24];

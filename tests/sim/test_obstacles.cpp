@@ -8,6 +8,7 @@
 #include "io/blk.h"
 #include "sim/simulation.h"
 #include "../sim_fixtures.h"
+#include "state_hash.h"
 
 using namespace dda;
 using namespace dda::testing;
@@ -149,4 +150,71 @@ TEST_CASE("a run with an obstacle resumed from its state continues bit-identical
   CHECK(a.obstacle_loads()[0].peak_force == b.obstacle_loads()[0].peak_force);
   CHECK(a.blocks()[0].shape.vertices == b.blocks()[0].shape.vertices);
   CHECK(a.blocks()[0].velocity == b.blocks()[0].velocity);
+}
+
+namespace {
+
+/// The blocks' state hash, then every obstacle's load.
+std::uint64_t run_state_hash(const Simulation& sim) {
+  std::uint64_t h = state_hash(sim);
+  for (const ObstacleLoad& o : sim.obstacle_loads()) {
+    fnv_doubles(h, o.impulse.data(), 3);
+    fnv_doubles(h, &o.peak_force, 1);
+  }
+  return h;
+}
+
+}  // namespace
+
+TEST_CASE("threads: 40 rigid and deformable cubes piling against a wall give bit-identical states and wall loads "
+          "on 1, 2 and 3 threads",
+          "[sim][obstacles][threads]") {
+  // Enough contacts that every parallel loop of the step runs on several threads (more than 64
+  // items), with every kind of term the per-block tables must sort: block-terrain, block-block
+  // between rigid and deformable blocks (auto: stiff "granite" rigid, soft "clay" deformable), and
+  // block-obstacle contacts, whose partner has no unknowns.
+  const double th = 20 * kPi / 180;
+  Scene s = table1_scene(5);
+  s.contact.normal_stiffness = 2e8;
+  s.materials.push_back({"granite", 2600, 5e10, 0.25});  // E L >= 100 p: rigid under block_model auto
+  s.materials.push_back({"concrete", 2400, 3e10, 0.2});
+  s.terrain = make_terrain(24, 14, 0.5, 0, 0, [&](double x, double) { return -std::tan(th) * x; });
+  const Vec3 down(std::cos(th), 0, -std::sin(th)), normal(std::sin(th), 0, std::cos(th)), across(0, 1, 0);
+  for (int k = 0; k < 40; ++k) {
+    const int row = k / 8, col = k % 8;
+    const Vec3 p0 = Vec3(0.5 + 0.9 * row, 0.4 + 0.8 * col, 0) + Vec3(0, 0, -std::tan(th) * (0.5 + 0.9 * row));
+    Polyhedron p;
+    for (int v = 0; v < 8; ++v)
+      p.vertices.push_back(p0 + (v & 1 ? 0.7 : 0.0) * down + (v & 2 ? 0.7 : 0.0) * across + (v & 4 ? 0.7 : 0.0) * normal);
+    p.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    s.blocks.push_back({"b" + std::to_string(k), (row + col) % 2 == 0 ? 1 : 0, p});
+    s.blocks.back().velocity = (3.0 - 0.5 * row) * down;  // the rear rows catch up with the front ones
+  }
+  const double wx = 5.0, zg = -std::tan(th) * wx;
+  s.obstacles.push_back({"wall", 2, box(Vec3(wx, 0.1, zg - 1.0), Vec3(wx + 0.4, 6.8, zg + 2.0))});
+  RunControl rc;
+  rc.end_time = 0.8;
+  rc.block_model = BlockModelChoice::Auto;
+  std::uint64_t reference = 0;
+  for (int threads : {1, 2, 3}) {
+    rc.threads = threads;
+    Simulation sim(s, rc);
+    REQUIRE(sim.threads() == threads);
+    size_t most_contacts = 0;
+    bool block_pairs = false;
+    while (!sim.finished()) {
+      sim.step();
+      most_contacts = std::max(most_contacts, sim.contacts().size());
+      for (const ContactRecord& c : sim.contacts()) block_pairs = block_pairs || movable_partner(c.geom, s.blocks.size());
+    }
+    CHECK(block_pairs);
+    CHECK(sim.blocks()[0].model == BlockModel::Rigid);
+    CHECK(sim.blocks()[1].model == BlockModel::Deformable);
+    const std::uint64_t h = run_state_hash(sim);
+    INFO(threads << " threads: " << most_contacts << " contacts at most, " << sim.steps_done() << " steps");
+    CHECK(most_contacts > 128);
+    CHECK(sim.obstacle_loads()[0].struck_by.size() >= 4);  // the front rows reached the wall
+    if (threads == 1) reference = h;
+    else CHECK(h == reference);
+  }
 }

@@ -1,5 +1,5 @@
 // vector/landslide.gpkg (docs/post-outputs.md): trajectories, footprints, the deposit outline and
-// the run-out lines as GeoPackage layers in the scene's CRS, through GDAL/OGR.
+// the run-out lines, and the obstacles, as GeoPackage layers in the scene's CRS, through GDAL/OGR.
 #include <gdal_priv.h>
 #include <ogrsf_frmts.h>
 
@@ -130,6 +130,39 @@ void write_layers(GDALDriver& drv, const Results& r, const Tracks& t, const std:
       if (!u) u = all_final.clone();
       const double area = OGR_G_Area(OGRGeometry::ToHandle(u));
       add_feature(*dep, OGRGeometryFactory::forceToMultiPolygon(u), {}, {{"area_m2", area}}, path);
+    }
+
+    if (!r.obstacles.empty()) {  // fixed blocks: footprint and what they took from the landslide
+      OGRLayer* obs = make_layer(*ds, "obstacles", wkbMultiPolygon, srs_ptr,
+                                 {{"id", OFTInteger}, {"name", OFTString}, {"peak_force_N", OFTReal},
+                                  {"peak_time_s", OFTReal}, {"impulse_N_s", OFTReal}, {"impulse_x_N_s", OFTReal},
+                                  {"impulse_y_N_s", OFTReal}, {"impulse_z_N_s", OFTReal},
+                                  {"blocks_struck", OFTString}, {"number_of_blocks_struck", OFTInteger},
+                                  {"over", OFTString}},
+                                 path);
+      for (size_t k = 0; k < r.obstacles.size(); ++k) {
+        const ResultsObstacleInfo& info = r.obstacles[k];
+        std::string over;
+        const ResultsObstacleLoad l = obstacle_totals(r, k, over);
+        OGRFeature f(obs->GetLayerDefn());
+        f.SetGeometryDirectly(OGRGeometryFactory::forceToMultiPolygon(footprint(info.vertices, info.faces, o)));
+        f.SetField("id", static_cast<int>(k));
+        f.SetField("name", info.name.c_str());
+        f.SetField("peak_force_N", l.peak_force);
+        f.SetField("peak_time_s", l.peak_time);
+        f.SetField("impulse_N_s", l.impulse.norm());
+        f.SetField("impulse_x_N_s", l.impulse.x());
+        f.SetField("impulse_y_N_s", l.impulse.y());
+        f.SetField("impulse_z_N_s", l.impulse.z());
+        if (r.has_obstacle_loads) {  // else unknown: null
+          std::string names;
+          for (int b : l.struck_by) names += (names.empty() ? "" : ",") + r.blocks[static_cast<size_t>(b)].name;
+          f.SetField("blocks_struck", names.c_str());
+          f.SetField("number_of_blocks_struck", static_cast<int>(l.struck_by.size()));
+        }
+        f.SetField("over", over.c_str());
+        if (obs->CreateFeature(&f) != OGRERR_NONE) throw InputError(path + ": cannot write a feature to obstacles");
+      }
     }
 
     // Run-out lines: the centre of mass from start to end, and the extreme reach from the top of

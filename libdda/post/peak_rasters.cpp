@@ -1,6 +1,7 @@
 // Peak-intensity GeoTIFFs (docs/post-outputs.md, raster/): deposit and peak flow thickness, peak
 // speed, pressure and kinetic energy per unit area, first arrival time and reach, rasterised from
-// the block polyhedra on a grid that subdivides the DEM's pixels.
+// the block polyhedra on a grid that subdivides the DEM's pixels; with ground motion the peak
+// absolute speed too.
 #include <algorithm>
 #include <cmath>
 
@@ -135,6 +136,25 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
     for (int col = 0; col < dem.ncols; ++col)
       dem.z[static_cast<size_t>(row) * dem.ncols + col] =
           origin.z() + terrain.z[static_cast<size_t>(col) * (terrain.grid.nrows + 1) + (terrain.grid.nrows - row)];
+  // Ground motion: the peaks above are relative to the terrain (what the slope sees); the absolute
+  // speed v + v_ground of the material, from the written frames (the per-step peaks are relative).
+  Raster abs_speed = make_raster(g, origin, wkt, nan, "peak absolute speed (the terrain's motion added), written frames",
+                                 "m/s");
+  const bool ground = has_ground_motion(r);
+  if (ground) {
+    PeakMaps m(g);
+    for (const ResultsFrame& f : r.frames) {
+      std::vector<BlockInstant> blocks = frame_instants(r, f, shapes);
+      for (size_t b = 0; b < blocks.size(); ++b) blocks[b].v = absolute_velocity(f, b);
+      fs.clear();
+      sample_lines(blocks, terrain, g, kPeakSamples, fs);
+      add_lines(m, fs, f.time);
+      add_vertices(m, blocks, f.time);
+    }
+    for (size_t i = 0; i < m.reach.size(); ++i)
+      if (m.reach[i]) abs_speed.z[i] = m.speed[i];
+    dep.absolute_speed_over = "the written frames (" + std::to_string(r.frames.size()) + ")";
+  }
   const std::pair<const Raster*, const char*> files[] = {
       {&dem, "terrain"}, {&deposit, "deposit_thickness"}, {&thick, "peak_thickness"}, {&speed, "peak_speed"},
       {&pressure, "peak_pressure"},    {&energy, "peak_kinetic_energy"}, {&arrival, "arrival_time"},
@@ -142,6 +162,11 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
   for (const auto& [raster, name] : files) {
     const std::string p = dir + "/" + name + ".tif";
     write_raster(*raster, p, "GTiff", -9999);
+    rep.written.push_back(p);
+  }
+  if (ground) {
+    const std::string p = dir + "/peak_speed_absolute.tif";
+    write_raster(abs_speed, p, "GTiff", -9999);
     rep.written.push_back(p);
   }
   return dep;

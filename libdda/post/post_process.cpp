@@ -58,6 +58,24 @@ std::vector<size_t> selected_frames(size_t n, int every) {
   return out;
 }
 
+ResultsObstacleLoad obstacle_totals(const Results& r, size_t k, std::string& over) {
+  if (r.has_obstacle_loads) {
+    over = "every step";
+    return r.obstacle_loads[k];
+  }
+  ResultsObstacleLoad l;
+  over = "the written frames (" + std::to_string(r.frames.size()) + ")";
+  for (const ResultsFrame& f : r.frames) {
+    if (k >= f.obstacles.size()) continue;
+    if (f.obstacles[k].force.norm() >= l.peak_force) {
+      l.peak_force = f.obstacles[k].force.norm();
+      l.peak_time = f.time;
+    }
+    l.impulse = f.obstacles[k].impulse;
+  }
+  return l;
+}
+
 }  // namespace post
 
 namespace {
@@ -65,89 +83,13 @@ namespace {
 /// The results input as messages name it: "<stdin>" for "-".
 std::string results_name(const PostOptions& opt) { return opt.results == "-" ? "<stdin>" : opt.results; }
 
-void write_csvs(const Results& r, const post::Tracks& t, const std::vector<size_t>& sel, const std::string& dir,
-                PostReport& rep) {
-  const Vec3 o = r.origin;
-  {
-    const std::string p = dir + "/blocks.csv";
-    AtomicOutput out(p);
-    std::ostream& s = out.stream();
-    s << "time_s,frame,block,x_m,y_m,z_m,dx_m,dy_m,dz_m,displacement_m,horizontal_displacement_m,speed_m_s\n";
-    for (size_t f : sel)
-      for (size_t b = 0; b < r.blocks.size(); ++b) {
-        const Vec3 c = t.centroid[b][f], d = c - r.blocks[b].centroid;
-        s << num(r.frames[f].time) << ',' << r.frames[f].frame << ',' << r.blocks[b].name << ',' << num(c.x() + o.x())
-          << ',' << num(c.y() + o.y()) << ',' << num(c.z() + o.z()) << ',' << num(d.x()) << ',' << num(d.y()) << ','
-          << num(d.z()) << ',' << num(d.norm()) << ',' << num(std::hypot(d.x(), d.y())) << ',' << num(t.speed[b][f])
-          << '\n';
-      }
-    out.commit();
-    rep.written.push_back(p);
-  }
-  {
-    const std::string p = dir + "/energy.csv";
-    AtomicOutput out(p);
-    std::ostream& s = out.stream();
-    s << "time_s,frame,kinetic_J,potential_J,elastic_J,contact_J,friction_J,damping_J,integration_J,total_J\n";
-    for (const ResultsFrame& f : r.frames) {
-      const ResultsEnergy& e = f.energy;
-      s << num(f.time) << ',' << f.frame << ',' << num(e.kinetic) << ',' << num(e.potential) << ',' << num(e.elastic)
-        << ',' << num(e.contact) << ',' << num(e.friction) << ',' << num(e.damping) << ',' << num(e.integration) << ',' << num(e.total) << '\n';
-    }
-    out.commit();
-    rep.written.push_back(p);
-  }
-  {
-    const std::string p = dir + "/steps.csv";
-    AtomicOutput out(p);
-    std::ostream& s = out.stream();
-    s << "step,time_s,dt_s,open_close,cuts,forced,max_penetration_m,max_displacement_ratio,open,locked,sliding,"
-         "max_speed_m_s\n";
-    for (const ResultsStep& st : r.steps)
-      s << st.step << ',' << num(st.time) << ',' << num(st.dt) << ',' << st.open_close << ',' << st.cuts << ','
-        << (st.forced ? 1 : 0) << ',' << num(st.max_penetration) << ',' << num(st.max_displacement) << ',' << st.open
-        << ',' << st.locked << ',' << st.sliding << ',' << (st.max_speed >= 0 ? num(st.max_speed) : std::string())
-        << '\n';
-    out.commit();
-    rep.written.push_back(p);
-  }
-  if (!r.obstacles.empty()) {  // the force history of each obstacle, at every frame
-    const std::string p = dir + "/obstacles.csv";
-    AtomicOutput out(p);
-    std::ostream& s = out.stream();
-    s << "time_s,frame,obstacle,fx_N,fy_N,fz_N,force_N,impulse_x_N_s,impulse_y_N_s,impulse_z_N_s,peak_force_N\n";
-    for (const ResultsFrame& f : r.frames)
-      for (size_t k = 0; k < f.obstacles.size(); ++k) {
-        const ResultsObstacleLoad& l = f.obstacles[k];
-        s << num(f.time) << ',' << f.frame << ',' << r.obstacles[k].name << ',' << num(l.force.x()) << ','
-          << num(l.force.y()) << ',' << num(l.force.z()) << ',' << num(l.force.norm()) << ',' << num(l.impulse.x())
-          << ',' << num(l.impulse.y()) << ',' << num(l.impulse.z()) << ',' << num(l.peak_force) << '\n';
-      }
-    out.commit();
-    rep.written.push_back(p);
-  }
-}
-
 /// summary.json's "obstacles": per obstacle its peak force, impulse and the blocks that struck it,
 /// over every step (the results' `obstacles` line) or, without it, over the written frames.
 json obstacles_summary(const Results& r) {
   json out = json::array();
   for (size_t k = 0; k < r.obstacles.size(); ++k) {
-    ResultsObstacleLoad l;
-    std::string over = "every step";
-    if (r.has_obstacle_loads) {
-      l = r.obstacle_loads[k];
-    } else {
-      over = "the written frames (" + std::to_string(r.frames.size()) + ")";
-      for (const ResultsFrame& f : r.frames) {
-        if (k >= f.obstacles.size()) continue;
-        if (f.obstacles[k].force.norm() >= l.peak_force) {
-          l.peak_force = f.obstacles[k].force.norm();
-          l.peak_time = f.time;
-        }
-        l.impulse = f.obstacles[k].impulse;
-      }
-    }
+    std::string over;
+    const ResultsObstacleLoad l = post::obstacle_totals(r, k, over);
     json struck = json::array();
     for (int b : l.struck_by) struck.push_back(r.blocks[static_cast<size_t>(b)].name);
     out.push_back({{"name", r.obstacles[k].name},
@@ -162,11 +104,17 @@ json obstacles_summary(const Results& r) {
 }
 
 /// Deepest geometric overlap over the frames that carry vertices (sim/overlap.h), against the
-/// terrain too when the scene is given; as a fraction of the size (cube root of the volume) of the
+/// obstacles, and the terrain too when the scene is given; as a fraction of the size (cube root of the volume) of the
 /// smaller block involved.
 json max_overlap(const Results& r, const Terrain* terrain, std::vector<std::string>& warnings) {
   std::vector<std::string> names;
   for (const ResultsBlockInfo& b : r.blocks) names.push_back(b.name);
+  std::vector<Polyhedron> obstacles;  // fixed: their start shapes
+  std::vector<std::string> obstacle_names;
+  for (const ResultsObstacleInfo& k : r.obstacles) {
+    obstacles.push_back({k.vertices, k.faces});
+    obstacle_names.push_back(k.name);
+  }
   Overlap best;
   double best_time = 0, best_frac = 0;
   long best_step = 0;
@@ -179,7 +127,7 @@ json max_overlap(const Results& r, const Terrain* terrain, std::vector<std::stri
       shapes[b].vertices = f.blocks[b].vertices;
       shapes[b].faces = r.blocks[b].faces;
     }
-    const Overlap o = deepest_overlap(terrain, shapes, names);
+    const Overlap o = deepest_overlap(terrain, shapes, names, obstacles, obstacle_names);
     if (o.depth <= 0) continue;
     double size = std::cbrt(r.blocks[o.block_i].volume);
     if (o.block_j >= 0) size = std::min(size, std::cbrt(r.blocks[o.block_j].volume));
@@ -380,6 +328,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
                             {"volume_ratio", dep->blocks_volume > 0 ? json(dep->volume / dep->blocks_volume) : json(nullptr)},
                             {"cells_covered", dep->cells_covered}, {"cell_size", dep->cell_size},
                             {"pixels_per_dem_cell", dep->split}, {"peaks_over", dep->peaks_over}};
+    if (!dep->absolute_speed_over.empty()) ov["deposit_raster"]["absolute_speed_over"] = dep->absolute_speed_over;
   }
   s["overall"] = ov;
   s["blocks"] = blocks;
@@ -454,7 +403,7 @@ PostReport post_process(const PostOptions& opt) {
   const std::vector<size_t> sel = post::selected_frames(r.frames.size(), opt.every);
 
   make_dir(opt.outdir + "/csv");
-  write_csvs(r, tracks, sel, opt.outdir + "/csv", rep);
+  post::write_csvs(r, tracks, sel, opt.outdir + "/csv", rep);
 
   if (opt.vtk) {
     make_dir(opt.outdir + "/vtk");
@@ -475,7 +424,8 @@ PostReport post_process(const PostOptions& opt) {
     post::write_vectors(r, tracks, sel, wkt, opt.outdir + "/vector/landslide.gpkg", rep);
     const std::string site =
         opt.site.empty() ? fs::absolute(opt.results).parent_path().filename().string() : opt.site;
-    post::write_qgis_project(opt.outdir, site, wkt, terrain != nullptr, rep);
+    post::write_qgis_project(opt.outdir, site, wkt, terrain != nullptr, !r.obstacles.empty(),
+                             terrain != nullptr && post::has_ground_motion(r), rep);
   }
 
   json s = summarize(opt, r, tracks, dep ? &*dep : nullptr, terrain, rep.warnings);

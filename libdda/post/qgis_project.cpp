@@ -135,7 +135,7 @@ double raster_max(const std::string& path) {
 }  // namespace
 
 void write_qgis_project(const std::string& outdir, const std::string& site, const std::string& wkt,
-                        bool with_rasters, PostReport& rep) {
+                        bool with_rasters, bool with_obstacles, bool with_absolute_speed, PostReport& rep) {
   auto vector = [](const char* id, const char* name, const char* geometry, const char* colour, const char* width,
                    const char* fill) {
     Layer l;
@@ -156,12 +156,24 @@ void write_qgis_project(const std::string& outdir, const std::string& site, cons
       vector("final_footprints", "final footprints", "Polygon", "140,10,10,255", "0.3", "215,40,30,90"),
       vector("start_footprints", "start footprints", "Polygon", "30,90,200,255", "0.3", "30,90,200,70"),
       vector("deposit_outline", "deposit outline", "Polygon", "200,0,0,255", "0.6", "")};
+  if (with_obstacles)
+    layers.insert(layers.begin(), vector("obstacles", "obstacles", "Polygon", "40,40,40,255", "0.4", "90,90,90,200"));
   if (with_rasters) {
     const std::pair<const char*, const char* const*> maps[] = {
         {"deposit_thickness", kViridis}, {"peak_thickness", kViridis}, {"peak_speed", kPlasma},
         {"peak_pressure", kPlasma},      {"peak_kinetic_energy", kPlasma}, {"arrival_time", kViridis},
         {"reach", kReds}};
     for (const auto& [name, ramp] : maps) {
+      if (name == std::string("peak_speed") && with_absolute_speed) {  // beside it: the absolute speed
+        Layer a;
+        a.id = a.name = "peak_speed_absolute";
+        a.source = "./raster/peak_speed_absolute.tif";
+        a.provider = "gdal";
+        a.kind = "ramp";
+        a.hi = raster_max(outdir + "/raster/peak_speed_absolute.tif");
+        a.ramp = kPlasma;
+        layers.push_back(a);
+      }
       Layer l;
       l.id = l.name = name;
       l.source = std::string("./raster/") + name + ".tif";

@@ -1,5 +1,5 @@
 // VTK XML PolyData (.vtp, binary: appended raw data, each array zlib-compressed) frames, a .pvd
-// time collection, centroid paths, the terrain, and a ParaView state file.
+// time collection, centroid paths, the terrain, the obstacles, and a ParaView state file.
 #include <zlib.h>
 
 #include <algorithm>
@@ -169,9 +169,13 @@ std::string representation(int id, int input, bool cells, const std::string& arr
 }  // namespace
 
 void write_paraview_state(const std::string& dir, bool with_terrain, double zmin, double zmax, double vmax,
-                          const Vec3& lo, const Vec3& hi, PostReport& rep) {
-  // ids: 100 blocks.pvd, 200 terrain.vtp, 300/400 lookup tables, 500/600 representations,
-  // 700 view, 800 time keeper, 900 animation scene, 1000 layout
+                          const Vec3& lo, const Vec3& hi, PostReport& rep, double obstacle_force_max) {
+  // ids: 100 blocks.pvd, 200 terrain.vtp, 250 obstacles.vtp, 300/400/450 lookup tables,
+  // 500/600/650 representations, 700 view, 800 time keeper, 900 animation scene, 1000 layout
+  const bool with_obstacles = obstacle_force_max >= 0;
+  std::vector<int> sources = {100}, shown = {500};
+  if (with_terrain) sources.push_back(200), shown.push_back(600);
+  if (with_obstacles) sources.push_back(250), shown.push_back(650);
   const Vec3 centre = 0.5 * (lo + hi);
   const double size = std::max((hi - lo).norm(), 1.0);
   const Vec3 eye = centre + 2.0 * size * Vec3(0.45, -0.65, 0.6).normalized();  // from the south-east, above
@@ -189,14 +193,20 @@ void write_paraview_state(const std::string& dir, bool with_terrain, double zmin
     x += lookup_table(400, zmin, zmax, {{0.18, 0.38, 0.20}, {0.52, 0.60, 0.34}, {0.76, 0.68, 0.50}, {0.95, 0.94, 0.91}});
     x += representation(600, 200, false, "elevation", 400);
   }
+  if (with_obstacles) {  // by their peak force: grey (none) to dark red
+    x += "    <Proxy group=\"sources\" type=\"XMLPolyDataReader\" id=\"250\" servers=\"1\">\n" +
+         property(250, "FileName", {"obstacles.vtp"}) + "    </Proxy>\n";
+    x += lookup_table(450, 0, obstacle_force_max, {{0.60, 0.60, 0.60}, {0.85, 0.45, 0.30}, {0.55, 0.05, 0.05}});
+    x += representation(650, 250, true, "peak_force", 450);
+  }
   x += "    <Proxy group=\"views\" type=\"RenderView\" id=\"700\" servers=\"21\">\n" +
-       proxy_property(700, "Representations", with_terrain ? std::vector<int>{500, 600} : std::vector<int>{500}) +
+       proxy_property(700, "Representations", shown) +
        property(700, "CameraPosition", nums({eye.x(), eye.y(), eye.z()})) +
        property(700, "CameraFocalPoint", nums({centre.x(), centre.y(), centre.z()})) +
        property(700, "CameraViewUp", {"0", "0", "1"}) + "    </Proxy>\n";
   x += "    <Proxy group=\"misc\" type=\"TimeKeeper\" id=\"800\" servers=\"16\">\n" +
        proxy_property(800, "Views", {700}) +
-       proxy_property(800, "TimeSources", with_terrain ? std::vector<int>{100, 200} : std::vector<int>{100}) +
+       proxy_property(800, "TimeSources", sources) +
        "    </Proxy>\n";
   x += "    <Proxy group=\"animation\" type=\"AnimationScene\" id=\"900\" servers=\"16\">\n" +
        proxy_property(900, "TimeKeeper", {800}) + proxy_property(900, "ViewModules", {700}) +
@@ -205,11 +215,14 @@ void write_paraview_state(const std::string& dir, bool with_terrain, double zmin
        "      <Layout number_of_elements=\"1\"><Item direction=\"0\" fraction=\"0.5\" view=\"700\"/></Layout>\n"
        "    </Proxy>\n";
   x += std::string("    <ProxyCollection name=\"sources\"><Item id=\"100\" name=\"blocks\"/>") +
-       (with_terrain ? "<Item id=\"200\" name=\"terrain\"/>" : "") + "</ProxyCollection>\n";
+       (with_terrain ? "<Item id=\"200\" name=\"terrain\"/>" : "") +
+       (with_obstacles ? "<Item id=\"250\" name=\"obstacles\"/>" : "") + "</ProxyCollection>\n";
   x += std::string("    <ProxyCollection name=\"lookup_tables\"><Item id=\"300\" name=\"speed.PVLookupTable\"/>") +
-       (with_terrain ? "<Item id=\"400\" name=\"elevation.PVLookupTable\"/>" : "") + "</ProxyCollection>\n";
+       (with_terrain ? "<Item id=\"400\" name=\"elevation.PVLookupTable\"/>" : "") +
+       (with_obstacles ? "<Item id=\"450\" name=\"peak_force.PVLookupTable\"/>" : "") + "</ProxyCollection>\n";
   x += std::string("    <ProxyCollection name=\"representations\"><Item id=\"500\" name=\"blocks-display\"/>") +
-       (with_terrain ? "<Item id=\"600\" name=\"terrain-display\"/>" : "") + "</ProxyCollection>\n";
+       (with_terrain ? "<Item id=\"600\" name=\"terrain-display\"/>" : "") +
+       (with_obstacles ? "<Item id=\"650\" name=\"obstacles-display\"/>" : "") + "</ProxyCollection>\n";
   x += "    <ProxyCollection name=\"views\"><Item id=\"700\" name=\"RenderView1\"/></ProxyCollection>\n"
        "    <ProxyCollection name=\"timekeeper\"><Item id=\"800\" name=\"TimeKeeper\"/></ProxyCollection>\n"
        "    <ProxyCollection name=\"animation\"><Item id=\"900\" name=\"AnimationScene1\"/></ProxyCollection>\n"
@@ -307,6 +320,35 @@ void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel
     p.point_data = {elev};
     write_vtp(dir + "/terrain.vtp", p, rep);
   }
+  double obstacle_force_max = -1;  // < 0: no obstacles
+  if (!r.obstacles.empty()) {  // fixed blocks: their shape, and what they took from the landslide
+    obstacle_force_max = 0;
+    Poly p;
+    Array id{"obstacle_id", "Int32", 1, {}}, peak{"peak_force", "Float64", 1, {}},
+        peak_time{"peak_time", "Float64", 1, {}}, impulse{"impulse", "Float64", 3, {}},
+        impulse_mag{"impulse_magnitude", "Float64", 1, {}}, struck{"blocks_struck", "Int32", 1, {}};
+    for (size_t k = 0; k < r.obstacles.size(); ++k) {
+      const ResultsObstacleInfo& info = r.obstacles[k];
+      std::string over;
+      const ResultsObstacleLoad l = obstacle_totals(r, k, over);
+      obstacle_force_max = std::max(obstacle_force_max, l.peak_force);
+      const long base = static_cast<long>(p.points.size());
+      for (const Vec3& v : info.vertices) p.points.push_back(v + shift);
+      for (const auto& face : info.faces) {
+        std::vector<long> c;
+        for (int i : face) c.push_back(base + i);
+        p.cells.push_back(std::move(c));
+        id.values.push_back(static_cast<double>(k));
+        peak.values.push_back(l.peak_force);
+        peak_time.values.push_back(l.peak_time);
+        impulse.values.insert(impulse.values.end(), {l.impulse.x(), l.impulse.y(), l.impulse.z()});
+        impulse_mag.values.push_back(l.impulse.norm());
+        struck.values.push_back(r.has_obstacle_loads ? static_cast<double>(l.struck_by.size()) : -1.0);
+      }
+    }
+    p.cell_data = {id, peak, peak_time, impulse, impulse_mag, struck};
+    write_vtp(dir + "/obstacles.vtp", p, rep);
+  }
   // landslide.pvsm: the view's extent is the terrain's, or the blocks' at the first and last frame
   Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
   double zmin = HUGE_VAL, zmax = -HUGE_VAL, vmax = 0;
@@ -332,7 +374,8 @@ void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel
           hi = hi.cwiseMax(v + shift);
         }
   }
-  if (lo.x() <= hi.x()) write_paraview_state(dir, terrain != nullptr, zmin, zmax, vmax, lo, hi, rep);
+  if (lo.x() <= hi.x())
+    write_paraview_state(dir, terrain != nullptr, zmin, zmax, vmax, lo, hi, rep, obstacle_force_max);
 }
 
 }  // namespace dda::post

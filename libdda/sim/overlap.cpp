@@ -79,35 +79,49 @@ bool terrain_height(const Terrain& t, double x, double y, double& z) {
 }
 
 Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& blocks,
-                        const std::vector<std::string>& names) {
+                        const std::vector<std::string>& names, const std::vector<Polyhedron>& obstacles,
+                        const std::vector<std::string>& obstacle_names) {
   Overlap o;
-  const size_t n = blocks.size();
-  auto note = [&](double d, int i, int j) {
+  const size_t n = blocks.size(), m = obstacles.size();
+  auto note = [&](double d, int i, int j, int k = -1) {
     if (d <= o.depth) return;
     o.depth = d;
     o.block_i = i;
     o.block_j = j;
-    o.what = j == Overlap::kTerrainIndex ? "block " + names[i] + " and the terrain"
-                                         : "blocks " + names[i] + " and " + names[j];
+    o.obstacle = k;
+    o.what = j == Overlap::kTerrainIndex    ? "block " + names[i] + " and the terrain"
+             : j == Overlap::kObstacleIndex ? "block " + names[i] + " and obstacle " + obstacle_names[k]
+                                            : "blocks " + names[i] + " and " + names[j];
   };
-  std::vector<Vec3> lo(n), hi(n);
-  std::vector<std::vector<Vec3>> probes(n);
-  for (size_t i = 0; i < n; ++i) {
-    bbox(blocks[i], lo[i], hi[i]);
-    probes[i] = probe_points(blocks[i]);
+  // bodies 0 .. n-1 are the blocks, n .. n+m-1 the obstacles
+  std::vector<Vec3> lo(n + m), hi(n + m);
+  std::vector<std::vector<Vec3>> probes(n + m);
+  auto body = [&](size_t b) -> const Polyhedron& { return b < n ? blocks[b] : obstacles[b - n]; };
+  for (size_t b = 0; b < n + m; ++b) {
+    bbox(body(b), lo[b], hi[b]);
+    probes[b] = probe_points(body(b));
   }
-  auto inside = [&](size_t moving, size_t other, int i, int j) {
+  auto inside = [&](size_t moving, size_t other, int i, int j, int k = -1) {
     for (const Vec3& v : probes[moving]) {
       if ((v.array() < lo[other].array()).any() || (v.array() > hi[other].array()).any()) continue;
-      if (winding_number(blocks[other], v) < 0.5) continue;
-      note(distance_to_boundary(blocks[other], v), i, j);
+      if (winding_number(body(other), v) < 0.5) continue;
+      note(distance_to_boundary(body(other), v), i, j, k);
     }
+  };
+  auto boxes_meet = [&](size_t a, size_t b) {
+    return !((lo[a].array() > hi[b].array()).any() || (lo[b].array() > hi[a].array()).any());
   };
   for (size_t i = 0; i < n; ++i)
     for (size_t j = i + 1; j < n; ++j) {
-      if ((lo[i].array() > hi[j].array()).any() || (lo[j].array() > hi[i].array()).any()) continue;
+      if (!boxes_meet(i, j)) continue;
       inside(i, j, static_cast<int>(i), static_cast<int>(j));
       inside(j, i, static_cast<int>(i), static_cast<int>(j));
+    }
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < m; ++k) {
+      if (!boxes_meet(i, n + k)) continue;
+      inside(i, n + k, static_cast<int>(i), Overlap::kObstacleIndex, static_cast<int>(k));
+      inside(n + k, i, static_cast<int>(i), Overlap::kObstacleIndex, static_cast<int>(k));
     }
   if (!terrain) return o;
   const Terrain& t = *terrain;
@@ -134,13 +148,17 @@ Overlap deepest_overlap(const Terrain* terrain, const std::vector<Polyhedron>& b
 }
 
 Overlap deepest_overlap(const Scene& scene) {
-  std::vector<Polyhedron> shapes;
-  std::vector<std::string> names;
+  std::vector<Polyhedron> shapes, obstacles;
+  std::vector<std::string> names, obstacle_names;
   for (const Block& b : scene.blocks) {
     shapes.push_back(b.shape);
     names.push_back(b.name);
   }
-  return deepest_overlap(scene.terrain ? &*scene.terrain : nullptr, shapes, names);
+  for (const Block& b : scene.obstacles) {
+    obstacles.push_back(b.shape);
+    obstacle_names.push_back(b.name);
+  }
+  return deepest_overlap(scene.terrain ? &*scene.terrain : nullptr, shapes, names, obstacles, obstacle_names);
 }
 
 }  // namespace dda

@@ -106,15 +106,19 @@ void validate_scene_for_run(const Scene& scene, const RunControl& rc, const std:
   for (const auto& p : scene.fixed_points) check_points("fixed point", p.block);
   for (const auto& p : scene.load_points) check_points("load point", p.block);
   for (const auto& p : scene.measured_points) check_points("measured point", p.block);
-  // Overlap at the start: deeper than 1 % of the pair's contact tolerance (touching is fine).
+  // Overlap at the start: deeper than 1 % of the pair's contact tolerance (touching is fine);
+  // a block in an obstacle by 1 % of the block's.
   const std::vector<double> ctl = block_tolerances(scene, rc);
   const Overlap o = deepest_overlap(scene);
   if (o.block_i >= 0) {
     double pair = ctl[static_cast<size_t>(o.block_i)];
     if (o.block_j >= 0) pair = std::min(pair, ctl[static_cast<size_t>(o.block_j)]);
+    const std::string what_to_do = o.block_j == Overlap::kObstacleIndex
+                                       ? "move the block out of the obstacle (or the obstacle away from it)"
+                                       : "move them apart";
     if (o.depth > 0.01 * pair)
-      fail(o.what + " overlap by " + num(o.depth) + " m at the start (allowed " + num(0.01 * pair) +
-           " m); move them apart");
+      fail(o.what + " overlap by " + num(o.depth) + " m at the start (allowed " + num(0.01 * pair) + " m); " +
+           what_to_do);
   }
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 // Checks before a run, so that bad input gives one clear line and no results file:
 // material and contact property ranges, the time step against the scene, block shapes (closed,
-// outward oriented), and blocks that overlap each other or the terrain at the start.
+// outward oriented), and blocks that overlap each other, the terrain or an obstacle at the start.
 #include <string>
 
 #include "model/run_control.h"

@@ -10,8 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <gdal.h>
 #include <nlohmann/json.hpp>
 
+#include "io/blk.h"
 #include "io/results_reader.h"
 #include "post/post_process.h"
 #include "run/checkpoint.h"
@@ -42,6 +44,47 @@ void write_record(const fs::path& p) {
     const double t = 0.002 * k;
     f << t << "," << 1.2 * std::sin(2 * kPi * t / 0.1) << "," << 0.3 * std::sin(2 * kPi * t / 0.07) << ",0\n";
   }
+}
+
+/// The CSV's rows as fields (the header line first).
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    std::vector<std::string> f;
+    std::istringstream ls(l);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+/// Largest value of a GeoTIFF's band (NODATA left out).
+double raster_max(const std::string& path) {
+  GDALAllRegister();
+  GDALDatasetH ds = GDALOpen(path.c_str(), GA_ReadOnly);
+  REQUIRE(ds);
+  const int w = GDALGetRasterXSize(ds), h = GDALGetRasterYSize(ds);
+  GDALRasterBandH band = GDALGetRasterBand(ds, 1);
+  const double nodata = GDALGetRasterNoDataValue(band, nullptr);
+  std::vector<double> z(static_cast<size_t>(w) * h);
+  REQUIRE(GDALRasterIO(band, GF_Read, 0, 0, w, h, z.data(), w, h, GDT_Float64, 0, 0) == CE_None);
+  GDALClose(ds);
+  double m = -1;
+  for (double v : z)
+    if (v != nodata) m = std::max(m, v);
+  return m;
+}
+
+/// dda-post of d / "a.ddr" (a run of cube_scene) with the scene, into d / "post" (no VTK, no pictures).
+void post_with_scene(const fs::path& d) {
+  write_blk_file(cube_scene(), (d / "site.blk").string());
+  PostOptions po;
+  po.results = (d / "a.ddr").string();
+  po.scene = (d / "site.blk").string();
+  po.outdir = (d / "post").string();
+  po.vtk = po.png = false;
+  post_process(po);
 }
 
 std::vector<std::string> lines_of(const std::string& text) {
@@ -167,5 +210,69 @@ TEST_CASE("run(): without ground motion the results have no ground line and no g
   CHECK(text.find("\"ground\"") == std::string::npos);
   CHECK(text.find("ground_input") == std::string::npos);
   CHECK(text.find("ground_motion") == std::string::npos);
+  // and dda-post writes what it wrote before absolute motion existed: no absolute columns, no
+  // ground.csv, no absolute speed map
+  post_with_scene(d);
+  const std::string csv = dda_test::file_content(d / "post" / "csv" / "blocks.csv");
+  CHECK(csv.substr(0, csv.find('\n')) ==
+        "time_s,frame,block,x_m,y_m,z_m,dx_m,dy_m,dz_m,displacement_m,horizontal_displacement_m,speed_m_s");
+  CHECK_FALSE(fs::exists(d / "post" / "csv" / "ground.csv"));
+  CHECK_FALSE(fs::exists(d / "post" / "raster" / "peak_speed_absolute.tif"));
+  CHECK(fs::exists(d / "post" / "raster" / "peak_speed.tif"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("dda-post: with ground motion, blocks.csv, ground.csv and peak_speed_absolute.tif give the absolute motion",
+          "[run][ground_motion][post]") {
+  // Fact: a block that sticks to the ground moves with it, so its absolute motion is the
+  // ground's, known in closed form: a constant 1 m/s^2 along x for 0.2 s (below tan(20) g =
+  // 3.6 m/s^2: static friction holds) gives v = t, u = t^2 / 2, then v = 0.2, u = 0.02 + 0.2 (t - 0.2).
+  // Relative to the terrain the block stays put (the elastic shear of its contacts: micrometres).
+  const fs::path d = dda_test::scratch_dir("ground_motion_post");
+  std::ofstream(d / "push.csv") << "t,ax,ay,az\n0,1,0,0\n0.2,1,0,0\n";
+  const RunControl rc = parse_run_control("time_step 5e-4\nsteps 600\noutput_interval 20\nground_motion push.csv\n",
+                                          (d / "run.ctl").string());
+  {
+    ResultsWriter out((d / "a.ddr").string());
+    REQUIRE(run(cube_scene(), rc, out, RunOptions{}).outcome == RunOutcome::Complete);
+  }
+  post_with_scene(d);
+  auto ground_u = [](double t) { return t <= 0.2 ? 0.5 * t * t : 0.02 + 0.2 * (t - 0.2); };
+  auto ground_v = [](double t) { return t <= 0.2 ? t : 0.2; };
+  const auto rows = csv_rows(dda_test::file_content(d / "post" / "csv" / "blocks.csv"));
+  REQUIRE(rows.size() == 32);  // header + 31 frames of one block
+  CHECK(rows[0] == std::vector<std::string>{"time_s", "frame", "block", "x_m", "y_m", "z_m", "dx_m", "dy_m", "dz_m",
+                                            "displacement_m", "horizontal_displacement_m", "speed_m_s",
+                                            "absolute_dx_m", "absolute_dy_m", "absolute_dz_m",
+                                            "absolute_displacement_m", "absolute_horizontal_displacement_m",
+                                            "absolute_speed_m_s"});
+  for (size_t k = 1; k < rows.size(); ++k) {
+    const std::vector<std::string>& row = rows[k];
+    REQUIRE(row.size() == 18);
+    const double t = std::stod(row[0]);
+    INFO("t = " << t);
+    CHECK(std::stod(row[6]) + ground_u(t) == Approx(std::stod(row[12])).margin(1e-12));  // absolute = relative + ground
+    CHECK(std::abs(std::stod(row[12]) - ground_u(t)) < 1e-5);                             // = the ground's: it sticks
+    CHECK(std::abs(std::stod(row[13])) < 1e-5);
+    CHECK(std::abs(std::stod(row[16]) - ground_u(t)) < 1e-5);
+    CHECK(std::abs(std::stod(row[17]) - ground_v(t)) < 1e-3);
+    CHECK(std::stod(row[11]) < 1e-3);  // relative speed: at rest on the terrain
+  }
+  // ground.csv: the record's exact integrals at the frames
+  const auto g = csv_rows(dda_test::file_content(d / "post" / "csv" / "ground.csv"));
+  REQUIRE(g.size() == 32);
+  CHECK(g[0][2] == "dx_m");
+  for (size_t k = 1; k < g.size(); ++k) {
+    const double t = std::stod(g[k][0]);
+    CHECK(std::stod(g[k][2]) == Approx(ground_u(t)).margin(1e-12));
+    CHECK(std::stod(g[k][5]) == Approx(ground_v(t)).margin(1e-12));
+    if (std::abs(t - 0.2) > 1e-9) CHECK(std::stod(g[k][8]) == (t < 0.2 ? 1.0 : 0.0));
+  }
+  // the maps: the peak absolute speed is the ground's peak velocity 0.2 m/s; relative (dda-run's
+  // peaks over every step), only the jolt of the contacts' springs as the push starts (1.8 mm/s)
+  CHECK(raster_max((d / "post" / "raster" / "peak_speed_absolute.tif").string()) == Approx(0.2).margin(1e-3));
+  CHECK(raster_max((d / "post" / "raster" / "peak_speed.tif").string()) < 0.01);
+  const nlohmann::json s = nlohmann::json::parse(dda_test::file_content(d / "post" / "summary.json"));
+  CHECK(s["overall"]["deposit_raster"]["absolute_speed_over"] == "the written frames (31)");
   fs::remove_all(d);
 }

@@ -31,6 +31,7 @@ MAPS = [
     ("deposit_thickness", "Final deposit thickness", "viridis"),
     ("peak_thickness", "Peak flow thickness", "viridis"),
     ("peak_speed", "Peak speed", "plasma"),
+    ("peak_speed_absolute", "Peak absolute speed (ground motion added)", "plasma"),  # ground motion only
     ("peak_pressure", "Peak impact pressure", "inferno"),
     ("peak_kinetic_energy", "Peak kinetic energy per unit area", "magma"),
     ("arrival_time", "First arrival time", "cividis"),
@@ -175,26 +176,30 @@ def figure(size_px, dem):
     return plt.figure(figsize=(fw, max(3.0, fw * aspect * 0.85 + 1.0)), dpi=dpi)
 
 
-def plan_maps(out, site, size_px, dem, shade, gpkg):
+def plan_maps(out, site, size_px, dem, shade, gpkg, ground=False):
     start = layer_geoms(gpkg, "start_footprints")
     final = layer_geoms(gpkg, "final_footprints")
     traj = layer_geoms(gpkg, "trajectories")
+    ds = ogr.Open(gpkg)
+    obstacles = layer_geoms(gpkg, "obstacles") if ds.GetLayerByName("obstacles") is not None else []
+    ds = None
     written = []
     fig = figure(size_px, dem)
     ax = fig.add_subplot(111)
-    base_map(ax, dem, shade, site, "start (blue), paths, final (red)")
+    base_map(ax, dem, shade, site, "start (blue), paths, final (red)" + (", obstacles (grey)" if obstacles else ""))
     draw_polygons(ax, start, facecolor=(0.1, 0.35, 0.8, 0.35), edgecolor=(0.1, 0.35, 0.8), linewidth=0.6)
     for g, _ in traj:
         pts = np.array(g.GetPoints())
         if len(pts):
             ax.plot(pts[:, 0], pts[:, 1], "k-", linewidth=0.8)
     draw_polygons(ax, final, facecolor=(0.85, 0.15, 0.1, 0.55), edgecolor=(0.55, 0.05, 0.05), linewidth=0.6)
+    draw_polygons(ax, obstacles, facecolor=(0.25, 0.25, 0.25, 0.8), edgecolor="k", linewidth=0.6)
     fig.tight_layout()
     save(fig, os.path.join(out, "png", "plan.png"))
     written.append("png/plan.png")
     for name, title, cmap in MAPS:
         path = os.path.join(out, "raster", name + ".tif")
-        if not os.path.exists(path):
+        if not os.path.exists(path) or (name == "peak_speed_absolute" and not ground):
             continue
         g = Grid(path)
         z = np.where(g.z > 0, g.z, np.nan) if name != "arrival_time" else g.z
@@ -424,7 +429,8 @@ def main():
     if os.path.exists(dem_path):
         dem = Grid(dem_path)
         shade = hillshade(dem_path)
-        written += plan_maps(out, site, a.size, dem, shade, gpkg)
+        ground = "ground_motion" in summary.get("overall", {})
+        written += plan_maps(out, site, a.size, dem, shade, gpkg, ground)
     ts, com = timeseries(out, site, summary)
     written += ts
     written += obstacle_forces(out, site)

@@ -78,7 +78,9 @@ std::string summary_text(const json& s) {
     const json& u = gm["final_displacement"];
     o << "ground motion: the figures above are relative to the terrain; the ground ends displaced by ("
       << fixed(u[0], 3) << ", " << fixed(u[1], 3) << ", " << fixed(u[2], 3) << ") m, peak "
-      << fixed(gm["peak_acceleration_at_frames"], 2) << " m/s2 at the frames (absolute_* in summary.json)\n";
+      << fixed(gm["peak_acceleration_at_frames"], 2) << " m/s2 at the frames\n"
+         "  (absolute motion: absolute_* in summary.json and csv/blocks.csv, csv/ground.csv, "
+         "raster/peak_speed_absolute.tif with --scene)\n";
   }
   const json& w = s["warnings"];
   o << "warnings: " << (w.empty() ? "none" : std::to_string(w.size())) << "\n";

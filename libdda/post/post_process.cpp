@@ -232,7 +232,7 @@ json summarize(const PostOptions& opt, const Results& r, const post::Tracks& t, 
       double vabs = 0, tvabs = r.frames[0].time;
       for (size_t f = 0; f < nf; ++f) {
         const ResultsFrame& fr = r.frames[f];
-        const double v = (fr.blocks[b].velocity.head<3>() + fr.ground.velocity).norm();
+        const double v = post::absolute_velocity(fr, b).norm();
         if (v > vabs) { vabs = v; tvabs = fr.time; }
       }
       jb["absolute_final_displacement"] = jvec(c1 - c0 + r.frames.back().ground.displacement);

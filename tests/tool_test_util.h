@@ -54,4 +54,30 @@ inline ToolRun run_tool_binary(const std::string& name, const std::string& args,
   return r;
 }
 
+/// What QGIS (python3-qgis through /usr/bin/python3) makes of a project: one line per layer,
+/// "name|valid|features" (features -1 for a raster), sorted by name, then "crs|valid". The script
+/// and its output go into `scratch`; `ok` is false when QGIS could not run or read the project.
+inline std::string qgis_project_report(const std::filesystem::path& project, const std::filesystem::path& scratch,
+                                       bool& ok) {
+  std::ofstream(scratch / "open_project.py")
+      << "import os, sys\n"
+         "os.environ.setdefault('QT_QPA_PLATFORM', 'offscreen')\n"
+         "from qgis.core import QgsApplication, QgsProject, QgsVectorLayer\n"
+         "app = QgsApplication([], False)\n"
+         "app.initQgis()\n"
+         "p = QgsProject.instance()\n"
+         "if not p.read(sys.argv[1]): sys.exit('cannot read ' + sys.argv[1])\n"
+         "for l in sorted(p.mapLayers().values(), key=lambda l: l.name()):\n"
+         "    n = l.featureCount() if isinstance(l, QgsVectorLayer) else -1\n"
+         "    print('%s|%s|%d' % (l.name(), l.isValid(), n))\n"
+         "print('crs|%s' % p.crs().isValid())\n"
+         "app.exitQgis()\n";
+  const std::filesystem::path out = scratch / "qgis_report.txt";
+  const int st = std::system(("/usr/bin/python3 '" + (scratch / "open_project.py").string() + "' '" + project.string() +
+                              "' > '" + out.string() + "' 2> '" + (scratch / "qgis_stderr.txt").string() + "'")
+                                 .c_str());
+  ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
+  return file_content(out);
+}
+
 }  // namespace dda_test

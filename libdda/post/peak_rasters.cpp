@@ -138,8 +138,8 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
           origin.z() + terrain.z[static_cast<size_t>(col) * (terrain.grid.nrows + 1) + (terrain.grid.nrows - row)];
   // Ground motion: the peaks above are relative to the terrain (what the slope sees); the absolute
   // speed v + v_ground of the material, from the written frames (the per-step peaks are relative).
-  Raster abs_speed = make_raster(g, origin, wkt, nan, "peak absolute speed (the terrain's motion added), written frames",
-                                 "m/s");
+  Raster abs_speed =
+      make_raster(g, origin, wkt, nan, "peak absolute speed (the terrain's motion added), written frames", "m/s");
   const bool ground = has_ground_motion(r);
   if (ground) {
     PeakMaps m(g);

@@ -20,6 +20,7 @@
 #include "io/raster.h"
 #include "post/post_process.h"
 #include "../raster_test_util.h"
+#include "../tool_test_util.h"
 #include "sim/block_state.h"
 #include "model/obt_block.h"
 
@@ -752,20 +753,14 @@ TEST_CASE("post: ParaView loads landslide.pvsm: blocks by speed, terrain by elev
 TEST_CASE("post: QGIS opens the project and every layer is valid (needs python3-qgis)", "[post][slow]") {
   TempDir dir;
   post_fixture(dir, "--no-png --no-vtk");
-  const std::string out = python_stdout(dir,
-                                        "import os, sys\n"
-                                        "os.environ.setdefault('QT_QPA_PLATFORM', 'offscreen')\n"
-                                        "from qgis.core import QgsApplication, QgsProject\n"
-                                        "app = QgsApplication([], False)\n"
-                                        "app.initQgis()\n"
-                                        "p = QgsProject.instance()\n"
-                                        "if not p.read(sys.argv[1]): sys.exit('cannot read ' + sys.argv[1])\n"
-                                        "layers = list(p.mapLayers().values())\n"
-                                        "bad = [l.name() for l in layers if not l.isValid()]\n"
-                                        "print(len(layers), len(bad), p.crs().isValid())\n"
-                                        "app.exitQgis()\n",
-                                        "'" + dir / "o/landslide.qgz" + "'");
-  CHECK(out == "13 0 True\n");
+  bool ok = false;
+  const std::string out = dda_test::qgis_project_report(dir / "o/landslide.qgz", dir.path, ok);
+  INFO(out);
+  REQUIRE(ok);
+  // 13 layers (the GeoPackage's 5, 7 rasters and the hillshade), all valid, and the project's CRS
+  CHECK(std::count(out.begin(), out.end(), '\n') == 14);
+  CHECK(out.find("|False|") == std::string::npos);
+  CHECK(out.find("crs|True\n") != std::string::npos);
 }
 
 /// Band 1 of a GeoTIFF, NODATA as NaN.

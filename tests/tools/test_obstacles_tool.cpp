@@ -15,6 +15,7 @@
 #include "io/blk.h"
 #include "io/results_reader.h"
 #include "../sim_fixtures.h"
+#include "../tool_test_util.h"
 
 using namespace dda;
 using namespace dda::testing;
@@ -257,5 +258,19 @@ TEST_CASE("dda-run: a block starting inside an obstacle is refused with one line
   CHECK(std::count(err.begin(), err.end(), '\n') == 1);
   CHECK(err.find("site.blk: block cube and obstacle pier overlap by 0.25 m at the start") != std::string::npos);
   CHECK(err.find("move the block out of the obstacle") != std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST_CASE("dda-post: QGIS opens landslide.qgz with the obstacles layer valid (needs python3-qgis)",
+          "[tools][obstacles][post][slow]") {
+  // Fact: the layer the project names is the one the GeoPackage holds, and QGIS can draw it.
+  const fs::path d = temp_dir("qgis");
+  run_wall_and_post(d);
+  bool ok = false;
+  const std::string out = dda_test::qgis_project_report(d / "post" / "landslide.qgz", d, ok);
+  INFO(out);
+  REQUIRE(ok);
+  CHECK(out.find("obstacles|True|1\n") != std::string::npos);
+  CHECK(out.find("|False|") == std::string::npos);
   fs::remove_all(d);
 }

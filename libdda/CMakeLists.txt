@@ -13,5 +13,9 @@ if(DDA_SOLVER_ONLY)
 else()
   target_link_libraries(dda PUBLIC Eigen3::Eigen PRIVATE GDAL::GDAL assimp::assimp CHOLMOD::CHOLMOD ZLIB::ZLIB)
 endif()
+# Threads of a step (util/parallel.h): GCC's OpenMP (libgomp, Debian's gcc). Public, so that
+# headers see _OPENMP as the library does.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(dda PUBLIC OpenMP::OpenMP_CXX)
 target_compile_definitions(dda PUBLIC DDA_VERSION="${PROJECT_VERSION}")
 set_target_properties(dda PROPERTIES OUTPUT_NAME dda)

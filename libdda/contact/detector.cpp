@@ -1,3 +1,7 @@
+// The contact detector: broad phase (sweep and prune, the OBT cell window), the narrow phase per
+// candidate pair (serial or on threads, joined in pair order), the Verlet list and its replays,
+// and the plain reference beside them. It is one concept: every part reads the same per-call
+// frames and cache, and the reference must see exactly what the fast path sees.
 #include "contact/detector.h"
 
 #include <algorithm>
@@ -11,6 +15,7 @@
 
 #include "contact/narrow_phase.h"
 #include "contact/terrain_grid.h"
+#include "util/parallel.h"
 
 namespace dda {
 
@@ -67,6 +72,33 @@ struct DetectionCache::Impl {
   std::vector<Box> sweep;
   std::vector<int> active;
   NarrowScratch narrow;
+  // The narrow phase on several threads: per thread its scratch and OBT window, per candidate
+  // pair (in the order of the serial search) its contacts, joined in that order.
+  struct ThreadScratch {
+    NarrowScratch narrow;
+    std::vector<int> faces, verts, edges;
+    double block_block_seconds = 0;  // time in block-block narrow phases (a counter, not a result)
+  };
+  std::vector<ThreadScratch> per_thread;
+  struct Job {
+    int i, j;  // i < j, or j = kTerrain
+  };
+  std::vector<Job> jobs;
+  std::vector<std::vector<ContactGeometry>> slots;
+  void prepare_threads(int threads, size_t njobs) {
+    if (per_thread.size() < static_cast<size_t>(threads)) per_thread.resize(static_cast<size_t>(threads));
+    for (ThreadScratch& t : per_thread) t.block_block_seconds = 0;
+    if (slots.size() < njobs) slots.resize(njobs);
+  }
+  /// out = the slots of the first n jobs, in job order.
+  void join(size_t n, std::vector<ContactGeometry>& out) const {
+    for (size_t k = 0; k < n; ++k) out.insert(out.end(), slots[k].begin(), slots[k].end());
+  }
+  double threads_block_block_seconds() const {
+    double s = 0;
+    for (const ThreadScratch& t : per_thread) s += t.block_block_seconds;
+    return s;
+  }
 
   // Verlet list (DetectionSettings::skin): the pairs recorded by the last full search and the
   // block vertices and settings at that time.
@@ -111,14 +143,27 @@ struct DetectionCache::Impl {
     frames.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], det.topo[b]);
   }
+  void prepare_frames(const ContactDetector::Impl& det, const std::vector<Polyhedron>& blocks, int threads) {
+    if (blocks.size() != det.topo.size())
+      throw std::invalid_argument("ContactDetector: block count differs from the scene");
+    frames.resize(blocks.size());
+    parallel_for(static_cast<long>(blocks.size()), threads, 32, [&](long b) {
+      frames[static_cast<size_t>(b)].prepare(blocks[static_cast<size_t>(b)], det.topo[static_cast<size_t>(b)]);
+    });
+  }
 
-  /// Block b's patch of the OBT window `faces` (global ids): rebuilt only when the window changed.
-  const TerrainPatch& window_patch(const ContactDetector::Impl& det, int b, const std::vector<int>& faces) {
+  /// Sizes block_patch for `det` (before the narrow phase's threads fill its entries).
+  void prepare_block_patches(const ContactDetector::Impl& det) {
     if (block_patch_of != &det || block_patch.size() != det.topo.size()) {
       block_patch.clear();
       block_patch.resize(det.topo.size());
       block_patch_of = &det;
     }
+  }
+
+  /// Block b's patch of the OBT window `faces` (global ids): rebuilt only when the window changed.
+  /// One block's entry only: threads may build the patches of different blocks at once.
+  const TerrainPatch& window_patch(const ContactDetector::Impl& det, int b, const std::vector<int>& faces) {
     std::unique_ptr<TerrainPatch>& p = block_patch[static_cast<size_t>(b)];
     if (!p) p = std::make_unique<TerrainPatch>();
     if (p->window != faces || p->face_global.empty()) det.terrain->build_patch(faces, *p);
@@ -137,23 +182,20 @@ struct DetectionCache::Impl {
   }
 
   /// Runs the narrow phase of the pair i < j (or j = kTerrain, with its frame fj) in its roles;
-  /// with a skin, records its feature pairs.
+  /// with a skin, records its feature pairs into `r` (left empty if there are none).
   void pair_phase(const ContactDetector::Impl& det, int i, int j, const BlockFrame& fj, const FeatureSubset& sub,
-                  const NarrowTolerances& tol, double skin, std::vector<ContactGeometry>& out) {
+                  const NarrowTolerances& tol, double skin, NarrowScratch& scratch, PairRecord* r,
+                  std::vector<ContactGeometry>& out) const {
     const auto [a, b] = det.roles(i, j);
     const BlockFrame& fb = b == kTerrain ? fj : frames[b];
     if (skin <= 0) {
-      narrow_phase(frames[a], fb, sub, tol, a, b, narrow, out);
+      narrow_phase(frames[a], fb, sub, tol, a, b, scratch, out);
       return;
     }
-    if (n_recorded == recorded.size()) recorded.emplace_back();
-    PairRecord& r = recorded[n_recorded];
-    narrow_phase(frames[a], fb, sub, tol, a, b, narrow, out, &r.pairs, skin);
-    if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) return;
-    r.i = a;
-    r.j = b;
-    r.ctl = tol.ctl;
-    ++n_recorded;
+    narrow_phase(frames[a], fb, sub, tol, a, b, scratch, out, &r->pairs, skin);
+    r->i = a;
+    r->j = b;
+    r->ctl = tol.ctl;
   }
 };
 
@@ -348,38 +390,51 @@ void stamp_ctl(std::vector<ContactGeometry>& out, size_t from, double ctl) {
 
 std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedron>& blocks,
                                                      const DetectionSettings& settings, DetectionCache& cache) const {
+  std::vector<ContactGeometry> out;
+  detect(blocks, settings, cache, out);
+  return out;
+}
+
+void ContactDetector::detect(const std::vector<Polyhedron>& blocks, const DetectionSettings& settings,
+                             DetectionCache& cache, std::vector<ContactGeometry>& out) const {
   const Impl& d = *impl_;
   DetectionCache::Impl& m = *cache.impl_;
-  m.prepare_frames(d, blocks);
+  const int threads = std::max(1, settings.threads);
+  m.prepare_frames(d, blocks, threads);
   const Reach rch{settings, d.ctl_of(settings)};
   if (!settings.block_ctl.empty() && settings.block_ctl.size() != blocks.size())
     throw std::invalid_argument("ContactDetector: block_ctl has " + std::to_string(settings.block_ctl.size()) +
                                 " values for " + std::to_string(blocks.size()) + " blocks");
-  std::vector<ContactGeometry> out;
+  out.clear();
+  using Clock = std::chrono::steady_clock;
   if (rch.verlet() && m.replayable(&d, blocks, rch.ctl, settings, [&](int b) { return rch.skin_of(b); })) {
     // Replay: no block moved more than half its skin, every contact is among the recorded pairs.
     ++m.counters.replays;
-    for (size_t k = 0; k < m.n_recorded; ++k) {
-      const DetectionCache::Impl::PairRecord& r = m.recorded[k];
+    m.prepare_threads(threads, m.n_recorded);
+    parallel_for_dynamic(static_cast<long>(m.n_recorded), threads, 8, 4, [&](long k) {
+      const DetectionCache::Impl::PairRecord& r = m.recorded[static_cast<size_t>(k)];
+      DetectionCache::Impl::ThreadScratch& ts = m.per_thread[static_cast<size_t>(thread_index())];
+      std::vector<ContactGeometry>& slot = m.slots[static_cast<size_t>(k)];
+      slot.clear();
       NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
       tol.prune = settings.prune;
-      const size_t from = out.size();
       // A terrain pair's feature ids are those of the block's patch at the recording (kept).
       const TerrainPatch* patch = r.j == kTerrain && !d.full ? m.block_patch[static_cast<size_t>(r.i)].get() : nullptr;
       const BlockFrame& fj = r.j != kTerrain ? m.frames[r.j] : patch ? patch->frame : d.full->frame;
       const bool block_block = r.j != kTerrain;
-      const auto t0 = block_block ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point{};
-      narrow_phase_recorded(m.frames[r.i], fj, r.pairs, tol, r.i, r.j, m.narrow, out);
-      if (patch) patch->to_global(out, from);
-      if (block_block) {
-        ++m.counters.block_pairs;
-        m.counters.block_block_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      }
-      stamp_ctl(out, from, r.ctl);
-    }
+      const auto t0 = block_block ? Clock::now() : Clock::time_point{};
+      narrow_phase_recorded(m.frames[r.i], fj, r.pairs, tol, r.i, r.j, ts.narrow, slot);
+      if (patch) patch->to_global(slot, 0);
+      if (block_block) ts.block_block_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      stamp_ctl(slot, 0, r.ctl);
+    });
+    m.join(m.n_recorded, out);
+    for (size_t k = 0; k < m.n_recorded; ++k)
+      if (m.recorded[k].j != kTerrain) ++m.counters.block_pairs;
+    m.counters.block_block_seconds += m.threads_block_block_seconds();
     // The pairs are kept in output order and each pair's contacts come sorted: usually no sort.
     if (!std::is_sorted(out.begin(), out.end(), sort_less)) std::sort(out.begin(), out.end(), sort_less);
-    return out;
+    return;
   }
   ++m.counters.full_searches;
   m.n_recorded = 0;
@@ -387,11 +442,14 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
   // Boxes and windows look as far as CTL + skin while recording: per block, reach / 2 each side.
   const int nb = static_cast<int>(blocks.size());
   auto half = [&](int b) { return 0.5 * (rch.ctl_of(b) + rch.skin_of(b)); };
-  const auto sweep_start = std::chrono::steady_clock::now();
+  const auto sweep_start = Clock::now();
   m.sweep.clear();
   for (int b = 0; b < nb; ++b) m.sweep.push_back({m.frames[b].lo.x() - half(b), m.frames[b].hi.x() + half(b), b});
   using Box = DetectionCache::Impl::Box;
   std::sort(m.sweep.begin(), m.sweep.end(), [](const Box& a, const Box& b) { return a.lo < b.lo; });
+  // The candidate pairs in the order of the serial search: block pairs by sweep and prune, then
+  // each block against the terrain.
+  m.jobs.clear();
   m.active.clear();
   for (const Box& s : m.sweep) {
     size_t w = 0;
@@ -405,45 +463,68 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
       if (fa.lo.y() > fb.hi.y() + reach || fb.lo.y() > fa.hi.y() + reach || fa.lo.z() > fb.hi.z() + reach ||
           fb.lo.z() > fa.hi.z() + reach)
         continue;
-      const int i = std::min(a, s.b), j = std::max(a, s.b);
+      m.jobs.push_back({std::min(a, s.b), std::max(a, s.b)});
       ++m.counters.block_pairs;
-      const size_t from = out.size();
-      m.pair_phase(d, i, j, m.frames[j], FeatureSubset{}, rch.tolerances(i, j),
-                   rch.verlet() ? rch.pair_skin(i, j) : 0.0, out);
-      stamp_ctl(out, from, rch.pair_ctl(i, j));
     }
     m.active.resize(w);
     m.active.push_back(s.b);
   }
   if (nb >= 2)  // one block has no block-block stage (the sweep of one box is no work)
-    m.counters.block_block_seconds +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
-  // Block-terrain via the OBT cell window.
-  if (d.has_terrain) {
-    for (int b = 0; b < nb; ++b) {
-      if (!d.terrain_window(m.frames[b], rch.ctl_of(b) + rch.skin_of(b), m.faces)) continue;
-      FeatureSubset sub;
-      const BlockFrame* fj = nullptr;
-      const TerrainPatch* patch = nullptr;
-      if (d.full) {
-        d.window_features(m.faces, m.verts, m.edges);
-        sub = {&m.faces, &m.verts, &m.edges};
-        fj = &d.full->frame;
-      } else {
-        patch = &m.window_patch(d, b, m.faces);
-        sub = {&patch->faces, &patch->verts, &patch->edges};
-        fj = &patch->frame;
-      }
-      const size_t from = out.size();
-      m.pair_phase(d, b, kTerrain, *fj, sub, rch.tolerances(b, kTerrain),
-                   rch.verlet() ? rch.pair_skin(b, kTerrain) : 0.0, out);
-      if (patch) patch->to_global(out, from);
-      stamp_ctl(out, from, rch.pair_ctl(b, kTerrain));
+    m.counters.block_block_seconds += std::chrono::duration<double>(Clock::now() - sweep_start).count();
+  if (d.has_terrain)  // block-terrain via the OBT cell window
+    for (int b = 0; b < nb; ++b) m.jobs.push_back({b, kTerrain});
+  const size_t njobs = m.jobs.size();
+  m.prepare_threads(threads, njobs);
+  if (d.has_terrain && !d.full) m.prepare_block_patches(d);
+  const bool verlet = rch.verlet();
+  if (verlet && m.recorded.size() < njobs) m.recorded.resize(njobs);
+  parallel_for_dynamic(static_cast<long>(njobs), threads, 8, 2, [&](long k) {
+    const auto [i, j] = m.jobs[static_cast<size_t>(k)];
+    DetectionCache::Impl::ThreadScratch& ts = m.per_thread[static_cast<size_t>(thread_index())];
+    std::vector<ContactGeometry>& slot = m.slots[static_cast<size_t>(k)];
+    slot.clear();
+    DetectionCache::Impl::PairRecord* rec = verlet ? &m.recorded[static_cast<size_t>(k)] : nullptr;
+    if (rec) rec->pairs.clear();
+    if (j != kTerrain) {
+      const auto t0 = Clock::now();
+      m.pair_phase(d, i, j, m.frames[j], FeatureSubset{}, rch.tolerances(i, j), verlet ? rch.pair_skin(i, j) : 0.0,
+                   ts.narrow, rec, slot);
+      stamp_ctl(slot, 0, rch.pair_ctl(i, j));
+      ts.block_block_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+      return;
     }
-  }
-  if (rch.verlet()) {
-    // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
+    if (!d.terrain_window(m.frames[i], rch.ctl_of(i) + rch.skin_of(i), ts.faces)) return;
+    FeatureSubset sub;
+    const BlockFrame* fj = nullptr;
+    const TerrainPatch* patch = nullptr;
+    if (d.full) {
+      d.window_features(ts.faces, ts.verts, ts.edges);
+      sub = {&ts.faces, &ts.verts, &ts.edges};
+      fj = &d.full->frame;
+    } else {
+      patch = &m.window_patch(d, i, ts.faces);
+      sub = {&patch->faces, &patch->verts, &patch->edges};
+      fj = &patch->frame;
+    }
+    m.pair_phase(d, i, kTerrain, *fj, sub, rch.tolerances(i, kTerrain), verlet ? rch.pair_skin(i, kTerrain) : 0.0,
+                 ts.narrow, rec, slot);
+    if (patch) patch->to_global(slot, 0);
+    stamp_ctl(slot, 0, rch.pair_ctl(i, kTerrain));
+  });
+  m.join(njobs, out);
+  m.counters.block_block_seconds += m.threads_block_block_seconds();
+  if (verlet) {
+    // Keep the pairs that recorded something, in job order (swapped down: storage is reused).
     using PairRecord = DetectionCache::Impl::PairRecord;
+    size_t w = 0;
+    for (size_t k = 0; k < njobs; ++k) {
+      const PairRecord& r = m.recorded[k];
+      if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) continue;
+      if (w != k) std::swap(m.recorded[w], m.recorded[k]);
+      ++w;
+    }
+    m.n_recorded = w;
+    // Pair order of the output (block_i, then block_j with the terrain last), for the replay.
     auto rank = [](const PairRecord& r) {
       if (r.j == kTerrain) return std::make_pair(r.i, std::numeric_limits<int>::max());
       return std::make_pair(std::min(r.i, r.j), std::max(r.i, r.j));
@@ -461,7 +542,6 @@ std::vector<ContactGeometry> ContactDetector::detect(const std::vector<Polyhedro
     for (size_t b = 0; b < blocks.size(); ++b) m.recorded_pose[b] = blocks[b].vertices;
   }
   std::sort(out.begin(), out.end(), sort_less);
-  return out;
 }
 
 std::vector<ContactGeometry> ContactDetector::detect_plain(const std::vector<Polyhedron>& blocks,

@@ -51,3 +51,22 @@ TEST_CASE("overlap: two cubes that overlap by 0.1 m along x", "[sim][overlap]") 
   const Polyhedron c = box({1.001, 0.2, 0.3}, {2.001, 1.2, 1.3});
   CHECK(deepest_overlap(nullptr, {a, c}, {"a", "c"}).depth == 0);
 }
+
+TEST_CASE("overlap: a cube 0.15 m into the second of two obstacles, which stand in the terrain and in each other",
+          "[sim][overlap][obstacles]") {
+  // Facts: a block in an obstacle is measured like a block in a block and names the obstacle; an
+  // obstacle's footing in the terrain and two obstacles crossing are not overlaps.
+  const Terrain flat = make_terrain(10, 10, 1.0, 0, 0, [](double, double) { return 0.0; });
+  const std::vector<Polyhedron> obstacles = {box({5, 1, -1}, {5.5, 9, 3}), box({4, 6.85, -1}, {9, 7.35, 3})};
+  Overlap o = deepest_overlap(&flat, {box({2, 6, 0}, {3, 7, 1}), box({3.5, 6, 0}, {4.5, 7, 1})}, {"a", "b"}, obstacles,
+                              {"wall", "dam"});
+  CHECK(o.depth == Approx(0.15).epsilon(1e-12));
+  CHECK(o.block_i == 1);
+  CHECK(o.block_j == Overlap::kObstacleIndex);
+  CHECK(o.obstacle == 1);
+  CHECK(o.what == "block b and obstacle dam");
+  // b moved clear of the dam: nothing left (wall and dam cross, both stand 1 m deep in the ground)
+  o = deepest_overlap(&flat, {box({2, 6, 0}, {3, 7, 1}), box({3.5, 5.5, 0}, {4.5, 6.5, 1})}, {"a", "b"}, obstacles,
+                      {"wall", "dam"});
+  CHECK(o.depth == 0);
+}

@@ -151,8 +151,7 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
       add_lines(m, fs, f.time);
       add_vertices(m, blocks, f.time);
     }
-    for (size_t i = 0; i < m.reach.size(); ++i)
-      if (m.reach[i]) abs_speed.z[i] = m.speed[i];
+    m.for_each_reached([&](size_t i, size_t s) { abs_speed.z[i] = m.speed[s]; });
     dep.absolute_speed_over = "the written frames (" + std::to_string(r.frames.size()) + ")";
   }
   const std::pair<const Raster*, const char*> files[] = {

@@ -8,10 +8,12 @@
 //   dda-run --restart results.ddr.ckpt
 #include <algorithm>
 #include <atomic>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -35,23 +37,43 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int) { g_interrupted = true; }
 
 // On a machine busier than its cores, a step's threads wait at every barrier for the one the kernel
-// descheduled (and libgomp's waiters spin by default): a run on 2 threads measured 20x slower than
-// on 1 at load 8 on 2 cores (docs/performance.md). Say so, once, at the start.
-void note_busy_machine(int threads) {
-  if (threads <= 1) return;
-  std::FILE* f = std::fopen("/proc/loadavg", "r");
-  if (!f) return;
-  double load = 0;
-  const bool read = std::fscanf(f, "%lf", &load) == 1;
-  std::fclose(f);
-  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
-  if (!read || cores <= 0 || load < static_cast<double>(cores)) return;
+// descheduled, and libgomp's waiters spin by default: paper-complex's first 20,000 steps took
+// 26.8 s wall on 1 thread and 285.5 s on 2 with two other jobs running on the 2 cores
+// (docs/performance.md). So `threads 0` (the default) takes the cores that are free: the cores
+// less the 1-minute load average, rounded, at least 1 (OMP_NUM_THREADS, when set, decides
+// instead). Results do not depend on the count. Returns the count and says why when it is fewer
+// than the cores, or when an explicit count meets a busy machine.
+template <class... Args>
+void say(const char* format, Args... args) {
   char buf[400];
-  std::snprintf(buf, sizeof buf,
-                "dda-run: note: load average %.1f on %ld cores: %d threads wait for each other on a busy machine; "
-                "--threads 1 (or OMP_WAIT_POLICY=passive) is faster there, with the same results\n",
-                load, cores, threads);
+  std::snprintf(buf, sizeof buf, format, args...);
   std::cerr << buf;
+}
+
+int choose_threads(int requested, bool quiet) {
+  const int cores = dda::resolve_threads(0);  // every core, or OMP_NUM_THREADS
+  double load = -1;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = -1;
+    std::fclose(f);
+  }
+  const long online = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (load < 0 || online <= 0) return requested > 0 ? requested : cores;
+  if (requested > 0) {
+    if (!quiet && requested > 1 && load >= static_cast<double>(online))
+      say("dda-run: note: load average %.1f on %ld cores: %d threads wait for each other on a busy "
+          "machine; --threads 1 (or OMP_WAIT_POLICY=passive) is faster there, with the same results\n",
+          load, online, requested);
+    return requested;
+  }
+  if (std::getenv("OMP_NUM_THREADS") != nullptr || cores <= 1) return cores;
+  const int free_cores = static_cast<int>(std::lround(static_cast<double>(online) - load));
+  const int n = std::max(1, std::min(cores, free_cores));
+  if (!quiet && n < cores)
+    say("dda-run: %d of %d threads: load average %.1f, the other cores are busy (threads waiting for "
+        "a busy core are slower than one; --threads N to choose; the results are the same)\n",
+        n, cores, load);
+  return n;
 }
 
 std::string fmt_seconds(double s) {
@@ -202,7 +224,7 @@ int main(int argc, char** argv) {
         checkpoint ? std::make_unique<dda::ResultsWriter>(out_path, checkpoint->progress.results_bytes)
                    : std::make_unique<dda::ResultsWriter>(out_path);
     Progress progress(!quiet, ::isatty(STDERR_FILENO) == 1, rc);
-    if (!quiet) note_busy_machine(dda::resolve_threads(rc.threads));
+    rc.threads = choose_threads(rc.threads, quiet);
     dda::RunCallbacks cb;
     cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
     cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };

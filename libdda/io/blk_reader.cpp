@@ -52,7 +52,7 @@ bool is_keyword(std::string_view t) {
                                    "youngs_modulus", "poisson_ratio", "contact", "friction_angle_deg",
                                    "cohesion", "normal_stiffness", "shear_stiffness", "block",
                                    "vertices", "faces", "terrain", "grid", "base_z", "elevations",
-                                   "fixed_point", "load_point", "measured_point", "obstacle"};
+                                   "fixed_point", "load_point", "measured_point", "obstacle", "restitution"};
   for (const char* k : kw)
     if (t == k) return true;
   return false;
@@ -90,6 +90,7 @@ class Parser {
       if (!(given & 2u)) c.cohesion = scene_.contact.cohesion;
       if (!(given & 4u)) c.normal_stiffness = scene_.contact.normal_stiffness;
       if (!(given & 8u)) c.shear_stiffness = scene_.contact.shear_stiffness;
+      if (!(given & 16u)) c.restitution = scene_.contact.restitution;
     }
     return std::move(scene_);
   }
@@ -336,8 +337,8 @@ class Parser {
     } else {
       once(contact_line_, "contact");
     }
-    Keys keys = pair ? Keys{{}, {"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"}}
-                     : Keys{"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"};
+    Keys keys = pair ? Keys{{}, {"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness", "restitution"}}
+                     : Keys{{"friction_angle_deg", "cohesion", "normal_stiffness", "shear_stiffness"}, {"restitution"}};
     ContactProperties& c = *target;
     for (;;) {
       next_in(sec, opened);
@@ -348,6 +349,9 @@ class Parser {
       if (k == 0) {
         if (!(v >= 0 && v < 90)) fail("friction_angle_deg must be in [0, 90) (got " + num(v) + ")");
         c.friction_angle_deg = v;
+      } else if (k == 4) {
+        if (!(v >= 0 && v <= 1)) fail("restitution must be in [0, 1] (got " + num(v) + ")");
+        c.restitution = v;
       } else {
         if (v < 0) fail(keys.names[static_cast<size_t>(k)] + " must be >= 0 (got " + num(v) + ")");
         if (v > 1e20) fail(keys.names[static_cast<size_t>(k)] + " must be <= 1e20 (got " + num(v) + ")");

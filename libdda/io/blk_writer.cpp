@@ -111,6 +111,7 @@ void write_blk(const Scene& sc, std::ostream& out) {
   w.s("  cohesion ").d(sc.contact.cohesion, "cohesion").nl();
   w.s("  normal_stiffness ").d(sc.contact.normal_stiffness, "normal_stiffness").nl();
   w.s("  shear_stiffness ").d(sc.contact.shear_stiffness, "shear_stiffness").nl();
+  if (sc.contact.restitution != 1) w.s("  restitution ").d(sc.contact.restitution, "restitution").nl();
   w.s("end").nl();
   for (const ContactPair& cp : sc.contact_pairs) {
     const ContactProperties& c = cp.properties;
@@ -120,6 +121,7 @@ void write_blk(const Scene& sc, std::ostream& out) {
     w.s("  cohesion ").d(c.cohesion, "cohesion").nl();
     w.s("  normal_stiffness ").d(c.normal_stiffness, "normal_stiffness").nl();
     w.s("  shear_stiffness ").d(c.shear_stiffness, "shear_stiffness").nl();
+    if (c.restitution != 1) w.s("  restitution ").d(c.restitution, "restitution").nl();
     w.s("end").nl();
   }
   auto write_block = [&](const Block& b, bool obstacle) {

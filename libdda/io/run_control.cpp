@@ -269,7 +269,7 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
   auto contact_pair = [&](const Args& a, long line) {
     if (a.size() < 4 || a.size() % 2 != 0)
       throw input_error(name, line, "contact takes MATERIAL_A MATERIAL_B and then key value pairs (friction_angle, "
-                                    "cohesion, normal_stiffness, shear_stiffness), e.g. 'contact rock terrain "
+                                    "cohesion, normal_stiffness, shear_stiffness, restitution), e.g. 'contact rock terrain "
                                     "friction_angle 30'");
     ContactOverride o;
     o.material_a = a[0];
@@ -296,9 +296,12 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
       } else if (key == "shear_stiffness") {
         if (!(v >= 0 && v <= kMaxStiffness)) throw input_error(name, line, "contact: shear_stiffness must be in [0, 1e20] N/m, 0 = same as normal (got " + excerpt(a[k + 1]) + ")");
         field = &o.shear_stiffness;
+      } else if (key == "restitution") {
+        if (!(v >= 0 && v <= 1)) throw input_error(name, line, "contact: restitution must be in [0, 1] (got " + excerpt(a[k + 1]) + ")");
+        field = &o.restitution;
       } else {
         throw input_error(name, line, "contact: unknown property " + excerpt(key) +
-                                          " (expected friction_angle, cohesion, normal_stiffness or shear_stiffness)");
+                                           " (expected friction_angle, cohesion, normal_stiffness, shear_stiffness or restitution)");
       }
       if (field->has_value()) throw input_error(name, line, "contact: " + key + " given twice");
       *field = v;
@@ -376,6 +379,7 @@ std::string format_run_control(const RunControl& rc) {
     if (c.cohesion) o << " cohesion " << fmt(*c.cohesion);
     if (c.normal_stiffness) o << " normal_stiffness " << fmt(*c.normal_stiffness);
     if (c.shear_stiffness) o << " shear_stiffness " << fmt(*c.shear_stiffness);
+    if (c.restitution) o << " restitution " << fmt(*c.restitution);
     o << "\n";
   }
   o << "open_close_limit " << rc.open_close_limit << "\n";

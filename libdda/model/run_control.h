@@ -25,7 +25,7 @@ enum class BlockModelChoice { Auto, Deformable, Rigid };
 /// the scene's. A key not given keeps the scene's value for the pair.
 struct ContactOverride {
   std::string material_a, material_b;
-  std::optional<double> friction_angle_deg, cohesion, normal_stiffness, shear_stiffness;
+  std::optional<double> friction_angle_deg, cohesion, normal_stiffness, shear_stiffness, restitution;
   long line = 0;  // where it was read (messages)
 };
 

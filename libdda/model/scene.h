@@ -24,6 +24,11 @@ struct ContactProperties {
   double cohesion = 0;            // c, Pa
   double normal_stiffness = 0;    // penalty p, N/m
   double shear_stiffness = 0;     // k_s, N/m (0 in a file means "same as normal")
+  /// Normal coefficient of restitution e_n in [0, 1] (docs/obstacles.md, "Impacts"): below 1 the
+  /// normal spring gets a dashpot that makes a flat-on impact give back e_n of its approach
+  /// speed (0: a perfectly plastic impact, the block stops). 1 (the default): no dashpot, the
+  /// formulation's elastic spring.
+  double restitution = 1;
 };
 
 /// The joint properties of the contacts between materials a and b (either order; a == b: between

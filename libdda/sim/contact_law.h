@@ -28,6 +28,9 @@ struct ContactTrial {
   double friction_force = 0;       // sliding: |force| = mu N of the last iterate (N)
   double sideways_stiffness = 0;   // sliding: the consistent tangent across slide_dir (N/m)
   bool cohesion_lost = false;      // slid before, or failed in this try: strength mu N only
+  /// Normal dashpot (sim/step.h choose_contact_damping): c = damper sqrt(k) (N s/m); 0 = none.
+  double damper = 0;
+  double normal_velocity = 0;      // n . (v_i - v_j) at the contact at the start of the step (m/s)
 };
 
 /// The joint properties the law needs (resolved per run, sim/step.h StepParams).

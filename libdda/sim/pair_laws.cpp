@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "sim/contact_damping.h"
+
 namespace dda {
 
 PairLaw resolve_law(const ContactProperties& c, const RunControl& rc) {
@@ -19,11 +21,12 @@ PairLaw resolve_law(const ContactProperties& c, const RunControl& rc) {
   const double kPi = 3.14159265358979323846;
   p.tan_phi = std::tan(c.friction_angle_deg * kPi / 180.0);
   p.cohesion = c.cohesion;
+  p.damping_ratio = restitution_damping_ratio(c.restitution);
   return p;
 }
 
 void resolve_pair_laws(const Scene& scene, const RunControl& rc, StepParams& p) {
-  if (scene.contact_pairs.empty() && rc.contact_overrides.empty()) return;
+  if (scene.contact_pairs.empty() && rc.contact_overrides.empty() && scene.contact.restitution >= 1) return;
   const int nm = static_cast<int>(scene.materials.size());
   auto material = [&](const std::string& name) {
     for (int m = 0; m < nm; ++m)
@@ -51,6 +54,7 @@ void resolve_pair_laws(const Scene& scene, const RunControl& rc, StepParams& p) 
           law.penalty = *o.normal_stiffness;
         }
         if (o.shear_stiffness) law.shear_stiffness = *o.shear_stiffness > 0 ? *o.shear_stiffness : law.penalty;
+        if (o.restitution) law.damping_ratio = restitution_damping_ratio(*o.restitution);
       }
       p.pair_law[static_cast<size_t>(a * nm + b)] = p.pair_law[static_cast<size_t>(b * nm + a)] =
           static_cast<int>(p.laws.size());

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/contact_damping.h"
 #include "sim/contacts.h"
 #include "sim/obstacle_loads.h"
 #include "sim/pair_laws.h"
@@ -349,6 +350,7 @@ Simulation::Attempt Simulation::open_close(double dt, const std::vector<ContactT
                                            const std::vector<double>* regularization, StageClock& clock) {
   Attempt a;
   a.trials = start;
+  params_.step_dt = dt;  // the normal dashpots' (sim/contact_damping.h); 0 in the settle: none
   BlockSystem& sys = system_;
   ++times_.attempts;
   for (a.iterations = 1; a.iterations <= params_.open_close_limit; ++a.iterations) {
@@ -411,6 +413,7 @@ StepReport Simulation::step() {
   // were open choose their spring from their approach speed.
   std::vector<ContactTrial> start = start_trials(records_, params_);
   choose_contact_stiffness(records_, start, blocks_, params_);
+  choose_contact_damping(records_, start, blocks_, params_);  // restitution below 1 (docs/obstacles.md)
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
@@ -440,7 +443,8 @@ StepReport Simulation::step() {
   // Stage 4: accept: contact history and friction work (start-of-step geometry), then geometry,
   // stresses and velocities.
   spring_energy_ = 0;
-  friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
+  friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_,
+                                           &damping_work_);
   add_obstacle_loads(obstacle_loads_, records_, blocks_.size(), params_, time_, dt);
   for (size_t i = 0; i < blocks_.size(); ++i)
     if (blocks_[i].model == BlockModel::Deformable)

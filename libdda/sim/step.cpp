@@ -1,6 +1,8 @@
 // The stages of one DDA time step (formulation sections 3-5).
 #include "sim/step.h"
 
+#include "sim/contact_damping.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -168,6 +170,7 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       sys.add_off_diagonal(i, j, -TiC.lazyProduct(Tj));
     }
   }
+  add_contact_dashpots(sys, blocks, contacts, trials, p, dt);  // restitution below 1 (sim/contact_damping.h)
 }
 
 void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
@@ -193,6 +196,7 @@ void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
     }
     sys.add_pair(c.geom.block_i, movable_partner(c.geom, blocks.size()) ? c.geom.block_j : kTerrain, t);
   }
+  add_contact_dashpots(sys, blocks, contacts, trials, p, dt);
 }
 
 ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
@@ -270,27 +274,40 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
     };
     if (t.state == ContactState::Open) {
       if (ev.d < -band) {  // it penetrates: close, locked with a fresh shear spring
+        const ContactTrial was = t;
         t = ContactTrial{};
+        t.damper = was.damper;
+        t.normal_velocity = was.normal_velocity;
         t.state = ContactState::Locked;
         t.cohesion_lost = c.history.has_slid;
         if (c.history.state == ContactState::Open && p.impact_stiffness)
           t.stiffness = impact_stiffness(c, blocks, p);
         else
           t.stiffness = c.history.stiffness;
-        t.normal_force = -normal_stiffness(t, pair) * ev.d;
+        t.normal_force = -normal_stiffness(t, pair) * ev.d + dashpot_force(c, t, normal_stiffness(t, pair), blocks, D, p);
+        // With a dashpot, closed means pressing (-N / k < -band), as for staying closed below: a
+        // contact let go by its dashpot while it still overlaps, moving apart, stays open.
+        if (t.damper > 0 && -t.normal_force / normal_stiffness(t, pair) >= -band) {
+          t = was;
+          continue;
+        }
         ++out.changes;
         deepest(ev.d);
       }
       continue;
     }
-    if (ev.d > band) {  // the spring would pull: open
-      const double k = t.stiffness;
+    // N = -k d, less the dashpot's pull (sim/contact_damping.h): d_force = -N / k.
+    const double kn = normal_stiffness(t, pair), d_force = ev.d - dashpot_force(c, t, kn, blocks, D, p) / kn;
+    if (d_force > band) {  // the spring (and dashpot) would pull: open
+      const ContactTrial was = t;
       t = ContactTrial{};
-      t.stiffness = k;  // kept for the try; a contact that closes again in it is the same spring
+      t.stiffness = was.stiffness;  // kept for the try; a contact that closes again in it is the same spring
+      t.damper = was.damper;
+      t.normal_velocity = was.normal_velocity;
       ++out.changes;
       continue;
     }
-    const LawOutcome law_out = return_map(t, -normal_stiffness(t, pair) * ev.d, ev.shear, c.geom.area, law);
+    const LawOutcome law_out = return_map(t, -kn * d_force, ev.shear, c.geom.area, law);
     if (!law_out.consistent) ++out.changes;
     t = law_out.next;
     deepest(ev.d);
@@ -314,9 +331,10 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
 
 double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                              const StepParams& p, double* spring_energy, double* integration_loss) {
+                              const StepParams& p, double* spring_energy, double* integration_loss,
+                              double* damping_work) {
   const FrictionLaw run_law = friction_law(p);
-  double friction_work = 0, springs = 0, loss = 0;
+  double friction_work = 0, springs = 0, loss = 0, dashpots = 0;
   for (size_t k = 0; k < contacts.size(); ++k) {
     ContactRecord& c = contacts[k];
     const ContactTrial& t = trials[k];
@@ -332,7 +350,10 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
                 0.5 * pair.shear_stiffness * h.shear.squaredNorm();
       }
       const bool slid = h.has_slid;
-      const double found = h.found_depth;  // the geometry's overlap is still there
+      double found = h.found_depth;  // the geometry's overlap is still there
+      // One let go by its dashpot while it overlaps has its spring at rest at that depth, like a
+      // found one (contact/records.h): closing again there would make 1/2 k d^2 from nothing.
+      if (t.damper > 0) found += std::max(0.0, -evaluate_contact(c, blocks, D).d);
       h = ContactHistory{};
       h.has_slid = slid;
       h.found_depth = found;
@@ -344,7 +365,10 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
     const double dn = ev.d - c.geom.d0, gap = h.state == ContactState::Open ? std::max(c.geom.d0, 0.0) : 0.0;
     loss += 0.5 * kn * (dn * dn - gap * gap);
     // The law at the accepted solution (consistent with the solve within the friction tolerance).
-    const LawOutcome o = return_map(t, -kn * ev.d, ev.shear, c.geom.area, law);
+    // The dashpot's work on the step (dissipated; sim/contact_damping.h).
+    double nd = 0;
+    dashpots += dashpot_work(c, t, kn, blocks, D, p, &nd);
+    const LawOutcome o = return_map(t, -kn * ev.d + nd, ev.shear, c.geom.area, law);
     const Vec3 s0 = h.state == ContactState::Open ? Vec3(Vec3::Zero()) : h.shear;
     // Work of the shear force on the tangential motion = change of the spring's energy + friction
     // (mu N times the plastic slip s_trial - s_new) + the time integration's 1/2 k_s |s_new - s0|^2.
@@ -360,6 +384,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
   }
   if (spring_energy) *spring_energy += springs;
   if (integration_loss) *integration_loss += loss;
+  if (damping_work) *damping_work += dashpots;
   return friction_work;
 }
 

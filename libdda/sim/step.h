@@ -19,6 +19,9 @@ struct PairLaw {
   double shear_stiffness = 1e9;  // k_s, N/m
   double tan_phi = 0;
   double cohesion = 0;           // Pa
+  /// Damping ratio zeta of the normal dashpot (restitution_damping_ratio of the pair's e_n);
+  /// 0 = none, the elastic spring (choose_contact_damping).
+  double damping_ratio = 0;
 };
 
 /// The physical settings one step uses, resolved from the scene and the run control.
@@ -43,6 +46,9 @@ struct StepParams {
   /// stopped within half the penetration limit. Off: every contact uses p (the paper's single k).
   bool impact_stiffness = false;
   double max_stiffness_ratio = 1000;  // impact stiffness at most this times p
+  /// The try's time step (s), set by Simulation::open_close for the normal dashpots
+  /// (choose_contact_damping); 0 (static steps, the settle) = no dashpot.
+  double step_dt = 0;
   /// Damping ratio of the blocks' deformation modes (stiffness-proportional on the strain rows).
   double strain_damping = 0;
   bool stick = false;  // every closed contact sticks, whatever its shear (FrictionLaw::stick)
@@ -179,10 +185,12 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
 /// law gives at the accepted solution (state, N, elastic shear elongation, impact stiffness).
 /// Returns the friction work of this step, mu N |plastic slip| (J); adds the spring energy stored
 /// in closed contacts to *spring_energy and the springs' loss to the time integration,
-/// 1/2 k_n (d - d0)^2 + 1/2 k_s |s_new - s0|^2, to *integration_loss.
+/// 1/2 k_n (d - d0)^2 + 1/2 k_s |s_new - s0|^2, to *integration_loss, and the normal dashpots'
+/// work (choose_contact_damping) to *damping_work.
 double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
-                              const StepParams& p, double* spring_energy, double* integration_loss = nullptr);
+                              const StepParams& p, double* spring_energy, double* integration_loss = nullptr,
+                              double* damping_work = nullptr);
 
 /// Stage "update geometry and velocity": moves every block (exact rotation), accumulates stress,
 /// v1 = 2 D / dt - v0, then v0(next) = k_d v1. Also moves the tracked points with their blocks.

@@ -6,6 +6,8 @@
 #include <cstdio>
 
 #include "io/blk.h"
+#include "io/run_control.h"
+#include "sim/contact_damping.h"
 #include "sim/simulation.h"
 #include "../sim_fixtures.h"
 
@@ -16,8 +18,9 @@ namespace {
 
 // Flat ground (material "ground", z = 0), a unit cube of "rock" at x in [0, 1] moving at v0 along
 // +x, and a wall (material "concrete") across its path from x = 1 + gap. Ground-rock contacts are
-// frictionless, so the wall alone changes the block's horizontal momentum.
-Scene wall_scene(double v0, double gap) {
+// frictionless, so the wall alone changes the block's horizontal momentum. `restitution`: the
+// rock-concrete pair's e_n (1: the formulation's elastic spring).
+Scene wall_scene(double v0, double gap, double restitution = 1) {
   Scene s = table1_scene(0);
   s.materials[0].name = "ground";
   s.materials.push_back({"rock", 2000, 1e9, 0.3});
@@ -28,6 +31,7 @@ Scene wall_scene(double v0, double gap) {
   s.obstacles.push_back({"wall", 2, box(Vec3(1 + gap, -1, -0.5), Vec3(1.5 + gap, 2, 2))});
   ContactProperties rock_wall = s.contact;
   rock_wall.friction_angle_deg = 20;
+  rock_wall.restitution = restitution;
   s.contact_pairs.push_back({1, 2, rock_wall});
   return s;
 }
@@ -60,6 +64,63 @@ TEST_CASE("a block sliding into a wall: the wall does not move and takes the imp
   // The wall pushes the block towards -x: it takes +m (v_in - v_out) along +x.
   CHECK(std::fabs(w.impulse.x() / (m * (v_in - v_out)) - 1) < 0.01);
   CHECK(w.peak_force > m * v0 / 0.1);  // an impact, far above m v / (time of the run)
+}
+
+// The issue's fact (issue 15 section 3): a block sliding into a wall stops against it, and the
+// wall takes the impulse m v. With the elastic spring (restitution 1, above) it rebounds at about
+// 0.6 v; with the pair's restitution 0 (a perfectly plastic impact) it must stop, at any dt.
+TEST_CASE("a block sliding into a wall of restitution 0 stops against it and the wall takes m v within 1 %, at three time steps",
+          "[sim][obstacles][wall]") {
+  const double v0 = 2, gap = 0.3;
+  const Scene s = wall_scene(v0, gap, 0.0);
+  for (double dt : {5e-4, 2e-4, 1e-4}) {
+    RunControl rc;
+    rc.time_step = dt;
+    rc.end_time = 0.6;
+    Simulation sim(s, rc);
+    const double m = sim.blocks()[0].density * sim.blocks()[0].mass.volume;
+    double v_in = 0, struck_at = -1;
+    long forced = 0, cuts = 0;
+    while (!sim.finished()) {
+      if (sim.obstacle_loads()[0].struck_by.empty()) v_in = sim.blocks()[0].velocity.x();
+      else if (struck_at < 0) struck_at = sim.time();
+      const StepReport r = sim.step();
+      forced += r.forced ? 1 : 0;
+      cuts += r.cuts;
+    }
+    const ObstacleLoad& w = sim.obstacle_loads()[0];
+    const double v_out = sim.blocks()[0].velocity.x();
+    const double x_front = sim.blocks()[0].mass.centroid.x() + 0.5;
+    std::printf("wall e=0, dt %.0e s: struck at %.4f s, v_in %.4f m/s, v_out %.2e m/s, impulse %.4f N s (m v_in %.4f, "
+                "%.2e %%), front %.5f m (wall at %.1f), peak %.4g N, %ld steps, %ld cuts\n",
+                dt, struck_at, v_in, v_out, w.impulse.x(), m * v_in, 100 * (w.impulse.x() / (m * v_in) - 1), x_front,
+                1 + gap, w.peak_force, sim.steps_done(), cuts);
+    INFO("dt " << dt);
+    REQUIRE(w.struck_by == std::vector<int>{0});
+    CHECK(v_in == Approx(v0).epsilon(1e-3));
+    CHECK(std::fabs(v_out) < 0.01 * v0);  // stopped: less than 1 % of the approach speed is left
+    CHECK(std::fabs(w.impulse.x() / (m * v_in) - 1) < 0.01);  // the wall took m v
+    CHECK(x_front < 1 + gap + 0.01);     // against the wall, not into it
+    CHECK(x_front > 1 + gap - 0.01);     // and not thrown back
+    CHECK(forced == 0);
+  }
+}
+
+TEST_CASE("restitution: the damping ratio of the no-tension spring-dashpot gives back e of the approach speed",
+          "[sim][obstacles][wall]") {
+  CHECK(restitution_damping_ratio(1) == 0);
+  CHECK(restitution_damping_ratio(0) == 100);
+  // Closed forms: zeta = 1 (critical) gives back e^-2, zeta = 1/sqrt(2) lets go at the peak force's
+  // zero at 0.2079; a light damping approaches the tension-carrying exp(-pi zeta / sqrt(1 - zeta^2)).
+  CHECK(restitution_damping_ratio(std::exp(-2.0)) == Approx(1).epsilon(1e-9));
+  CHECK(restitution_damping_ratio(0.207879) == Approx(std::sqrt(0.5)).epsilon(1e-4));
+  CHECK(restitution_damping_ratio(0.99) == Approx(-std::log(0.99) / kPi).epsilon(0.02));
+  double last = 0;
+  for (double e = 0.95; e > 0.001; e *= 0.7) {  // e falls as zeta grows
+    const double z = restitution_damping_ratio(e);
+    CHECK(z > last);
+    last = z;
+  }
 }
 
 TEST_CASE("a row of piers splits a stream of blocks: the outer blocks pass on both sides, the middle one is held",
@@ -149,4 +210,62 @@ TEST_CASE("a run with an obstacle resumed from its state continues bit-identical
   CHECK(a.obstacle_loads()[0].peak_force == b.obstacle_loads()[0].peak_force);
   CHECK(a.blocks()[0].shape.vertices == b.blocks()[0].shape.vertices);
   CHECK(a.blocks()[0].velocity == b.blocks()[0].velocity);
+}
+
+TEST_CASE("restitution between 0 and 1: the rebound falls with e_n and the wall's impulse stays m (v_in - v_out) within 1 %",
+          "[sim][obstacles][wall]") {
+  // The deformable fixture block (E L = p) rebounds at 0.6 v with the elastic spring: its own
+  // strain (damped, strain_damping 0.5) and the time integration take a share of the impact's
+  // energy whatever the contact does, so the rebound is about e_n times that 0.6 (measured 0.28
+  // for e_n 0.5, 0.10 for 0.2).
+  const double v0 = 2, gap = 0.3;
+  double last = -1;
+  for (double e : {1.0, 0.5, 0.2, 0.0}) {
+    const Scene s = wall_scene(v0, gap, e);
+    RunControl rc;
+    rc.end_time = 0.4;
+    Simulation sim(s, rc);
+    const double m = sim.blocks()[0].density * sim.blocks()[0].mass.volume;
+    long forced = 0;
+    while (!sim.finished()) forced += sim.step().forced ? 1 : 0;
+    const double v_out = sim.blocks()[0].velocity.x(), impulse = sim.obstacle_loads()[0].impulse.x();
+    std::printf("wall e_n %.1f: rebound %.4f v_in, impulse / m (v_in - v_out) - 1 = %.2e\n", e, -v_out / v0,
+                impulse / (m * (v0 - v_out)) - 1);
+    INFO("e_n " << e);
+    CHECK(forced == 0);
+    sim.finish_checks();
+    for (const RunWarning& w : sim.warnings()) {
+      INFO(w.message);
+      CHECK(w.code != "energy_balance");  // the dashpots' work is booked
+    }
+    CHECK(std::fabs(impulse / (m * (v0 - v_out)) - 1) < 0.01);
+    if (last >= 0) CHECK(-v_out < 0.8 * last);  // each lower e_n rebounds clearly less
+    if (e > 0) CHECK(-v_out / v0 == Approx(0.6 * e).margin(0.05));
+    last = -v_out;
+  }
+}
+
+TEST_CASE("restitution is a key of a BLK contact section and of the run control's contact pair, in [0, 1]",
+          "[io][blk][run_control][wall]") {
+  Scene s = wall_scene(2, 0.3, 0.25);
+  std::ostringstream a;
+  write_blk(s, a);
+  CHECK(a.str().find("\n  restitution 0.25\n") != std::string::npos);
+  const Scene r = parse_blk(a.str(), "s.blk");
+  CHECK(r.contact_pairs[0].properties.restitution == 0.25);
+  CHECK(r.contact.restitution == 1);
+  // Written only below 1: a file without it is unchanged.
+  s.contact_pairs[0].properties.restitution = 1;
+  std::ostringstream b;
+  write_blk(s, b);
+  CHECK(b.str().find("restitution") == std::string::npos);
+  std::string bad = a.str();
+  bad.replace(bad.find("restitution 0.25"), 16, "restitution 1.5");
+  CHECK_THROWS_WITH(parse_blk(bad, "s.blk"), Catch::Contains("restitution must be in [0, 1]"));
+  const RunControl rc = parse_run_control("steps 10\ncontact rock concrete restitution 0\n", "r.ctl");
+  REQUIRE(rc.contact_overrides.size() == 1);
+  CHECK(*rc.contact_overrides[0].restitution == 0);
+  CHECK(format_run_control(rc).find("contact rock concrete restitution 0") != std::string::npos);
+  CHECK_THROWS_WITH(parse_run_control("steps 10\ncontact rock concrete restitution -1\n", "r.ctl"),
+                    Catch::Contains("restitution must be in [0, 1]"));
 }

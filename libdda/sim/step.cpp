@@ -242,9 +242,16 @@ void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::v
   if (!p.impact_stiffness) return;
   // Contacts that start the step closed; those that close during it are handled on closing
   // (update_contact_states), which most open contacts never do.
-  for (size_t k = 0; k < contacts.size(); ++k)
-    if (contacts[k].history.state == ContactState::Open && trials[k].state != ContactState::Open)
+  // A record new this step that starts closed (found inside the band, or deeper: its approach
+  // was not seen while open, e.g. two edges crossing at 15 m/s) is an impact as much as an open
+  // contact that closes: without this it kept p and went beyond the penetration limit, and every
+  // step after was cut to the smallest dt (paper-complex-barrier, docs/obstacles.md).
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    const ContactHistory& h = contacts[k].history;
+    const bool fresh = h.state != ContactState::Open && h.normal_force == 0 && h.stiffness == 0;
+    if ((h.state == ContactState::Open || fresh) && trials[k].state != ContactState::Open)
       trials[k].stiffness = impact_stiffness(contacts[k], blocks, p);
+  }
 }
 
 StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,

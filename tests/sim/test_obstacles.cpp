@@ -269,3 +269,34 @@ TEST_CASE("restitution is a key of a BLK contact section and of the run control'
   CHECK_THROWS_WITH(parse_run_control("steps 10\ncontact rock concrete restitution -1\n", "r.ctl"),
                     Catch::Contains("restitution must be in [0, 1]"));
 }
+
+// The cause of paper-complex-barrier's dt collapse at its default stiffness (issue 15 section 3):
+// two blocks' edges crossed at 15 m/s and the contact was first found 1.65 cm deep, a new record
+// that starts closed. The impact stiffness was chosen only for contacts open at the end of the last
+// step, so this one kept p (2e10 N/m for 1.5e6 kg: v sqrt(m / p) = 13 cm) and went past the
+// penetration limit (7.5 cm), and every step after was forced at the smallest dt. Here a cube that
+// starts touching the wall (a new record, closed) at 50 m/s: with p alone (four corners of 1e9 N/m) it would sink
+// v sqrt(m / 4 p) = 3.5 cm against its limit of 1.5 cm.
+TEST_CASE("a block that starts touching a wall at 50 m/s gets the impact stiffness: it stops within the penetration limit, no forced step",
+          "[sim][obstacles][barrier_cause]") {
+  const Scene s = wall_scene(50, 0.0);
+  RunControl rc;
+  rc.end_time = 0.02;
+  rc.settle = false;  // the settle would open the wall's contacts (no force) before the first step
+  Simulation sim(s, rc);
+  const double limit = rc.max_penetration_ratio * sim.block_contact_tolerance()[0];
+  long forced = 0, penetration_cuts = 0;
+  double deepest = 0;
+  while (!sim.finished()) {
+    const StepReport r = sim.step();
+    forced += r.forced ? 1 : 0;
+    penetration_cuts += r.cut_reasons.find("penetration") != std::string::npos;
+    deepest = std::max(deepest, r.max_penetration);
+  }
+  std::printf("fresh closed contact at 50 m/s: deepest %.4f m (limit %.4f m), v_out %.3f m/s, %ld forced, %ld cut for penetration\n",
+              deepest, limit, sim.blocks()[0].velocity.x(), forced, penetration_cuts);
+  CHECK(forced == 0);
+  CHECK(penetration_cuts == 0);
+  CHECK(deepest < limit);
+  CHECK(sim.blocks()[0].velocity.x() < 0);  // it was stopped and thrown back (restitution 1)
+}

@@ -14,29 +14,13 @@
 #include "io/blk.h"
 #include "io/run_control.h"
 #include "sim/simulation.h"
+#include "state_hash.h"
 
 using namespace dda;
+using dda::testing::state_hash;
 namespace fs = std::filesystem;
 
 namespace {
-
-/// FNV-1a over the bytes of every block's vertices, velocity and accumulated stress.
-std::uint64_t state_hash(const Simulation& sim) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto eat = [&h](const double* p, size_t n) {
-    const unsigned char* b = reinterpret_cast<const unsigned char*>(p);
-    for (size_t k = 0; k < n * sizeof(double); ++k) {
-      h ^= b[k];
-      h *= 1099511628211ull;
-    }
-  };
-  for (const BlockState& b : sim.blocks()) {
-    for (const Vec3& v : b.shape.vertices) eat(v.data(), 3);
-    eat(b.velocity.data(), 12);
-    eat(b.stress.data(), 6);
-  }
-  return h;
-}
 
 std::string hex(std::uint64_t h) {
   char buf[24];
@@ -54,27 +38,42 @@ fs::path site_blk(const std::string& site) {
   return out / "site.blk";
 }
 
-std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps) {
+std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps, int threads) {
   rc.steps = steps;
+  rc.threads = threads;
   Simulation sim(scene, rc);
+  REQUIRE(sim.threads() == threads);
   while (!sim.finished()) sim.step();
   return state_hash(sim);
 }
 
+RunControl site_control(const std::string& site) {
+  return read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+}
+
+// The solver is the run control's: paper-complex's says cg; paper-simple's says none (CHOLMOD
+// when the hash was recorded, `solver auto` now), but its one block has no off-diagonal system
+// block, solved block by block whatever the solver. The thread count must not change a bit:
+// every thread count gives the recorded hash.
 void check_site(const std::string& site, long steps, std::uint64_t recorded,
                 BlockModelChoice model = BlockModelChoice::Deformable) {
   const Scene scene = read_blk(site_blk(site).string());
-  RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
+  RunControl rc = site_control(site);
   // The default (auto) picks deformable blocks for both sample scenes: the deformable hashes
   // guard the default too.
   if (model == BlockModelChoice::Deformable)
     for (BlockModel m : resolve_block_models(scene, rc, scene.contact.normal_stiffness)) CHECK(m == BlockModel::Deformable);
   rc.block_model = model;
-  const std::uint64_t a = run_hash(scene, rc, steps);
-  const std::uint64_t b = run_hash(scene, rc, steps);
+  const std::uint64_t a = run_hash(scene, rc, steps, 1);
+  const std::uint64_t b = run_hash(scene, rc, steps, 1);
   INFO(site << " after " << steps << " steps: hash " << hex(a) << " (recorded " << hex(recorded) << ")");
   CHECK(a == b);
   CHECK(a == recorded);
+  for (int threads : {2, 4}) {
+    const std::uint64_t t = run_hash(scene, rc, steps, threads);
+    INFO(threads << " threads: hash " << hex(t));
+    CHECK(t == recorded);
+  }
 }
 
 }  // namespace
@@ -90,4 +89,19 @@ TEST_CASE("determinism: paper-simple with rigid blocks, 2,000 steps, hash of eve
 
 TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block state", "[determinism][sim]") {
   check_site("paper-complex", 2000, 0xae5e9c0edf686e20ull);
+}
+
+TEST_CASE("determinism: paper-complex under solver auto takes CG and gives the recorded hash at 2 threads",
+          "[determinism][sim]") {
+  const Scene scene = read_blk(site_blk("paper-complex").string());
+  RunControl rc = site_control("paper-complex");
+  REQUIRE(rc.solver == SolverChoice::BlockJacobiCG);  // what the recorded hash was run with
+  rc.solver = SolverChoice::Auto;
+  {
+    RunControl one_step = rc;
+    one_step.steps = 1;
+    const Simulation sim(scene, one_step);
+    CHECK(sim.solver_kind() == SolverKind::BlockJacobiCG);  // inertia 2 m / dt^2 >> p
+  }
+  CHECK(run_hash(scene, rc, 2000, 2) == 0xae5e9c0edf686e20ull);
 }

@@ -25,6 +25,7 @@
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
 #include "util/heap.h"
+#include "util/parallel.h"
 #include "util/tool_main.h"
 
 namespace {
@@ -32,6 +33,26 @@ namespace {
 // Set by SIGINT/SIGTERM: the run stops after the current step (RunOptions::interrupt).
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_signal(int) { g_interrupted = true; }
+
+// On a machine busier than its cores, a step's threads wait at every barrier for the one the kernel
+// descheduled (and libgomp's waiters spin by default): a run on 2 threads measured 20x slower than
+// on 1 at load 8 on 2 cores (docs/performance.md). Say so, once, at the start.
+void note_busy_machine(int threads) {
+  if (threads <= 1) return;
+  std::FILE* f = std::fopen("/proc/loadavg", "r");
+  if (!f) return;
+  double load = 0;
+  const bool read = std::fscanf(f, "%lf", &load) == 1;
+  std::fclose(f);
+  const long cores = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (!read || cores <= 0 || load < static_cast<double>(cores)) return;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "dda-run: note: load average %.1f on %ld cores: %d threads wait for each other on a busy machine; "
+                "--threads 1 (or OMP_WAIT_POLICY=passive) is faster there, with the same results\n",
+                load, cores, threads);
+  std::cerr << buf;
+}
 
 std::string fmt_seconds(double s) {
   char buf[32];
@@ -111,6 +132,7 @@ int main(int argc, char** argv) {
                "dda-run"};
   std::string blk_path, ctl_path, out_path, checkpoint_path, restart_path;
   bool quiet = false, strict = false;
+  int threads = -1;
   app.add_option("scene", blk_path, "scene file (.blk, '-' = standard input); with --restart, default: the checkpoint's");
   app.add_option("control", ctl_path,
                  "run control file (docs/run-control.md, '-' = standard input); with --restart, default: the checkpoint's");
@@ -122,6 +144,10 @@ int main(int argc, char** argv) {
                  "docs/checkpoint-format.md)");
   app.add_option("--restart", restart_path,
                  "continue the run of this checkpoint into its results file (cut back to the checkpoint first)");
+  app.add_option("--threads", threads,
+                 "threads of a step, 0 = every core (overrides the run control's 'threads'; results are the same "
+                 "for any count: docs/performance.md)")
+      ->check(CLI::Range(0, 1024));
   app.add_flag("-q,--quiet", quiet, "no progress line on stderr (warnings are still printed)");
   app.add_flag("--strict", strict, "a warning about the run (forced steps, energy balance, a block off the terrain...) "
                                    "ends it with exit code 1");
@@ -149,7 +175,8 @@ int main(int argc, char** argv) {
     dda::refuse_overwrite(checkpoint_path, {blk_path, ctl_path, out_path});
     const std::string blk_text = dda::read_all(blk_path);
     const dda::Scene scene = dda::parse_blk(blk_text, blk_path);
-    const dda::RunControl rc = dda::read_run_control(ctl_path);
+    dda::RunControl rc = dda::read_run_control(ctl_path);
+    if (threads >= 0) rc.threads = threads;
     dda::validate_scene_for_run(scene, rc, blk_path);
     if (out_path == "-" && (rc.checkpoint_steps > 0 || rc.checkpoint_time > 0))
       throw dda::InputError(ctl_path + ": checkpoint_interval needs a results file (-o FILE): a restart cuts the file "
@@ -173,6 +200,7 @@ int main(int argc, char** argv) {
         checkpoint ? std::make_unique<dda::ResultsWriter>(out_path, checkpoint->progress.results_bytes)
                    : std::make_unique<dda::ResultsWriter>(out_path);
     Progress progress(!quiet, ::isatty(STDERR_FILENO) == 1, rc);
+    if (!quiet) note_busy_machine(dda::resolve_threads(rc.threads));
     dda::RunCallbacks cb;
     cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
     cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };

@@ -107,8 +107,8 @@ std::vector<RunWarning> step_checks(const Scene& scene, const std::vector<BlockS
       s.forced_raised = true;
       out.push_back(warning("forced_steps", "step " + std::to_string(f.step) + " (t = " + g(f.time) +
                                                 " s) was accepted at the smallest time step although its checks "
-                                                "failed: contacts there are not resolved; use a smaller time_step "
-                                                "or time_step_rule automatic",
+                                                "failed: " + (f.forced_cause.empty() ? "contacts there are not resolved; use a smaller time_step "
+                                                "or time_step_rule automatic" : f.forced_cause),
                             f.step, f.time));
     }
   }

@@ -43,6 +43,7 @@ struct StepFacts {
   double time = 0, dt = 0;
   double time_step = 0;       // the run's time step (run control), which cuts reduce
   bool forced = false;
+  std::string forced_cause;   // forced for a contact deeper than its limit: why and what to do (sim/penetration_cause.h)
   int displacement_cuts = 0;  // cuts of this step for the displacement limit
   int open_close_cuts = 0;    // cuts of this step because its contact states did not settle
   Energies energies;

@@ -15,6 +15,7 @@
 #include "sim/contacts.h"
 #include "sim/obstacle_loads.h"
 #include "sim/pair_laws.h"
+#include "sim/penetration_cause.h"
 #include "util/parallel.h"
 
 namespace dda {
@@ -452,6 +453,7 @@ StepReport Simulation::step() {
   double dt = dt_control_.current();
   if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
   Attempt& a = *attempt_;
+  std::string forced_cause;  // the first forced step's, for its warning
   for (;;) {
     // The ground motion's load is the record's mean over this try's span (docs/ground-motion.md).
     if (!rc_.ground_motion.empty())
@@ -464,6 +466,8 @@ StepReport Simulation::step() {
     if (why.empty()) break;
     if (!dt_control_.can_cut()) {
       rep.forced = true;
+      if (why == "penetration" && !checks_.forced_raised)  // what to change (sim/penetration_cause.h)
+        forced_cause = deep_contact_cause(scene_, records_, a.trials, params_);
       break;
     }
     rep.cut_reasons += (rep.cut_reasons.empty() ? "" : ",") + why;
@@ -519,6 +523,7 @@ StepReport Simulation::step() {
   facts.dt = dt;
   facts.time_step = dt_control_.max();
   facts.forced = rep.forced;
+  facts.forced_cause = forced_cause;
   facts.displacement_cuts = count_cuts(rep.cut_reasons, "displacement");
   facts.open_close_cuts = count_cuts(rep.cut_reasons, "open-close");
   facts.energies = energies();

@@ -13,8 +13,9 @@ impact_stiffness on   # fast impacts get stiffer springs than k (docs/departures
 solver cg             # inertia dominates the diagonal: block-Jacobi CG, CHOLMOD fallback
 output_interval 500   # a frame every 0.1 s
 vertices_every 1
-# The barrier (docs/obstacles.md): the mass piling up against it presses its contacts with
-# forces of 1e9-1e10 N, which the paper's k = 2e10 N/m would hold only beyond the penetration
-# limit (0.3 x CTL = 7.5 cm): stiffer springs for the contacts of the pile and of the barrier.
+# The barrier (docs/obstacles.md): the mass piling up against it drives closed contacts of the
+# pile with forces of 1e9-1e10 N, which the paper's k = 2e10 N/m would hold only beyond the
+# penetration limit (0.3 x CTL = 7.5 cm; README.md: at k, 7,997 forced steps from t = 12.46 s):
+# stiffer springs for the contacts of the pile and of the barrier.
 contact rock rock normal_stiffness 2e11
 contact rock concrete normal_stiffness 2e11 friction_angle 25

@@ -8,6 +8,7 @@
 #include "io/blk.h"
 #include "io/run_control.h"
 #include "sim/contact_damping.h"
+#include "sim/penetration_cause.h"
 #include "sim/simulation.h"
 #include "../sim_fixtures.h"
 #include "state_hash.h"
@@ -367,4 +368,31 @@ TEST_CASE("threads: 40 rigid and deformable cubes piling against a wall give bit
     if (threads == 1) reference = h;
     else CHECK(h == reference);
   }
+}
+
+// The other way a contact goes past its limit (docs/departures.md, impact stiffness, limitation):
+// a contact that closed slowly and is then pressed by a pile with a force N that its spring k holds
+// only beyond the limit. No time step changes N / k; the forced_steps warning must say so and name
+// the contact, its materials and the stiffness to give the pair.
+TEST_CASE("a contact pressed beyond its penetration limit is named with the stiffness its pair needs",
+          "[sim][obstacles][barrier_cause]") {
+  const Scene s = wall_scene(2, 0.3);
+  StepParams p;
+  p.penalty = 1e9;
+  p.max_penetration_ratio = 0.3;
+  ContactRecord c;
+  c.geom.block_i = 0;
+  c.geom.block_j = 1;  // the first obstacle (after the one block)
+  c.geom.ctl = 0.05;   // limit 1.5 cm
+  ContactTrial t;
+  t.state = ContactState::Sliding;
+  t.normal_force = 2e7;  // N / p = 2 cm
+  const std::string msg = deep_contact_cause(s, {c}, {t}, p);
+  INFO(msg);
+  CHECK(msg.find("the contact of block cube with obstacle wall (rock-concrete) carries N = 2e+07 N") != std::string::npos);
+  CHECK(msg.find("0.02 m deep against the penetration limit of 0.015 m") != std::string::npos);
+  CHECK(msg.find("a smaller time step does not change N / k") != std::string::npos);
+  CHECK(msg.find("'contact rock concrete normal_stiffness 2.67e+09'") != std::string::npos);
+  t.normal_force = 1e7;  // 1 cm: within the limit, nothing to say
+  CHECK(deep_contact_cause(s, {c}, {t}, p).empty());
 }

@@ -39,8 +39,8 @@ TEST_CASE("paper-complex with a barrier across its path: the barrier stops the m
   long forced = 0;
   for (const ResultsStep& s : r.steps) forced += s.forced ? 1 : 0;
   CHECK(forced == 0);
-  // The mass strikes the barrier and stays behind it (measured: 35 of the 36 block centroids end
-  // behind the wall, one goes over it).
+  // The mass strikes the barrier and stays behind it (measured: 34 of the 36 block centroids end
+  // behind the wall, two go over it).
   size_t struck = 0;
   Vec3 impulse = Vec3::Zero();
   for (const ResultsObstacleLoad& o : r.obstacle_loads) {

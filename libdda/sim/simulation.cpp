@@ -11,9 +11,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/contact_damping.h"
 #include "sim/contacts.h"
 #include "sim/obstacle_loads.h"
 #include "sim/pair_laws.h"
+#include "sim/penetration_cause.h"
 #include "util/parallel.h"
 
 namespace dda {
@@ -378,6 +380,7 @@ Energies Simulation::energies() const {
 void Simulation::open_close(double dt, const std::vector<ContactTrial>& start,
                             const std::vector<double>* regularization, StageClock& clock, Attempt& a) {
   a.trials = start;
+  params_.step_dt = dt;  // the normal dashpots' (sim/contact_damping.h); 0 in the settle: none
   a.iterations = 0;
   a.converged = false;
   a.max_penetration = a.max_displacement = a.penetration_excess = a.displacement_excess = 0;
@@ -443,12 +446,14 @@ StepReport Simulation::step() {
   std::vector<ContactTrial>& start = start_;
   start_trials(records_, params_, start);
   choose_contact_stiffness(records_, start, blocks_, params_);
+  choose_contact_damping(records_, start, blocks_, params_);  // restitution below 1 (docs/obstacles.md)
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.
   double dt = dt_control_.current();
   if (rc_.steps == 0) dt = std::min(dt, rc_.end_time - time_);  // land on end_time
   Attempt& a = *attempt_;
+  std::string forced_cause;  // the first forced step's, for its warning
   for (;;) {
     // The ground motion's load is the record's mean over this try's span (docs/ground-motion.md).
     if (!rc_.ground_motion.empty())
@@ -461,6 +466,8 @@ StepReport Simulation::step() {
     if (why.empty()) break;
     if (!dt_control_.can_cut()) {
       rep.forced = true;
+      if (why == "penetration" && !checks_.forced_raised)  // what to change (sim/penetration_cause.h)
+        forced_cause = deep_contact_cause(scene_, records_, a.trials, params_);
       break;
     }
     rep.cut_reasons += (rep.cut_reasons.empty() ? "" : ",") + why;
@@ -472,7 +479,8 @@ StepReport Simulation::step() {
   // Stage 4: accept: contact history and friction work (start-of-step geometry), then geometry,
   // stresses and velocities.
   spring_energy_ = 0;
-  friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_);
+  friction_work_ += update_contact_history(records_, a.trials, blocks_, a.D, params_, &spring_energy_, &integration_loss_,
+                                           &damping_work_);
   add_obstacle_loads(obstacle_loads_, records_, blocks_.size(), params_, time_, dt);
   for (size_t i = 0; i < blocks_.size(); ++i)
     if (blocks_[i].model == BlockModel::Deformable)
@@ -515,6 +523,7 @@ StepReport Simulation::step() {
   facts.dt = dt;
   facts.time_step = dt_control_.max();
   facts.forced = rep.forced;
+  facts.forced_cause = forced_cause;
   facts.displacement_cuts = count_cuts(rep.cut_reasons, "displacement");
   facts.open_close_cuts = count_cuts(rep.cut_reasons, "open-close");
   facts.energies = energies();

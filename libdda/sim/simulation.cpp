@@ -411,6 +411,7 @@ StepReport Simulation::step() {
   // were open choose their spring from their approach speed.
   std::vector<ContactTrial> start = start_trials(records_, params_);
   choose_contact_stiffness(records_, start, blocks_, params_);
+  integration_loss_ += stiffen_struck_contacts(records_, start, blocks_, params_);
   clock.lap(times_.match);
 
   // Stage 3: open-close iteration, redone with a smaller dt while a check fails.

@@ -211,7 +211,12 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 namespace {
 
 // The impact stiffness of one contact (step.h, choose_contact_stiffness); 0 = p.
-double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& blocks, const StepParams& p) {
+// The rigid-body approach speed of a contact's points at the start of the step and the mass
+// that arrives (reduced for two blocks).
+struct Approach {
+  double speed = 0, mass = 0;
+};
+Approach approach_of(const ContactRecord& c, const std::vector<BlockState>& blocks) {
   const ContactMatrices m = contact_matrices(c, blocks);
   const BlockState& bi = blocks[static_cast<size_t>(c.geom.block_i)];
   // Rigid-body velocity of the contact points (translation and rotation rows): the block's
@@ -224,7 +229,12 @@ double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& b
     const double mj = bj.density * bj.mass.volume;
     mass = mass * mj / (mass + mj);
   }
-  const double approach = std::max(0.0, -c.geom.normal.dot(v));  // n points from j towards i
+  return {std::max(0.0, -c.geom.normal.dot(v)), mass};  // n points from j towards i
+}
+
+double impact_stiffness(const ContactRecord& c, const std::vector<BlockState>& blocks, const StepParams& p) {
+  const Approach a = approach_of(c, blocks);
+  const double approach = a.speed, mass = a.mass;
   const double depth = impact_depth(c, p);
   const double k = mass * (approach / depth) * (approach / depth);
   const double penalty = law_of(c, p).penalty;
@@ -241,6 +251,30 @@ void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::v
   for (size_t k = 0; k < contacts.size(); ++k)
     if (contacts[k].history.state == ContactState::Open && trials[k].state != ContactState::Open)
       trials[k].stiffness = impact_stiffness(contacts[k], blocks, p);
+}
+
+double stiffen_struck_contacts(std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
+                               const std::vector<BlockState>& blocks, const StepParams& p) {
+  if (!p.impact_stiffness) return 0.0;
+  double loss = 0;
+  for (size_t k = 0; k < contacts.size(); ++k) {
+    ContactRecord& c = contacts[k];
+    ContactTrial& t = trials[k];
+    if (c.history.state == ContactState::Open || t.state == ContactState::Open) continue;
+    const Approach a = approach_of(c, blocks);
+    const double depth = impact_depth(c, p), delta = std::max(0.0, -c.geom.d0);
+    const double penalty = law_of(c, p).penalty, k0 = t.stiffness > 0 ? t.stiffness : penalty;
+    if (!(a.speed > 0) || delta + a.speed * std::sqrt(a.mass / k0) <= depth) continue;
+    const double budget = std::max(depth - delta, 0.25 * depth);
+    const double k1 = std::min(a.mass * (a.speed / budget) * (a.speed / budget), p.max_stiffness_ratio * penalty);
+    if (!(k1 > k0)) continue;
+    const double shift = delta * (1 - k0 / k1);  // k1 (delta - shift) = k0 delta: the force is kept
+    loss += 0.5 * k0 * delta * delta * (1 - k0 / k1);
+    c.geom.d0 += shift;
+    c.history.found_depth += shift;
+    t.stiffness = k1;
+  }
+  return loss;
 }
 
 StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,

@@ -153,6 +153,19 @@ ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockStat
 void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const StepParams& p);
 
+/// Stage "struck contacts" (docs/departures.md, "Impact stiffness"): a contact that starts the
+/// step closed keeps its k, but a blow from elsewhere (another block striking the block, a fast
+/// rotation) can drive it at a speed its spring cannot stop within the impact depth: a rigid block
+/// resting on its p springs and struck at 15 m/s sinks v sqrt(m / p) = 0.18 m. When the closed
+/// spring's depth now plus its stopping distance, delta + v sqrt(m / k), exceeds impact_depth, k
+/// rises to m v^2 / b^2 (b the depth budget left, at least a quarter of impact_depth; at most
+/// max_stiffness_ratio p) with its force kept: the spring's rest point moves by delta (1 - k/k')
+/// into `found_depth` (records.h: that overlap is released without force), and the spring energy
+/// this takes, 1/2 k delta^2 (1 - k / k'), is returned (booked as integration loss). Same
+/// approach speed and mass as the impact rule. A no-op when impact_stiffness is off.
+double stiffen_struck_contacts(std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
+                               const std::vector<BlockState>& blocks, const StepParams& p);
+
 /// Stage "update states": after a solve, closed contacts that pull open, open ones that
 /// penetrate close (locked, fresh shear spring), and every closed contact goes through the
 /// Mohr-Coulomb return mapping (sim/contact_law.h). `changes` counts the contacts whose force in

@@ -624,6 +624,7 @@ def make_cases():
         def wm_build(dt, p, e, b=build):
             spec = b(dt, p, 1.0)
             spec["run_ctl"]["vertices_every"] = 1
+            spec["run_ctl"]["rigid_vertices"] = "on"  # the check reads the frames' vertices
             return spec
 
         cases.append(Case(f"Wyllie-Mah a{a} phi{phi} b/h {bh}: {regime}",
@@ -676,7 +677,7 @@ def make_cases():
     def spin_build(dt, penalty, end):
         V, F = box_flat(8.0, 8.0, 50.0, 1.0, 2.0, 3.0, yaw_deg=20)
         return dict(dem=plane_dem(zero_g, 0, 0, 2.0, 9, 9), blocks=[("b", V, F)], obj2blk_opts=material_opts(30, penalty),
-                    run_ctl=ctl(dt, 2.0, gravity="0 0 0", vertices_every=1),
+                    run_ctl=ctl(dt, 2.0, gravity="0 0 0", vertices_every=1, rigid_vertices="on"),
                     velocities={"b": ((0, 0, 0), (0.7, 1.3, -0.9))}, exact_terrain=None)
 
     def spin_check(run):

@@ -77,7 +77,12 @@ struct ResultsFrame {
   bool has_ground = false;  // the line has "ground" (and energy "ground_input")
   ResultsGround ground;
   std::vector<ResultsObstacleLoad> obstacles;  // per obstacle of the header (none: no key)
-  bool has_vertices() const { return !blocks.empty() && !blocks[0].vertices.empty(); }
+  /// Some block's vertices are given (version 2 may leave out the rigid blocks' of such a frame).
+  bool has_vertices() const {
+    for (const ResultsBlockFrame& b : blocks)
+      if (!b.vertices.empty()) return true;
+    return false;
+  }
 };
 
 /// A `warning` line (docs/results-format.md): what makes the run's results doubtful.

@@ -106,7 +106,7 @@ void read_header(const json& j, Results& r) {
       j["format"].get<std::string>() != "dda-results")
     throw Bad("not a dda-results file (no header line)");
   r.version = int_at(j, "version", "");
-  if (r.version != 1) throw Bad("unsupported results version " + std::to_string(r.version));
+  if (r.version != 1 && r.version != 2) throw Bad("unsupported results version " + std::to_string(r.version));
   r.scene_file = optional_string(j, "scene_file", "");
   r.control_file = optional_string(j, "control_file", "");
   r.run_control = optional_string(j, "run_control", "");
@@ -339,10 +339,17 @@ ResultsFrame read_frame(const json& j, const Results& r) {
         throw Bad(w + ".vertices: " + std::to_string(bf.vertices.size()) + " vertices but the block has " +
                   std::to_string(r.blocks[i].vertices.size()));
     }
-    // Either every block of a frame has its vertices or none has (ResultsFrame::has_vertices).
-    if (i > 0 && bf.vertices.empty() != f.blocks[0].vertices.empty())
-      throw Bad(w + ": vertices given for some blocks of the frame but not for all");
     f.blocks.push_back(std::move(bf));
+  }
+  // Either every block of a frame has its vertices or none has; version 2 (header omitted
+  // rigid_vertices) leaves out the rigid and fixed blocks' when the deformable ones have them.
+  const auto& models = r.settings.block_models;
+  bool any = false;
+  for (const ResultsBlockFrame& b : f.blocks) any = any || !b.vertices.empty();
+  for (size_t i = 0; any && i < f.blocks.size(); ++i) {
+    const bool may_lack = r.version >= 2 && i < models.size() && models[i] != "deformable";
+    if (f.blocks[i].vertices.empty() && !may_lack)
+      throw Bad("blocks[" + std::to_string(i) + "]: vertices given for some blocks of the frame but not for all");
   }
   const json& c = member(j, "contacts", "");
   f.open = int_at(c, "open", "contacts");

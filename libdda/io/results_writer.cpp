@@ -104,7 +104,7 @@ std::string ResultsWriter::header(const ResultsHeader& hd) {
   json h;
   h["type"] = "header";
   h["format"] = "dda-results";
-  h["version"] = 1;
+  h["version"] = hd.version == 2 ? 2 : 1;  // 2: frames may leave out rigid blocks' vertices
   h["program"] = std::string("landslide-dda ") + DDA_VERSION;
   h["scene_file"] = hd.scene_file;
   h["control_file"] = hd.control_file;

@@ -180,6 +180,11 @@ RunControl parse_run_control(const std::string& text, const std::string& name) {
     if (v < 0 || v > 1000000000) throw input_error(name, line, "vertices_every must be >= 0 (got " + excerpt(a[0]) + ")");
     rc.vertices_every = static_cast<int>(v);
   }};
+  keys["rigid_vertices"] = Key{1, 1, [&](const Args& a, long line) {
+    if (a[0] == "on") rc.rigid_vertices = true;
+    else if (a[0] == "off") rc.rigid_vertices = false;
+    else throw input_error(name, line, "rigid_vertices must be 'on' or 'off' (got " + excerpt(a[0]) + ")");
+  }};
 
   keys["stop_at_rest"] = Key{1, 2, [&](const Args& a, long line) {
     // "off", or R T: kinetic energy below R x its peak for T seconds of simulated time
@@ -395,6 +400,7 @@ std::string format_run_control(const RunControl& rc) {
   o << "output_interval " << rc.output_interval << "\n";
   if (rc.output_time_interval > 0) o << "output_time_interval " << fmt(rc.output_time_interval) << "\n";
   o << "vertices_every " << rc.vertices_every << "\n";
+  if (rc.rigid_vertices) o << "rigid_vertices on\n";  // only when set, as block_model
   if (rc.rest_ratio > 0) o << "stop_at_rest " << fmt(rc.rest_ratio) << " " << fmt(rc.rest_time) << "\n";
   if (rc.checkpoint_steps > 0) o << "checkpoint_interval " << rc.checkpoint_steps << "\n";
   if (rc.checkpoint_time > 0) o << "checkpoint_interval " << fmt(rc.checkpoint_time) << " s\n";

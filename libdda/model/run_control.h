@@ -62,6 +62,9 @@ struct RunControl {
   long output_interval = 100;           // steps between result frames (0 = only first and last)
   double output_time_interval = 0;      // s between frames; if > 0 it replaces output_interval
   int vertices_every = 1;               // write block vertices every n-th frame (0 = first and last only)
+  // rigid and fixed blocks' vertices in those frames too (off: first and last frame only; they
+  // follow from the centroid and rotation, post/post_process.h frame_vertices)
+  bool rigid_vertices = false;
   // stop_at_rest R T: the run ends (status "stopped: at rest ...") once the kinetic energy has
   // stayed below R times its peak so far for T seconds of simulated time; R = 0: off
   double rest_ratio = 0;

@@ -19,6 +19,13 @@ std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t
   return out;
 }
 
+bool frame_shapes_exact(const Results& r, const ResultsFrame& f) {
+  for (size_t b = 0; b < f.blocks.size(); ++b)
+    if (f.blocks[b].vertices.empty() && (b >= r.settings.block_models.size() || r.settings.block_models[b] == "deformable"))
+      return false;
+  return true;
+}
+
 std::vector<std::pair<int, int>> footprint_edges(const std::vector<Vec3>& vertices,
                                                  const std::vector<std::vector<int>>& faces) {
   Polyhedron p{vertices, faces};

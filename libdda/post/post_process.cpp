@@ -172,11 +172,11 @@ json max_overlap(const Results& r, const Terrain* terrain, std::vector<std::stri
   long best_step = 0;
   int frames = 0;
   for (const ResultsFrame& f : r.frames) {
-    if (!f.has_vertices()) continue;
+    if (!frame_shapes_exact(r, f)) continue;  // rigid blocks' shapes follow from centroid and rotation
     ++frames;
     std::vector<Polyhedron> shapes(r.blocks.size());
     for (size_t b = 0; b < r.blocks.size(); ++b) {
-      shapes[b].vertices = f.blocks[b].vertices;
+      shapes[b].vertices = frame_vertices(r, f, b);
       shapes[b].faces = r.blocks[b].faces;
     }
     const Overlap o = deepest_overlap(terrain, shapes, names);

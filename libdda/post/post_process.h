@@ -45,6 +45,9 @@ PostReport post_process(const PostOptions& options);
 /// rebuilt rigidly from the start vertices: x = c(t) + R(rotation(t)) (x0 - c0). The small strain
 /// part of the motion is not in the results and is left out of a rebuilt shape.
 std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t block);
+/// Every block's shape at the frame is known exactly: its vertices are given, or it is rigid or
+/// fixed (settings.block_models), so frame_vertices rebuilds them from centroid and rotation.
+bool frame_shapes_exact(const Results& r, const ResultsFrame& f);
 
 /// Plan-view outline of a closed polyhedron: edges (vertex index pairs) between a face seen from
 /// above (normal z > 0) and one that is not; their projection bounds the footprint.

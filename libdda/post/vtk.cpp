@@ -231,7 +231,7 @@ void write_vtk(const Results& r, const Tracks& t, const std::vector<size_t>& sel
   std::string pvd = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n";
   for (size_t f : sel) {
     const ResultsFrame& fr = r.frames[f];
-    if (!fr.has_vertices()) rebuilt_note = true;
+    if (!frame_shapes_exact(r, fr)) rebuilt_note = true;  // a deformable block's strain is missing
     Poly p;
     Array id{"block_id", "Int32", 1, {}}, speed{"speed", "Float64", 1, {}}, vel{"velocity", "Float64", 3, {}},
         disp{"displacement", "Float64", 3, {}}, stress{"stress", "Float64", 6, {}}, vm{"von_mises", "Float64", 1, {}};

@@ -133,7 +133,7 @@ RunSummary run(const Scene& scene, const RunControl& rc, ResultsWriter& results,
   }
   auto write_frame = [&](bool last) {
     const bool verts = last || prog.frame == 0 || (rc.vertices_every > 0 && prog.frame % rc.vertices_every == 0);
-    results.frame(results_frame(sim, prog.frame, verts));
+    results.frame(results_frame(sim, prog.frame, verts, rc.rigid_vertices || last || prog.frame == 0));
     if (cb.on_frame) cb.on_frame(prog.frame, verts, sim);
     ++prog.frame;
     prog.frames_with_vertices += verts;

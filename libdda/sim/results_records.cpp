@@ -68,6 +68,13 @@ ResultsHeader results_header(const Simulation& sim, const std::string& scene_fil
   if (sc.load_points.empty()) h.omitted.push_back("load_points");
   if (!(p.cohesion > 0)) h.omitted.push_back("cohesion");
   if (sim.run_control().vertices_every == 0) h.omitted.push_back("frame_vertices");
+  // Rigid and fixed blocks' vertices only in the first and last frame: version 2, whose frames
+  // may give vertices for the deformable blocks only (docs/results-format.md).
+  if (!sim.run_control().rigid_vertices &&
+      std::any_of(sim.blocks().begin(), sim.blocks().end(), [](const BlockState& b) { return b.model != BlockModel::Deformable; })) {
+    h.omitted.push_back("rigid_vertices");
+    h.version = 2;
+  }
   for (const MeasuredPoint& m : sc.measured_points) h.measured_points.push_back({m.block, m.position});
   for (const Block& o : sc.obstacles) h.obstacles.push_back({o.name, o.material, o.shape.vertices, o.shape.faces});
   return h;
@@ -90,7 +97,7 @@ ResultsStep results_step(const StepReport& r) {
   return s;
 }
 
-ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_vertices) {
+ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_vertices, bool rigid_vertices) {
   ResultsFrame f;
   f.frame = frame_number;
   f.step = sim.steps_done();
@@ -102,7 +109,7 @@ ResultsFrame results_frame(const Simulation& sim, long frame_number, bool with_v
     bf.velocity = b.velocity;
     bf.rotation = rotation_vector(b.rotation);
     bf.stress = b.stress;
-    if (with_vertices) bf.vertices = b.shape.vertices;
+    if (with_vertices && (rigid_vertices || b.model == BlockModel::Deformable)) bf.vertices = b.shape.vertices;
     f.blocks.push_back(std::move(bf));
   }
   for (const ContactRecord& c : sim.contacts()) {

@@ -12,10 +12,15 @@ std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t
   const ResultsBlockFrame& b = f.blocks.at(block);
   if (!b.vertices.empty()) return b.vertices;
   const ResultsBlockInfo& info = r.blocks.at(block);
-  const Mat3 R = rotation_matrix(b.rotation);
+  // From the first frame's pose when it has the block's vertices (it always does): the header's
+  // are taken after the start-of-run equilibrium, whose small rotation `rotation` already counts.
+  const ResultsBlockFrame* first = r.frames.empty() ? nullptr : &r.frames.front().blocks.at(block);
+  if (first && first->vertices.empty()) first = nullptr;
+  const Mat3 R = rotation_matrix(b.rotation) * (first ? Mat3(rotation_matrix(first->rotation).transpose()) : Mat3(Mat3::Identity()));
+  const Vec3 c0 = first ? first->centroid : info.centroid;
   std::vector<Vec3> out;
   out.reserve(info.vertices.size());
-  for (const Vec3& v : info.vertices) out.push_back(b.centroid + R * (v - info.centroid));
+  for (const Vec3& v : first ? first->vertices : info.vertices) out.push_back(b.centroid + R * (v - c0));
   return out;
 }
 

@@ -42,7 +42,8 @@ PostReport post_process(const PostOptions& options);
 // ---- building blocks, public for the tests -------------------------------------------------
 
 /// Block vertices at a frame (model coordinates): the frame's own vertices if it has them, else
-/// rebuilt rigidly from the start vertices: x = c(t) + R(rotation(t)) (x0 - c0). The small strain
+/// rebuilt rigidly from the first frame's (x0, c0, rotation r0; the header's if it has none):
+/// x = c(t) + R(rotation(t)) R(r0)^T (x0 - c0). The small strain
 /// part of the motion is not in the results and is left out of a rebuilt shape.
 std::vector<Vec3> frame_vertices(const Results& r, const ResultsFrame& f, size_t block);
 /// Every block's shape at the frame is known exactly: its vertices are given, or it is rigid or

@@ -341,6 +341,12 @@ double stiffen_struck_contacts(std::vector<ContactRecord>& contacts, std::vector
     ContactRecord& c = contacts[k];
     ContactTrial& t = trials[k];
     if (c.history.state == ContactState::Open || t.state == ContactState::Open) continue;
+    // A deformable block takes part of the blow in its strains (its E L in series with the
+    // spring): deformable pairs keep the spring they closed with, as before.
+    const bool rigid_i = blocks[static_cast<size_t>(c.geom.block_i)].model != BlockModel::Deformable;
+    const bool rigid_j = movable_partner(c.geom, blocks.size()) &&
+                         blocks[static_cast<size_t>(c.geom.block_j)].model != BlockModel::Deformable;
+    if (!rigid_i && !rigid_j) continue;
     const Approach a = approach_of(c, blocks);
     const double depth = impact_depth(c, p), delta = std::max(0.0, -c.geom.d0);
     const double penalty = law_of(c, p).penalty, k0 = t.stiffness > 0 ? t.stiffness : penalty;

@@ -187,7 +187,9 @@ void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::v
 /// max_stiffness_ratio p) with its force kept: the spring's rest point moves by delta (1 - k/k')
 /// into `found_depth` (records.h: that overlap is released without force), and the spring energy
 /// this takes, 1/2 k delta^2 (1 - k / k'), is returned (booked as integration loss). Same
-/// approach speed and mass as the impact rule. A no-op when impact_stiffness is off.
+/// approach speed and mass as the impact rule. Only contacts with a rigid (or fixed) block: a
+/// deformable block takes part of a blow in its strains, and a pair of deformable blocks keeps
+/// the spring it closed with. A no-op when impact_stiffness is off.
 double stiffen_struck_contacts(std::vector<ContactRecord>& contacts, std::vector<ContactTrial>& trials,
                                const std::vector<BlockState>& blocks, const StepParams& p);
 

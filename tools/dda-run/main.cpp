@@ -22,6 +22,7 @@
 #include "io/results_writer.h"
 #include "io/run_control.h"
 #include "run/run.h"
+#include "sim/block_state.h"
 #include "sim/validate_run.h"
 #include "util/atomic_file.h"
 #include "util/heap.h"
@@ -51,6 +52,29 @@ void note_busy_machine(int threads) {
                 "dda-run: note: load average %.1f on %ld cores: %d threads wait for each other on a busy machine; "
                 "--threads 1 (or OMP_WAIT_POLICY=passive) is faster there, with the same results\n",
                 load, cores, threads);
+  std::cerr << buf;
+}
+
+// block_model rigid on blocks that auto leaves deformable (E L < 100 p): their own compliance is
+// then a real part of the contacts' and the rigid answer is a different model's (paper-complex,
+// E L ~ 4 p: the centre of mass travels 4.4 % further, docs/verification.md). Say so, once.
+void note_rigid_soft_blocks(const dda::Scene& scene, const dda::RunControl& rc) {
+  const double p = scene.contact.normal_stiffness;
+  if (rc.block_model != dda::BlockModelChoice::Rigid || !(p > 0)) return;
+  int soft = 0;
+  double least = 1e300;
+  for (const dda::Block& b : scene.blocks) {
+    const double ratio = scene.materials.at(static_cast<size_t>(b.material)).youngs_modulus * dda::block_box_size(b.shape) / p;
+    if (ratio < dda::kAutoRigidStiffness) ++soft;
+    least = std::min(least, ratio);
+  }
+  if (soft == 0) return;
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "dda-run: note: block_model rigid: %d blocks are only %.3g x (least) stiffer than their contact "
+                "springs (E L / p < %g): their strains carry up to %.0f %% of the contact compliance, so rigid "
+                "results differ from deformable ones by percents (docs/verification.md)\n",
+                soft, least, dda::kAutoRigidStiffness, 100 / (1 + least));
   std::cerr << buf;
 }
 
@@ -201,6 +225,7 @@ int main(int argc, char** argv) {
                    : std::make_unique<dda::ResultsWriter>(out_path);
     Progress progress(!quiet, ::isatty(STDERR_FILENO) == 1, rc);
     if (!quiet) note_busy_machine(dda::resolve_threads(rc.threads));
+    if (!quiet) note_rigid_soft_blocks(scene, rc);
     dda::RunCallbacks cb;
     cb.on_step = [&](const dda::StepReport& r, const dda::Simulation& sim) { progress.step(r, sim); };
     cb.on_warning = [&](const dda::RunWarning& w) { progress.warning(w); };

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 
 #include "io/results_reader.h"
 #include "io/run_control.h"
@@ -104,4 +107,28 @@ TEST_CASE("rigid blocks' vertices are left out between the first and last frame 
   CAPTURE(worst);
   CHECK(worst < 1e-9);
   CHECK((off.frames.back().blocks[1].centroid - off.frames[0].blocks[1].centroid).norm() > 0.05);  // it moved
+
+  // Only rigid blocks may lack them: a version-2 frame without a deformable block's vertices, or
+  // a version-1 file leaving out a rigid block's, is refused.
+  auto refused = [&](const std::string& name, int version, int frame, int drop) {
+    std::ifstream in((d / "on.ddr").string());  // every frame has both blocks' vertices
+    std::ofstream out((d / name).string());
+    int frames = 0;
+    for (std::string l; std::getline(in, l);) {
+      nlohmann::json j = nlohmann::json::parse(l);
+      if (j["type"] == "header") j["version"] = version;
+      if (j["type"] == "frame" && frames++ == frame) j["blocks"][drop].erase("vertices");
+      out << j.dump() << "\n";
+    }
+    out.close();
+    try {
+      read_results((d / name).string());
+    } catch (const std::exception& e) {
+      return std::string(e.what()).find("vertices given for some blocks") != std::string::npos;
+    }
+    return false;
+  };
+  CHECK(refused("v1-rigid.ddr", 1, 2, 1));
+  CHECK_FALSE(refused("v2-rigid.ddr", 2, 2, 1));
+  CHECK(refused("v2-deformable.ddr", 2, 2, 0));
 }

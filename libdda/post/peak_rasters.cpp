@@ -1,6 +1,7 @@
 // Peak-intensity GeoTIFFs (docs/post-outputs.md, raster/): deposit and peak flow thickness, peak
 // speed, pressure and kinetic energy per unit area, first arrival time and reach, rasterised from
-// the block polyhedra on a grid that subdivides the DEM's pixels.
+// the block polyhedra on a grid that subdivides the DEM's pixels; with ground motion the peak
+// absolute speed too.
 #include <algorithm>
 #include <cmath>
 
@@ -99,15 +100,14 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
       add_lines(m, fs, f.time);
       add_vertices(m, blocks, f.time);
     }
-    for (size_t i = 0; i < m.reach.size(); ++i) {
-      if (!m.reach[i]) continue;
-      thick.z[i] = m.thickness[i];
-      speed.z[i] = m.speed[i];
-      pressure.z[i] = m.pressure[i];
-      energy.z[i] = m.energy[i];
-      arrival.z[i] = m.arrival[i];
+    m.for_each_reached([&](size_t i, size_t s) {
+      thick.z[i] = m.thickness[s];
+      speed.z[i] = m.speed[s];
+      pressure.z[i] = m.pressure[s];
+      energy.z[i] = m.energy[s];
+      arrival.z[i] = m.arrival[s];
       reach.z[i] = 1;
-    }
+    });
     dep.peaks_over = "the written frames (" + std::to_string(r.frames.size()) + ")";
     if (r.has_peaks && !from_frames)
       rep.warnings.push_back("raster/: the run's per-step peaks are on " + std::to_string(r.peaks.split) + " x " +
@@ -120,9 +120,10 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
   if (!r.frames.empty()) {
     fs.clear();
     sample_lines(frame_instants(r, r.frames.back(), shapes), terrain, g, kDepositSamples, fs);
-    for (size_t i : fs.touched) {
-      deposit.z[i] = fs.thickness[i];
-      if (fs.thickness[i] > thick.z[i]) thick.z[i] = fs.thickness[i];
+    for (size_t k = 0; k < fs.touched.size(); ++k) {
+      const size_t i = fs.touched[k];
+      deposit.z[i] = fs.thickness[k];
+      if (fs.thickness[k] > thick.z[i]) thick.z[i] = fs.thickness[k];
     }
   }
   for (double z : deposit.z) {
@@ -135,6 +136,24 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
     for (int col = 0; col < dem.ncols; ++col)
       dem.z[static_cast<size_t>(row) * dem.ncols + col] =
           origin.z() + terrain.z[static_cast<size_t>(col) * (terrain.grid.nrows + 1) + (terrain.grid.nrows - row)];
+  // Ground motion: the peaks above are relative to the terrain (what the slope sees); the absolute
+  // speed v + v_ground of the material, from the written frames (the per-step peaks are relative).
+  Raster abs_speed =
+      make_raster(g, origin, wkt, nan, "peak absolute speed (the terrain's motion added), written frames", "m/s");
+  const bool ground = has_ground_motion(r);
+  if (ground) {
+    PeakMaps m(g);
+    for (const ResultsFrame& f : r.frames) {
+      std::vector<BlockInstant> blocks = frame_instants(r, f, shapes);
+      for (size_t b = 0; b < blocks.size(); ++b) blocks[b].v = absolute_velocity(f, b);
+      fs.clear();
+      sample_lines(blocks, terrain, g, kPeakSamples, fs);
+      add_lines(m, fs, f.time);
+      add_vertices(m, blocks, f.time);
+    }
+    m.for_each_reached([&](size_t i, size_t s) { abs_speed.z[i] = m.speed[s]; });
+    dep.absolute_speed_over = "the written frames (" + std::to_string(r.frames.size()) + ")";
+  }
   const std::pair<const Raster*, const char*> files[] = {
       {&dem, "terrain"}, {&deposit, "deposit_thickness"}, {&thick, "peak_thickness"}, {&speed, "peak_speed"},
       {&pressure, "peak_pressure"},    {&energy, "peak_kinetic_energy"}, {&arrival, "arrival_time"},
@@ -142,6 +161,11 @@ Deposit write_rasters(const Results& r, const Terrain& terrain, const Vec3& orig
   for (const auto& [raster, name] : files) {
     const std::string p = dir + "/" + name + ".tif";
     write_raster(*raster, p, "GTiff", -9999);
+    rep.written.push_back(p);
+  }
+  if (ground) {
+    const std::string p = dir + "/peak_speed_absolute.tif";
+    write_raster(abs_speed, p, "GTiff", -9999);
     rep.written.push_back(p);
   }
   return dep;

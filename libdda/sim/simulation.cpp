@@ -446,6 +446,7 @@ StepReport Simulation::step() {
   std::vector<ContactTrial>& start = start_;
   start_trials(records_, params_, start);
   choose_contact_stiffness(records_, start, blocks_, params_);
+  integration_loss_ += stiffen_struck_contacts(records_, start, blocks_, params_);
   choose_contact_damping(records_, start, blocks_, params_);  // restitution below 1 (docs/obstacles.md)
   clock.lap(times_.match);
 

@@ -337,7 +337,11 @@ void choose_contact_stiffness(const std::vector<ContactRecord>& contacts, std::v
   // step after was cut to the smallest dt (paper-complex-barrier, docs/obstacles.md).
   for (size_t k = 0; k < contacts.size(); ++k) {
     const ContactHistory& h = contacts[k].history;
-    const bool fresh = h.state != ContactState::Open && h.normal_force == 0 && h.stiffness == 0;
+    // Only one found deep (a tenth of its penetration limit): a new record of a resting or sliding
+    // block (a contact re-found on the next face) is shallow, and giving it an impact spring from
+    // the block's tumbling made paper-complex's own run force 5,784 steps.
+    const bool fresh = h.state != ContactState::Open && h.normal_force == 0 && h.stiffness == 0 &&
+                       std::max(-contacts[k].geom.d0, h.found_depth) > 0.1 * penetration_limit(contacts[k], p);
     if ((h.state == ContactState::Open || fresh) && trials[k].state != ContactState::Open)
       trials[k].stiffness = impact_stiffness(contacts[k], blocks, p);
   }

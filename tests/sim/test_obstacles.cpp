@@ -277,11 +277,14 @@ TEST_CASE("restitution is a key of a BLK contact section and of the run control'
 // that starts closed. The impact stiffness was chosen only for contacts open at the end of the last
 // step, so this one kept p (2e10 N/m for 1.5e6 kg: v sqrt(m / p) = 13 cm) and went past the
 // penetration limit (7.5 cm), and every step after was forced at the smallest dt. Here a cube that
-// starts touching the wall (a new record, closed) at 50 m/s: with p alone (four corners of 1e9 N/m) it would sink
-// v sqrt(m / 4 p) = 3.5 cm against its limit of 1.5 cm.
-TEST_CASE("a block that starts touching a wall at 50 m/s gets the impact stiffness: it stops within the penetration limit, no forced step",
+// starts 3 mm inside the wall (a new record, closed and found deeper than a tenth of its limit:
+// its approach was not seen) at 50 m/s: with p alone (four corners of 1e9 N/m) it would sink
+// v sqrt(m / 4 p) = 3.5 cm against its limit of 1.5 cm. (Only records found that deep count as
+// unseen impacts: shallow new records are resting or sliding contacts re-found on the next face,
+// and giving those an impact spring made paper-complex's own run force 5,784 steps.)
+TEST_CASE("a block found 3 mm inside a wall at 50 m/s gets the impact stiffness: it stops within the penetration limit, no forced step",
           "[sim][obstacles][barrier_cause]") {
-  const Scene s = wall_scene(50, 0.0);
+  const Scene s = wall_scene(50, -0.003);
   RunControl rc;
   rc.end_time = 0.02;
   rc.settle = false;  // the settle would open the wall's contacts (no force) before the first step

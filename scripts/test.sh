@@ -21,8 +21,9 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DDDA_SANITIZE=ON -DDDA_BUILD_
 cmake --build build-asan -j"$(nproc)"
 # The real-DEM fast-vs-plain comparison (5 min under ASan) runs in the Release pass; its random-DEM
 # twin covers the same code here. So do paper-complex's determinism hashes (2,000 steps at 1, 2 and
-# 4 threads, minutes under ASan): paper-simple's run the same stages here.
-ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" -E "real DEM: OBT window|determinism: paper-complex" \
+# 4 threads, minutes under ASan): paper-simple's run the same stages here. The allocation counter
+# (tests/sim/test_no_alloc.cpp interposes malloc) does not see ASan's allocator: Release pass only.
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan -LE "slow|nosan" -E "real DEM: OBT window|determinism: paper-complex|no allocation" \
   --output-on-failure -j"$(nproc)"
 # Optional: a short run of every fuzz harness (docs/fuzzing.md), e.g. DDA_FUZZ_SECONDS=20.
 if [ -n "${DDA_FUZZ_SECONDS:-}" ]; then

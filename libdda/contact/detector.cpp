@@ -138,10 +138,7 @@ struct DetectionCache::Impl {
   }
 
   void prepare_frames(const ContactDetector::Impl& det, const std::vector<Polyhedron>& blocks) {
-    if (blocks.size() != det.topo.size())
-      throw std::invalid_argument("ContactDetector: block count differs from the scene");
-    frames.resize(blocks.size());
-    for (size_t b = 0; b < blocks.size(); ++b) frames[b].prepare(blocks[b], det.topo[b]);
+    prepare_frames(det, blocks, 1);
   }
   void prepare_frames(const ContactDetector::Impl& det, const std::vector<Polyhedron>& blocks, int threads) {
     if (blocks.size() != det.topo.size())

@@ -31,6 +31,75 @@ ContactMatrices contact_matrices(const ContactRecord& c, const std::vector<Block
 
 Mat3 tangent_projector(const Vec3& n) { return Mat3::Identity() - n * n.transpose(); }
 
+// T(x)^T v for the displacement matrix T of formulation 1.1 (assembly/terms.h), laid out by hand:
+// every column of T has at most two nonzeros, so each coefficient is one product or the sum of
+// two, the same value as the dense product (a sum of two terms and zeros has one order), at a
+// third of the multiplications. `Rows` = 12, or 6 for the rigid rows. Works on any three
+// coefficients of one kind (scalars, or columns of a 12 x 3 product).
+struct SparseT {
+  double X, Y, Z, hX, hY, hZ;  // x - x_c and its halves (T's engineering-shear entries)
+  SparseT(const Vec3& point, const Vec3& centroid) {
+    const Vec3 d = point - centroid;
+    X = d.x(); Y = d.y(); Z = d.z();
+    hX = X / 2; hY = Y / 2; hZ = Z / 2;
+  }
+  // out(r) = sum_m T(m, r) v_m, r < Rows.
+  template <int Rows, class V, class Out>
+  EIGEN_ALWAYS_INLINE void transpose_apply(const V& v0, const V& v1, const V& v2, Out&& out) const {
+    out(0, v0); out(1, v1); out(2, v2);
+    out(3, (-Z) * v1 + Y * v2);
+    out(4, Z * v0 + (-X) * v2);
+    out(5, (-Y) * v0 + X * v1);
+    if (Rows == 6) return;
+    out(6, X * v0); out(7, Y * v1); out(8, Z * v2);
+    out(9, hZ * v1 + hY * v2);
+    out(10, hZ * v0 + hX * v2);
+    out(11, hY * v0 + hX * v1);
+  }
+};
+
+// G = T_a^T C (12 x 3, or its top 6 rows): row r of G is sum_m T(m, r) C.row(m).
+template <int Rows>
+EIGEN_ALWAYS_INLINE Eigen::Matrix<double, Rows, 3> t_transpose_times(const SparseT& T, const Mat3& C) {
+  Eigen::Matrix<double, Rows, 3> G;
+  const Eigen::RowVector3d c0 = C.row(0), c1 = C.row(1), c2 = C.row(2);
+  T.transpose_apply<Rows>(c0, c1, c2, [&](int r, const Eigen::RowVector3d& v) { G.row(r) = v; });
+  return G;
+}
+
+// op(c, column c of G T_b) over the leading Rows columns: column c of G T_b is
+// sum_l G(:, l) T_b(l, c), the same structure as above on G's columns.
+template <int Rows, class Op>
+EIGEN_ALWAYS_INLINE void g_times_t(const Eigen::Matrix<double, Rows, 3>& G, const SparseT& T, Op&& op) {
+  using Col = Eigen::Matrix<double, Rows, 1>;
+  const Col g0 = G.col(0), g1 = G.col(1), g2 = G.col(2);
+  T.transpose_apply<Rows>(g0, g1, g2, op);
+}
+
+// K_ii += T^T C T over the leading Rows x Rows.
+template <int Rows>
+EIGEN_ALWAYS_INLINE void add_ttct(Mat12& K, const SparseT& T, const Mat3& C) {
+  g_times_t<Rows>(t_transpose_times<Rows>(T, C), T,
+                  [&](int c, const Eigen::Matrix<double, Rows, 1>& v) { K.col(c).template head<Rows>() += v; });
+}
+
+// The off-diagonal block of contact terms K_ij = -T_i^T C T_j into K (stored for the block pair
+// (min, max): transposed when i > j): set by the pair's first contact, summed by the others.
+// The dense form was K = Kij, K += Kij or K += Kij^T with Kij = -(G T_j): the same sums.
+template <int Rows>
+EIGEN_ALWAYS_INLINE void off_diagonal_term(Mat12& K, const SparseT& Ti, const SparseT& Tj, const Mat3& C, bool first,
+                                           bool transposed) {
+  using Col = Eigen::Matrix<double, Rows, 1>;
+  const Eigen::Matrix<double, Rows, 3> G = t_transpose_times<Rows>(Ti, C);
+  if (!transposed) {
+    if (first) g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.col(c).template head<Rows>() = -v; });
+    else g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.col(c).template head<Rows>() -= v; });
+  } else {
+    if (first) g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.row(c).template head<Rows>() = -v.transpose(); });
+    else g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.row(c).template head<Rows>() -= v.transpose(); });
+  }
+}
+
 }  // namespace
 
 Mat6 strain_damping_matrix(const BlockState& b, double ratio) {
@@ -208,18 +277,13 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const Mat3& C = ws.C[static_cast<size_t>(q)];
       const Vec3& f = ws.f[static_cast<size_t>(q)];
-      if ((term & 1) == 0) {  // F_i -= T_i^T f
-        const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(b)].mass.centroid);
-        const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
-        if (rigid) K.topLeftCorner<6, 6>() += TiC.topRows<6>().lazyProduct(Ti.leftCols<6>());
-        else K += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
-        F.noalias() -= Ti.transpose() * f;
-      } else {  // F_j += T_j^T f
-        const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
-        if (rigid) K.topLeftCorner<6, 6>() += (Tj.transpose() * C).topRows<6>().lazyProduct(Tj.leftCols<6>());
-        else K += (Tj.transpose() * C).lazyProduct(Tj);
-        F.noalias() += Tj.transpose() * f;
-      }
+      // K += T^T C T and F -= T^T f (side i) or F += T^T f (side j), T of the block's own point.
+      const bool side_i = (term & 1) == 0;
+      const SparseT T(side_i ? c.geom.point_i : c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
+      if (rigid) add_ttct<6>(K, T, C);
+      else add_ttct<12>(K, T, C);
+      if (side_i) T.transpose_apply<12>(f(0), f(1), f(2), [&](int r, double v) { F(r) -= v; });
+      else T.transpose_apply<12>(f(0), f(1), f(2), [&](int r, double v) { F(r) += v; });
     }
   });
   // Off-diagonal blocks (the fixed terrain has none: D_j = 0 eliminated, 4.6).
@@ -233,20 +297,14 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       const int q = ws.pair_contacts[static_cast<size_t>(u)];
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const int i = c.geom.block_i, j = c.geom.block_j;
-      const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
-      const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * ws.C[static_cast<size_t>(q)];
-      const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
-      Mat12 Kij;
+      const SparseT Ti(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
+      const SparseT Tj(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
+      const Mat3& C = ws.C[static_cast<size_t>(q)];
       if (blocks[static_cast<size_t>(i)].model != BlockModel::Deformable &&
-          blocks[static_cast<size_t>(j)].model != BlockModel::Deformable) {  // two rigid blocks: the corner only
-        Kij.setZero();
-        Kij.topLeftCorner<6, 6>() = -TiC.topRows<6>().lazyProduct(Tj.leftCols<6>());
-      } else {
-        Kij = -TiC.lazyProduct(Tj);
-      }
-      if (u == run.first) K = i < j ? Kij : Mat12(Kij.transpose());
-      else if (i < j) K += Kij;
-      else K += Kij.transpose();
+          blocks[static_cast<size_t>(j)].model != BlockModel::Deformable)  // two rigid blocks: the corner only
+        off_diagonal_term<6>(K, Ti, Tj, C, u == run.first, i > j);
+      else
+        off_diagonal_term<12>(K, Ti, Tj, C, u == run.first, i > j);
     }
   });
   add_contact_dashpots(sys, blocks, contacts, trials, p, dt);  // restitution below 1 (sim/contact_damping.h)

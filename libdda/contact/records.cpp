@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
-#include <unordered_map>
 
 #include "contact/detector.h"
 #include "contact/terrain_grid.h"
@@ -26,16 +26,15 @@ struct Key {
   std::array<int, 8> packed() const { return {bi, bj, type, owner, fa, fb, ga, gb}; }
   static Key unpack(const std::array<int, 8>& a) { return {a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]}; }
 };
-struct KeyHash {
-  size_t operator()(const Key& k) const {
-    size_t h = 1469598103934665603ull;
-    for (int v : {k.bi, k.bj, k.type, k.owner, k.fa, k.fb, k.ga, k.gb}) {
-      h ^= static_cast<size_t>(static_cast<unsigned>(v));
-      h *= 1099511628211ull;
-    }
-    return h;
+
+std::uint64_t key_hash(const std::array<int, 8>& key) {  // FNV-1a over the eight fields
+  std::uint64_t h = 1469598103934665603ull;
+  for (int v : key) {
+    h ^= static_cast<std::uint64_t>(static_cast<unsigned>(v));
+    h *= 1099511628211ull;
   }
-};
+  return h;
+}
 
 int cluster_of(const ContactDetector* det, int block, int face) {
   if (!det) return face;
@@ -157,25 +156,36 @@ void carry(ContactRecord& to, const ContactRecord& from, bool exact) {
 }
 
 /// Indices of contacts by block pair (in increasing order): rules 2-4 only ever relate contacts
-/// of the same pair, so they search one pair's contacts instead of all.
+/// of the same pair, so they search one pair's contacts instead of all. Sorted (pair, index)
+/// entries in the caller's storage: nothing allocated once its size is steady.
 class PairIndex {
  public:
+  struct Range {
+    const std::pair<long long, int>* b;
+    const std::pair<long long, int>* e;
+    const std::pair<long long, int>* begin() const { return b; }
+    const std::pair<long long, int>* end() const { return e; }
+  };
   template <class Get>
-  PairIndex(size_t n, Get geom) {
+  PairIndex(size_t n, Get geom, std::vector<std::pair<long long, int>>& storage) : entries_(storage) {
+    entries_.resize(n);
     for (size_t k = 0; k < n; ++k) {
       const ContactGeometry& g = geom(k);
-      groups_[key(g.block_i, g.block_j)].push_back(k);
+      entries_[k] = {key(g.block_i, g.block_j), static_cast<int>(k)};
     }
+    std::sort(entries_.begin(), entries_.end());
   }
-  const std::vector<size_t>& of(int bi, int bj) const {
-    const auto it = groups_.find(key(bi, bj));
-    return it == groups_.end() ? empty_ : it->second;
+  Range of(int bi, int bj) const {
+    const long long k = key(bi, bj);
+    const auto lo = std::lower_bound(entries_.begin(), entries_.end(), std::make_pair(k, std::numeric_limits<int>::min()));
+    const auto hi = std::upper_bound(lo, entries_.end(), std::make_pair(k, std::numeric_limits<int>::max()));
+    const std::pair<long long, int>* base = entries_.data();
+    return {base + (lo - entries_.begin()), base + (hi - entries_.begin())};
   }
 
  private:
   static long long key(int bi, int bj) { return (static_cast<long long>(bi) << 32) ^ static_cast<unsigned>(bj); }
-  std::unordered_map<long long, std::vector<size_t>> groups_;
-  std::vector<size_t> empty_;
+  std::vector<std::pair<long long, int>>& entries_;
 };
 
 }  // namespace
@@ -206,7 +216,8 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
   std::vector<std::array<int, 8>>& prev_keys = S.prev_keys;
   prev_keys.resize(previous.size());
   for (size_t p = 0; p < previous.size(); ++p) prev_keys[p] = make_key(previous[p].geom, detector).packed();
-  std::unordered_map<Key, size_t, KeyHash> index;
+  // The index: previous records sorted by key hash, then by index; the first of equal keys is found.
+  std::vector<std::pair<std::uint64_t, int>>& by_key = S.by_key;
   bool indexed = false;
   size_t next = 0;  // the previous record expected to match current[k]
   for (size_t k = 0; k < current.size(); ++k) {
@@ -216,12 +227,19 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
       p = next;
     } else {
       if (!indexed) {
-        index.reserve(previous.size() * 2 + 1);
-        for (size_t q = 0; q < previous.size(); ++q) index.emplace(Key::unpack(prev_keys[q]), q);
+        by_key.resize(previous.size());
+        for (size_t q = 0; q < previous.size(); ++q) by_key[q] = {key_hash(prev_keys[q]), static_cast<int>(q)};
+        std::sort(by_key.begin(), by_key.end());
         indexed = true;
       }
-      const auto it = index.find(key);
-      if (it != index.end()) p = it->second;
+      const std::array<int, 8> packed = key.packed();
+      const std::uint64_t h = key_hash(packed);
+      for (auto it = std::lower_bound(by_key.begin(), by_key.end(), std::make_pair(h, std::numeric_limits<int>::min()));
+           it != by_key.end() && it->first == h; ++it)
+        if (prev_keys[static_cast<size_t>(it->second)] == packed) {
+          p = static_cast<size_t>(it->second);
+          break;
+        }
     }
     if (p == previous.size() || used[p]) continue;
     next = p + 1;
@@ -239,10 +257,12 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
   for (size_t k = 0; k < current.size(); ++k) {
     if (got[k]) continue;
     if (!prev_by_pair)
-      prev_by_pair.emplace(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; });
+      prev_by_pair.emplace(previous.size(), [&](size_t p) -> const ContactGeometry& { return previous[p].geom; },
+                           S.prev_pairs);
     size_t best = previous.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t p : prev_by_pair->of(current[k].block_i, current[k].block_j)) {
+    for (const auto& entry : prev_by_pair->of(current[k].block_i, current[k].block_j)) {
+      const size_t p = static_cast<size_t>(entry.second);
       if (used[p] || !related(previous[p].geom, current[k], detector)) continue;
       const double d = (previous[p].geom.point_i - current[k].point_i).norm();
       if (d < bd) {
@@ -271,11 +291,13 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
   std::optional<PairIndex> cur_by_pair;
   for (size_t p = 0; p < previous.size(); ++p) {
     if (used[p] || previous[p].history.shear.squaredNorm() == 0) continue;
-    if (!cur_by_pair) cur_by_pair.emplace(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; });
+    if (!cur_by_pair)
+      cur_by_pair.emplace(current.size(), [&](size_t k) -> const ContactGeometry& { return current[k]; }, S.cur_pairs);
     const ContactGeometry& g = previous[p].geom;
     size_t best = current.size();
     double bd = std::numeric_limits<double>::infinity();
-    for (size_t k : cur_by_pair->of(g.block_i, g.block_j)) {
+    for (const auto& entry : cur_by_pair->of(g.block_i, g.block_j)) {
+      const size_t k = static_cast<size_t>(entry.second);
       if (gift[k] || drop[k]) continue;
       if (current[k].normal.dot(g.normal) < 1 - kEpsAdm) continue;
       if (out[k].history.shear.squaredNorm() > 0) continue;

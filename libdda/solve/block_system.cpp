@@ -88,23 +88,43 @@ struct RowIndex {
   std::vector<int> cursor;
 };
 
-// Coefficient-based (lazy) 12x12 products: Eigen sends `*` of this size to its general
-// matrix-vector kernel, with run-time dispatch, at twice the instructions. Row by row: y_b =
-// K_bb x_b, then the off-diagonal entries of row b in their order (as the serial loop over the
-// entries adds them).
+// 12x12 products laid out by hand, with the sums of Eigen's coefficient-based (lazy) products in
+// the same order (so the same bits; Eigen's own sent them through an out-of-line loop with
+// run-time alignment checks): y = K x sums the columns left to right, K_r0 x_0 + K_r1 x_1 + ...;
+// y += K^T x takes each column's dot product with x as Eigen's unrolled packet reduction does,
+// pairs (2i, 2i+1) summed as (P0 + (P1 + P2)) + (P3 + (P4 + P5)), then the two lanes.
+EIGEN_ALWAYS_INLINE Vec12 times(const Mat12& K, const double* x) {
+  Vec12 acc = K.col(0) * x[0];
+  for (int k = 1; k < 12; ++k) acc = K.col(k) * x[k] + acc;
+  return acc;
+}
+EIGEN_ALWAYS_INLINE void add_times(Eigen::Ref<Vec12> y, const Mat12& K, const double* x) { y += times(K, x); }
+EIGEN_ALWAYS_INLINE void add_transpose_times(Eigen::Ref<Vec12> y, const Mat12& K, const double* x) {
+  using V2 = Eigen::Vector2d;
+  const Eigen::Map<const Vec12> xv(x);
+  for (int c = 0; c < 12; ++c) {
+    const auto col = K.col(c);
+    auto P = [&](int i) -> V2 { return col.segment<2>(2 * i).cwiseProduct(xv.segment<2>(2 * i)); };
+    const V2 sum = (P(0) + (P(1) + P(2))) + (P(3) + (P(4) + P(5)));
+    y(c) += sum(0) + sum(1);
+  }
+}
+
+// Row by row: y_b = K_bb x_b, then the off-diagonal entries of row b in their order (as the
+// serial loop over the entries adds them).
 void block_multiply(const BlockSystem& sys, const RowIndex& rows, const Vec& x, Vec& y, int threads) {
   y.resize(12 * sys.nblocks);
   const int nb = sys.nblocks;
   parallel_for(nb, threads, 32, [&](long b_) { const int b = static_cast<int>(b_);
     auto yb = y.segment<12>(12 * b);
-    yb.noalias() = sys.diag[static_cast<size_t>(b)].lazyProduct(x.segment<12>(12 * b));
+    yb = times(sys.diag[static_cast<size_t>(b)], x.data() + 12 * b);
     for (int q = rows.start[static_cast<size_t>(b)]; q < rows.start[static_cast<size_t>(b) + 1]; ++q) {
       const int e = rows.entries[static_cast<size_t>(q)];
       const auto& o = sys.off[static_cast<size_t>(e >> 1)];
       if ((e & 1) == 0)
-        yb.noalias() += o.K.lazyProduct(x.segment<12>(12 * o.j));
+        add_times(yb, o.K, x.data() + 12 * o.j);
       else
-        yb.noalias() += o.K.transpose().lazyProduct(x.segment<12>(12 * o.i));
+        add_transpose_times(yb, o.K, x.data() + 12 * o.i);
     }
   });
 }
@@ -398,7 +418,7 @@ struct Solver::Impl {
     const int nb = static_cast<int>(pre_inv.size());
     parallel_for(nb, threads, 32, [&](long b_) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b_);
-      z.segment<12>(o).noalias() = pre_inv[static_cast<size_t>(b_)].lazyProduct(r.segment<12>(o));
+      z.segment<12>(o) = times(pre_inv[static_cast<size_t>(b_)], r.data() + o);
     });
   }
 

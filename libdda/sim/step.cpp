@@ -43,6 +43,14 @@ struct SparseT {
     X = d.x(); Y = d.y(); Z = d.z();
     hX = X / 2; hY = Y / 2; hZ = Z / 2;
   }
+  // T d for the 12 unknowns d of the block: the sums of Eigen's product of the dense T, rows 0
+  // and 1 left to right and row 2 in halves ((0..5) + (6..11), each halved again), skipping T's
+  // zeros (checked bitwise against Eigen on random points and D).
+  EIGEN_ALWAYS_INLINE Vec3 times(const double* d) const {
+    return Vec3(((((d[0] + Z * d[4]) + (-Y) * d[5]) + X * d[6]) + hZ * d[10]) + hY * d[11],
+                ((((d[1] + (-Z) * d[3]) + X * d[5]) + Y * d[7]) + hZ * d[9]) + hX * d[11],
+                (d[2] + (Y * d[3] + (-X) * d[4])) + (Z * d[8] + (hY * d[9] + hX * d[10])));
+  }
   // out(r) = sum_m T(m, r) v_m, r < Rows.
   template <int Rows, class V, class Out>
   EIGEN_ALWAYS_INLINE void transpose_apply(const V& v0, const V& v1, const V& v2, Out&& out) const {
@@ -337,10 +345,11 @@ void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
 }
 
 ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
-  const ContactMatrices m = contact_matrices(c, blocks);
   ContactEval ev;
-  ev.relative = m.Ti * block_D(D, c.geom.block_i);
-  if (movable_partner(c.geom, blocks.size())) ev.relative -= m.Tj * block_D(D, c.geom.block_j);
+  const int i = c.geom.block_i, j = c.geom.block_j;
+  ev.relative = SparseT(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid).times(D.data() + 12 * i);
+  if (movable_partner(c.geom, blocks.size()))
+    ev.relative -= SparseT(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid).times(D.data() + 12 * j);
   const Vec3& n = c.geom.normal;
   ev.d = c.geom.d0 + n.dot(ev.relative);  // d = d0 + e D_i - g D_j (4.1)
   const Mat3 Pt = tangent_projector(n);

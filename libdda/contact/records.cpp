@@ -216,8 +216,10 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
   std::vector<std::array<int, 8>>& prev_keys = S.prev_keys;
   prev_keys.resize(previous.size());
   for (size_t p = 0; p < previous.size(); ++p) prev_keys[p] = make_key(previous[p].geom, detector).packed();
-  // The index: previous records sorted by key hash, then by index; the first of equal keys is found.
-  std::vector<std::pair<std::uint64_t, int>>& by_key = S.by_key;
+  // The index: an open-addressing hash table of the previous records' indices (linear probing),
+  // filled in index order without replacing, so a key finds its first record.
+  std::vector<int>& table = S.table;
+  size_t mask = 0;
   bool indexed = false;
   size_t next = 0;  // the previous record expected to match current[k]
   for (size_t k = 0; k < current.size(); ++k) {
@@ -227,17 +229,21 @@ void match_records(const std::vector<ContactRecord>& previous, const std::vector
       p = next;
     } else {
       if (!indexed) {
-        by_key.resize(previous.size());
-        for (size_t q = 0; q < previous.size(); ++q) by_key[q] = {key_hash(prev_keys[q]), static_cast<int>(q)};
-        std::sort(by_key.begin(), by_key.end());
+        size_t cap = 16;
+        while (cap < 2 * previous.size()) cap *= 2;
+        table.assign(cap, -1);
+        mask = cap - 1;
+        for (size_t q = 0; q < previous.size(); ++q) {
+          size_t h = static_cast<size_t>(key_hash(prev_keys[q])) & mask;
+          while (table[h] >= 0 && prev_keys[static_cast<size_t>(table[h])] != prev_keys[q]) h = (h + 1) & mask;
+          if (table[h] < 0) table[h] = static_cast<int>(q);
+        }
         indexed = true;
       }
       const std::array<int, 8> packed = key.packed();
-      const std::uint64_t h = key_hash(packed);
-      for (auto it = std::lower_bound(by_key.begin(), by_key.end(), std::make_pair(h, std::numeric_limits<int>::min()));
-           it != by_key.end() && it->first == h; ++it)
-        if (prev_keys[static_cast<size_t>(it->second)] == packed) {
-          p = static_cast<size_t>(it->second);
+      for (size_t h = static_cast<size_t>(key_hash(packed)) & mask; table[h] >= 0; h = (h + 1) & mask)
+        if (prev_keys[static_cast<size_t>(table[h])] == packed) {
+          p = static_cast<size_t>(table[h]);
           break;
         }
     }

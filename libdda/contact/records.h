@@ -1,7 +1,6 @@
 #pragma once
 // Persistent contact records across steps (contact-detection.md section 7).
 #include <array>
-#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -27,7 +26,7 @@ std::vector<ContactRecord> match_records(const std::vector<ContactRecord>& previ
 struct MatchScratch {
   std::vector<char> got, used, drop, gift;
   std::vector<std::array<int, 8>> prev_keys;
-  std::vector<std::pair<std::uint64_t, int>> by_key;  // (key hash, index) of the previous records, sorted
+  std::vector<int> table;  // hash table of the previous records by key (exact match)
   /// (block pair, index) of the previous and of the current contacts, sorted: each pair's
   /// contacts in increasing index order (rules 2-4 search one pair's contacts).
   std::vector<std::pair<long long, int>> prev_pairs, cur_pairs;

@@ -131,7 +131,7 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
     sys.unknowns.resize(static_cast<size_t>(n));
     for (size_t i = 0; i < blocks.size(); ++i) sys.unknowns[i] = block_unknowns(blocks[i].model);
   }
-  parallel_for(n, p.threads, 32, [&](long i_) { const int i = static_cast<int>(i_);
+  parallel_for(n, p.threads, kParallelMinBlocks, [&](long i_) { const int i = static_cast<int>(i_);
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
@@ -243,7 +243,7 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
   const int nc = static_cast<int>(ws.closed.size());
   ws.C.resize(ws.closed.size());
   ws.f.resize(ws.closed.size());
-  parallel_for(nc, p.threads, kParallelMinItems, [&](long q_) { const int q = static_cast<int>(q_);
+  parallel_for(nc, p.threads, kParallelMinContacts, [&](long q_) { const int q = static_cast<int>(q_);
     const size_t k = static_cast<size_t>(ws.closed[static_cast<size_t>(q)]);
     contact_springs(contacts[k], trials[k], law_of(contacts[k], p), ws.C[static_cast<size_t>(q)], ws.f[static_cast<size_t>(q)]);
   });
@@ -298,7 +298,7 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
   const size_t first_off = sys.off.size();
   for (const AssemblyWorkspace::Run& r : ws.runs) sys.off.push_back({r.i, r.j, Mat12::Zero()});
   const int nr = static_cast<int>(ws.runs.size());
-  parallel_for(nr, p.threads, 32, [&](long r_) { const int r = static_cast<int>(r_);
+  parallel_for(nr, p.threads, kParallelMinBlocks, [&](long r_) { const int r = static_cast<int>(r_);
     const AssemblyWorkspace::Run& run = ws.runs[static_cast<size_t>(r)];
     Mat12& K = sys.off[first_off + static_cast<size_t>(r)].K;
     for (int u = run.first; u < run.last; ++u) {
@@ -458,7 +458,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
   };
   std::array<Partial, kMaxChunks> part{};
   const long n = static_cast<long>(contacts.size());
-  const int chunks = parallel_chunks(n, p.threads, kParallelMinItems, [&](long begin, long end, int chunk) {
+  const int chunks = parallel_chunks(n, p.threads, kParallelMinContacts, [&](long begin, long end, int chunk) {
   int& changes = part[static_cast<size_t>(chunk)].changes;
   double& max_pen = part[static_cast<size_t>(chunk)].max_pen;
   double& pen_excess = part[static_cast<size_t>(chunk)].pen_excess;
@@ -540,7 +540,7 @@ void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& 
                   int threads) {
   reach.assign(blocks.size(), 0.0);
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long bi_) { const int bi = static_cast<int>(bi_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long bi_) { const int bi = static_cast<int>(bi_);
     const size_t b = static_cast<size_t>(bi);
     const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
     for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
@@ -622,7 +622,7 @@ void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<
     }
   }
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long i_) { const int i = static_cast<int>(i_); apply_increment(blocks[static_cast<size_t>(i)], block_D(D, i));
+  parallel_for(n, threads, kParallelMinBlocks, [&](long i_) { const int i = static_cast<int>(i_); apply_increment(blocks[static_cast<size_t>(i)], block_D(D, i));
   });
 }
 
@@ -654,7 +654,7 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
   momentum.resize(blocks.size());
   v1.resize(blocks.size());
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long ii_) { const int ii = static_cast<int>(ii_);
     const size_t i = static_cast<size_t>(ii);
     const BlockState& b = blocks[i];
     v1[i] = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
@@ -671,7 +671,7 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
     Dm.segment<3>(12 * static_cast<long>(i) + 3) = r;
   });
   move_blocks(blocks, points, Dm, threads);
-  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long ii_) { const int ii = static_cast<int>(ii_);
     const size_t i = static_cast<size_t>(ii);
     const Mat3 I = inertia(blocks[i]);
     if (I.determinant() > 0) v1[i].segment<3>(3) = I.ldlt().solve(momentum[i]);

@@ -115,7 +115,7 @@ EIGEN_ALWAYS_INLINE void add_transpose_times(Eigen::Ref<Vec12> y, const Mat12& K
 void block_multiply(const BlockSystem& sys, const RowIndex& rows, const Vec& x, Vec& y, int threads) {
   y.resize(12 * sys.nblocks);
   const int nb = sys.nblocks;
-  parallel_for(nb, threads, 32, [&](long b_) { const int b = static_cast<int>(b_);
+  parallel_for(nb, threads, kParallelMinBlocks, [&](long b_) { const int b = static_cast<int>(b_);
     auto yb = y.segment<12>(12 * b);
     yb = times(sys.diag[static_cast<size_t>(b)], x.data() + 12 * b);
     for (int q = rows.start[static_cast<size_t>(b)]; q < rows.start[static_cast<size_t>(b) + 1]; ++q) {
@@ -380,7 +380,7 @@ struct Solver::Impl {
     // Each block on its own; the flags only ever go one way, the same in any order.
     std::atomic<bool> all_reused{pre_ok}, failed{false};
     const bool was_ok = pre_ok;
-    parallel_for(static_cast<long>(n), threads, 32, [&](long bi) {
+    parallel_for(static_cast<long>(n), threads, kParallelMinBlocks, [&](long bi) {
       const size_t b = static_cast<size_t>(bi);
       const int nb = sys.block_unknowns(static_cast<int>(b));
       if (was_ok && pre_n[b] == nb) {
@@ -416,7 +416,7 @@ struct Solver::Impl {
     }
     z.resize(r.size());
     const int nb = static_cast<int>(pre_inv.size());
-    parallel_for(nb, threads, 32, [&](long b_) {
+    parallel_for(nb, threads, kParallelMinBlocks, [&](long b_) {
       const Eigen::Index o = 12 * static_cast<Eigen::Index>(b_);
       z.segment<12>(o) = times(pre_inv[static_cast<size_t>(b_)], r.data() + o);
     });

@@ -37,6 +37,13 @@ inline int thread_index() {
 /// microseconds, more than a few dozen contacts' worth of work.
 constexpr int kParallelMinItems = 64;
 
+/// The same for the step's loops over blocks and over contacts outside detection, whose items
+/// cost well under a microsecond each (a 12x12 block product, one contact's law): below these
+/// counts a parallel region costs more than it saves (docs/performance.md). The loop over
+/// off-diagonal runs counts as a block loop.
+constexpr int kParallelMinBlocks = 128;
+constexpr int kParallelMinContacts = 256;
+
 /// The threads a loop of `items` items uses: 1 when it is short.
 inline int loop_threads(int threads, long items, long min_items = kParallelMinItems) {
   return (threads > 1 && items >= min_items) ? threads : 1;

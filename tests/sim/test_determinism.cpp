@@ -15,6 +15,8 @@
 #include "io/run_control.h"
 #include "sim/simulation.h"
 #include "state_hash.h"
+#include "util/parallel.h"
+#include "../sim_fixtures.h"
 
 using namespace dda;
 using dda::testing::state_hash;
@@ -104,4 +106,42 @@ TEST_CASE("determinism: paper-complex under solver auto takes CG and gives the r
     CHECK(sim.solver_kind() == SolverKind::BlockJacobiCG);  // inertia 2 m / dt^2 >> p
   }
   CHECK(run_hash(scene, rc, 2000, 2) == 0xae5e9c0edf686e20ull);
+}
+
+// paper-complex's 36 blocks run the step's block loops on one thread (fewer than
+// kParallelMinBlocks, util/parallel.h): a scene with more blocks and contacts than the loops'
+// thresholds runs every loop of the step on the threads, and must give the same bits.
+TEST_CASE("determinism: 144 colliding cubes give the same state on 1, 2 and 4 threads (every step loop parallel)",
+          "[determinism][sim][threads]") {
+  Scene s = dda::testing::table1_scene(30);
+  s.terrain = dda::testing::make_terrain(28, 28, 1.0, -14, -14, [](double, double) { return 0.0; });
+  for (int k = 0; k < 144; ++k) {
+    Block b;
+    b.name = "cube" + std::to_string(k);
+    b.material = 0;
+    const double x = -12 + 1.05 * (k % 12), y = -12 + 1.05 * (k / 12);
+    b.shape = dda::testing::box(Vec3(x, y, 0.001), Vec3(x + 1, y + 1, 1.001));
+    b.velocity = Vec3(k % 2 ? -1.0 : 1.0, (k / 12) % 2 ? -0.5 : 0.5, 0);  // neighbours run into each other
+    s.blocks.push_back(b);
+  }
+  RunControl rc;
+  rc.time_step = 5e-4;
+  rc.steps = 150;
+  rc.gravity = Vec3(0, 0, -9.8);
+  rc.solver = SolverChoice::BlockJacobiCG;
+  auto run = [&](int threads) {
+    rc.threads = threads;
+    Simulation sim(s, rc);
+    REQUIRE(sim.threads() == threads);
+    while (!sim.finished()) sim.step();
+    long block_pairs = 0;
+    for (const ContactRecord& c : sim.contacts()) block_pairs += c.geom.block_j >= 0;
+    CHECK(sim.contacts().size() >= static_cast<size_t>(kParallelMinContacts));
+    CHECK(block_pairs > 0);  // the system has off-diagonal blocks (CG products, off-diagonal runs)
+    return state_hash(sim);
+  };
+  const std::uint64_t one = run(1);
+  INFO("1 thread: hash " << hex(one));
+  CHECK(run(2) == one);
+  CHECK(run(4) == one);
 }

@@ -22,6 +22,7 @@
 #include <string>
 
 #include "sim/simulation.h"
+#include "util/parallel.h"
 #include "../sim_fixtures.h"
 
 namespace {
@@ -175,23 +176,24 @@ TEST_CASE("no allocation: three touching cubes at rest on an inclined OBT, stead
   }
 }
 
-TEST_CASE("no allocation: 36 cubes at rest on flat terrain, on 2 threads (parallel loops), allocate nothing",
+TEST_CASE("no allocation: 144 cubes at rest on flat terrain, on 2 threads (parallel loops), allocate nothing",
           "[alloc][sim]") {
   // Enough blocks and contacts that every parallel loop of the step runs on 2 threads (a team of
-  // libgomp threads is kept from region to region; one of one thread would be allocated).
+  // libgomp threads is kept from region to region; one of one thread would be allocated): at
+  // least kParallelMinBlocks blocks and kParallelMinContacts contacts (util/parallel.h).
   Scene s = table1_scene(30);
-  s.terrain = make_terrain(16, 16, 1.0, -8, -8, [](double, double) { return 0.0; });
-  for (int k = 0; k < 36; ++k) {
+  s.terrain = make_terrain(28, 28, 1.0, -14, -14, [](double, double) { return 0.0; });
+  for (int k = 0; k < 144; ++k) {
     Block b;
     b.name = "cube" + std::to_string(k);
     b.material = 0;
-    const double x = -6 + 2 * (k % 6), y = -6 + 2 * (k / 6);
+    const double x = -12 + 2 * (k % 12), y = -12 + 2 * (k / 12);
     b.shape = box(Vec3(x, y, 0), Vec3(x + 1, y + 1, 1));
     s.blocks.push_back(b);
   }
   Simulation sim(s, resting_control(2));
   REQUIRE(sim.threads() == 2);
   for (int k = 0; k < 100; ++k) sim.step();
-  REQUIRE(sim.contacts().size() >= 100);
+  REQUIRE(sim.contacts().size() >= static_cast<size_t>(kParallelMinContacts));
   CHECK(allocations_in_steps(sim, 100) == 0);
 }

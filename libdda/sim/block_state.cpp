@@ -71,12 +71,19 @@ Mat3 strain_tensor(const Vec12& D) {
   return e;
 }
 
-StepMap step_map(const Vec3& centroid, const Vec12& D) {
+namespace {
+// The step map with R = rotation_matrix(D's rotation) given.
+StepMap step_map(const Vec3& centroid, const Vec12& D, const Mat3& R) {
   StepMap m;
   m.centroid = centroid;
   m.translation = D.head<3>();
-  m.linear = rotation_matrix(D.segment<3>(3)) * (Mat3::Identity() + strain_tensor(D));
+  m.linear = R * (Mat3::Identity() + strain_tensor(D));
   return m;
+}
+}  // namespace
+
+StepMap step_map(const Vec3& centroid, const Vec12& D) {
+  return step_map(centroid, D, rotation_matrix(D.segment<3>(3)));
 }
 
 void apply_increment(BlockState& b, const Vec12& D) {
@@ -94,13 +101,14 @@ void apply_increment(BlockState& b, const Vec12& D) {
     b.last_step = D;
     return;
   }
-  const StepMap m = step_map(b.mass.centroid, D);
+  const Mat3 R = rotation_matrix(D.segment<3>(3));  // once: the step map's and the accumulated rotation's
+  const StepMap m = step_map(b.mass.centroid, D, R);
   for (Vec3& v : b.shape.vertices) v = m.apply(v);
   const double volume0 = b.mass.volume;
   b.mass = mass_properties(b.shape);
   // Mass is conserved: a block whose volume changes with its strain changes its density.
   if (b.mass.volume > 0) b.density *= volume0 / b.mass.volume;
-  b.rotation = rotation_matrix(D.segment<3>(3)) * b.rotation;
+  b.rotation = R * b.rotation;
   b.stress += b.elasticity * D.segment<6>(6);
   b.last_step = D;
 }

@@ -37,15 +37,14 @@ void peak(double& p, double v) {
   if (!(p >= v)) p = v;  // NaN = not yet
 }
 
-std::vector<BlockInstant> instants(const PeakAccumulator& acc, const Simulation& sim) {
-  std::vector<BlockInstant> out;
-  out.reserve(sim.blocks().size());
+// The blocks of sim's state, into `out` (its capacity is kept from step to step).
+void instants(const PeakAccumulator& acc, const Simulation& sim, std::vector<BlockInstant>& out) {
+  out.clear();
   for (size_t b = 0; b < sim.blocks().size(); ++b) {
     const BlockState& s = sim.blocks()[b];
     out.push_back({&s.shape.vertices, &s.shape.faces, s.mass.centroid, s.velocity.head<3>(), s.velocity.segment<3>(3),
                    acc.density[b]});
   }
-  return out;
 }
 
 double vertex_speed(const BlockInstant& b, const Vec3& p) { return (b.v + b.w.cross(p - b.centroid)).norm(); }
@@ -141,14 +140,15 @@ size_t InstantSample::bytes() const {
   return b;
 }
 
-void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrain, const PeakGrid& g, int samples,
+void sample_lines(const BlockInstant* blocks, size_t count, const Terrain& terrain, const PeakGrid& g, int samples,
                   InstantSample& out) {
   // samples x samples vertical lines per pixel through the block polyhedron, the part above the
   // terrain; point speeds from the rigid motion at the ends and the middle of each inside interval
   // (|v|^2 is quadratic along a line, so Simpson's rule integrates it exactly and its largest
   // value is at an end).
   const double wt = 1.0 / (static_cast<double>(samples) * samples);
-  for (const BlockInstant& b : blocks) {
+  for (size_t n = 0; n < count; ++n) {
+    const BlockInstant& b = blocks[n];
     const std::vector<Vec3>& v = *b.vertices;
     Vec3 lo = Vec3::Constant(HUGE_VAL), hi = Vec3::Constant(-HUGE_VAL);
     for (const Vec3& p : v) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
@@ -228,6 +228,7 @@ PeakAccumulator make_peak_accumulator(const Simulation& sim) {
   acc.sampled_vertices.resize(sim.blocks().size());
   acc.sampled_speed.assign(sim.blocks().size(), 0);
   acc.full_vertices.resize(sim.blocks().size());
+  acc.instants.reserve(sim.blocks().size());
   const std::optional<Terrain>& t = sim.scene().terrain;
   if (!t) return acc;
   std::vector<const std::vector<Vec3>*> start;
@@ -254,7 +255,7 @@ void resample_block(PeakAccumulator& acc, const Terrain& terrain, const std::vec
   PeakMaps& m = acc.maps;
   InstantSample& s = acc.scratch;
   s.clear();
-  sample_lines({blocks[b]}, terrain, m.grid, kPeakSamples, s);
+  sample_lines(&blocks[b], 1, terrain, m.grid, kPeakSamples, s);
   for (size_t k = 0; k < s.touched.size(); ++k) {
     if (!(s.thickness[k] > 0)) continue;
     const size_t i = m.slot(s.touched[k]);
@@ -279,7 +280,8 @@ bool moved(const std::vector<Vec3>& now, const std::vector<Vec3>& then, double m
 }  // namespace
 
 double accumulate_peaks(PeakAccumulator& acc, const Simulation& sim, bool force) {
-  const std::vector<BlockInstant> blocks = instants(acc, sim);
+  instants(acc, sim, acc.instants);
+  const std::vector<BlockInstant>& blocks = acc.instants;
   const double vmax = add_vertices(acc.maps, blocks, sim.time());
   ++acc.steps;
   if (!acc.active) return vmax;

@@ -105,8 +105,12 @@ struct InstantSample {
 
 /// Line sampling of one instant: samples x samples vertical lines per pixel through every block,
 /// the parts above the terrain surface.
-void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrain, const PeakGrid& g, int samples,
+void sample_lines(const BlockInstant* blocks, size_t count, const Terrain& terrain, const PeakGrid& g, int samples,
                   InstantSample& out);
+inline void sample_lines(const std::vector<BlockInstant>& blocks, const Terrain& terrain, const PeakGrid& g,
+                         int samples, InstantSample& out) {
+  sample_lines(blocks.data(), blocks.size(), terrain, g, samples, out);
+}
 /// Adds a line sample at `time` to the peaks (thickness, speed, pressure, energy, arrival, reach).
 void add_lines(PeakMaps& maps, const InstantSample& s, double time);
 /// Adds every block vertex as a material point of the pixel it lies over (speed, pressure,
@@ -135,6 +139,7 @@ struct PeakAccumulator {
   std::vector<double> sampled_speed;                 ///< per block: its largest vertex speed then
   long steps = 0, full_samples = 0, line_samples = 0;  ///< states fed; samplings of all; block samplings
   InstantSample scratch;  ///< not state: sized by make_peak_accumulator (a checkpoint leaves it out)
+  std::vector<BlockInstant> instants;  ///< not state: the blocks of the state being fed (reused, no allocation per step)
 };
 
 /// For the simulation at its start (before the first step): the grid dda-post uses by default.

@@ -256,6 +256,11 @@ void Simulation::settle() {
     if (movable_partner(c.geom, blocks_.size())) holds[static_cast<size_t>(c.geom.block_j)] = 1;
   }
   for (size_t b = 0; b < blocks_.size(); ++b) settle_.sliding += supported[b] && !holds[b];
+  // The last static step's springs were evaluated at its linearized increment; the run starts
+  // from the contacts found again after it (new ones at rest at their depth, lost ones gone):
+  // the energy the run starts with is theirs (paper-complex: 11 % less for rigid blocks, and
+  // otherwise a -1 % energy_balance warning at step 28 from this alone).
+  spring_energy_ = closed_spring_energy(records_, params_);
   params_.impact_stiffness = impact;
   times_ = StageTimes{};  // the run's stage times start at t = 0
 }

@@ -486,6 +486,18 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
   return reach.empty() ? 0.0 : *std::max_element(reach.begin(), reach.end());
 }
 
+double closed_spring_energy(const std::vector<ContactRecord>& contacts, const StepParams& p) {
+  double e = 0;
+  for (const ContactRecord& c : contacts) {
+    const ContactHistory& h = c.history;
+    if (h.state == ContactState::Open) continue;
+    const PairLaw pair = law_of(c, p);
+    const double pen = std::max(-c.geom.d0, 0.0);
+    e += 0.5 * (h.stiffness > 0 ? h.stiffness : pair.penalty) * pen * pen + 0.5 * pair.shear_stiffness * h.shear.squaredNorm();
+  }
+  return e;
+}
+
 double update_contact_history(std::vector<ContactRecord>& contacts, const std::vector<ContactTrial>& trials,
                               const std::vector<BlockState>& blocks, const Eigen::VectorXd& D,
                               const StepParams& p, double* spring_energy, double* integration_loss,

@@ -223,6 +223,13 @@ void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& 
 /// Largest vertex displacement of the step map of D over all blocks (m).
 double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eigen::VectorXd& D);
 
+/// The energy stored in the springs of the records that start a step closed (J): 1/2 k d0^2 (k the
+/// record's spring, the run's penalty if it has none yet) + 1/2 k_s |shear|^2, the same terms
+/// update_contact_history takes a step's work from. After the start-of-run equilibrium the run's
+/// contacts are re-found in the settled geometry, so this, not the last static step's springs, is
+/// the contact energy the run starts with.
+double closed_spring_energy(const std::vector<ContactRecord>& contacts, const StepParams& p);
+
 /// Stage "update contact history" after a converged step: each record's history becomes what the
 /// law gives at the accepted solution (state, N, elastic shear elongation, impact stiffness).
 /// Returns the friction work of this step, mu N |plastic slip| (J); adds the spring energy stored

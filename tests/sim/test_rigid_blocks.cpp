@@ -57,6 +57,16 @@ double slide(const Scene& s, BlockModelChoice model, double slope_deg, double t,
   return (sim.blocks()[0].mass.centroid - c0).dot(Vec3(std::cos(th), 0, -std::sin(th)));
 }
 
+// samples/<site>'s BLK through the real pipeline stages (Makefile.pipeline), into <build>/<dir>.
+fs::path sample_blk(const std::string& site, const std::string& dir) {
+  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / dir;
+  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
+                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + (out / "site.blk").string() +
+                          " > /dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return out / "site.blk";
+}
+
 }  // namespace
 
 TEST_CASE("a rigid block spun 10 turns about a skewed axis keeps its volume and shape to round-off", "[sim][rigid]") {
@@ -151,12 +161,7 @@ TEST_CASE("a rockfall of one block down the real Maunga Whau DEM runs no block-b
   // Fact: with one block there is no block pair: the detector's block-block broad and narrow
   // phases never run (0 pairs, 0 s of wall time), while the block does touch the terrain; the
   // results header says what was left out.
-  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / "rigid-rockfall";
-  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) +
-                          " -f Makefile.pipeline SITE=samples/maunga-whau BIN=" + DDA_BIN_DIR + " OUT=" + out.string() +
-                          " " + (out / "site.blk").string() + " > /dev/null";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  Scene scene = read_blk((out / "site.blk").string());
+  Scene scene = read_blk(sample_blk("maunga-whau", "rigid-rockfall").string());
   REQUIRE(scene.blocks.size() > 1);
   scene.blocks.resize(1);  // one block of the crater-flank landslide, on its slip surface
   scene.blocks[0].velocity = Vec3(0, 0, 2);  // thrown up: it lands and runs down
@@ -184,4 +189,30 @@ TEST_CASE("a rockfall of one block down the real Maunga Whau DEM runs no block-b
   CHECK(h.settings.block_models == std::vector<std::string>{"rigid"});
   for (const char* left : {"strains", "block_block_contacts", "fixed_points", "load_points"})
     CHECK(std::find(h.omitted.begin(), h.omitted.end(), left) != h.omitted.end());
+}
+
+TEST_CASE("paper-complex starts with the energy of the springs it is settled onto: the first step conserves "
+          "the total, and the rigid run raises no energy_balance warning in its first 100 steps", "[sim][rigid][energy]") {
+  // Fact: the run starts from rest, so its first step only turns spring and potential energy into
+  // kinetic energy, friction, damping and the step's own loss: the total is kept to round-off.
+  // The start-of-run equilibrium re-finds the contacts after its last static step (some new, at
+  // rest at their depth, some lost); the contact energy the run starts with is that of those
+  // springs. Booking the last static step's springs instead (evaluated at its linearized
+  // increment) made the total drop by 1.7e5 J (11 % of the springs' energy) in the rigid run's
+  // first step, 3.1e4 J in the deformable one's, and the rigid run warn energy_balance at step 28.
+  const Scene scene = read_blk(sample_blk("paper-complex", "rigid-paper-complex").string());
+  for (BlockModelChoice model : {BlockModelChoice::Rigid, BlockModelChoice::Deformable}) {
+    RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/paper-complex/run.ctl");
+    rc.steps = 100;
+    rc.block_model = model;
+    Simulation sim(scene, rc);
+    const Energies e0 = sim.energies();
+    REQUIRE(e0.contact > 1e5);  // the scene starts on loaded springs
+    sim.step();
+    const Energies e1 = sim.energies();
+    CAPTURE(model == BlockModelChoice::Rigid, e0.contact, e1.contact, e1.kinetic, e1.total() - e0.total());
+    CHECK(std::fabs(e1.total() - e0.total()) < 1e-6 * e0.contact);
+    while (!sim.finished()) sim.step();
+    for (const RunWarning& w : sim.warnings()) CHECK(w.code != "energy_balance");
+  }
 }

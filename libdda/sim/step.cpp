@@ -208,18 +208,17 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const Mat3& C = ws.C[static_cast<size_t>(q)];
       const Vec3& f = ws.f[static_cast<size_t>(q)];
-      if ((term & 1) == 0) {  // F_i -= T_i^T f
-        const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(b)].mass.centroid);
-        const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * C;
-        if (rigid) K.topLeftCorner<6, 6>() += TiC.topRows<6>().lazyProduct(Ti.leftCols<6>());
-        else K += TiC.lazyProduct(Ti);  // coefficient-based: small fixed sizes
-        F.noalias() -= Ti.transpose() * f;
-      } else {  // F_j += T_j^T f
-        const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
-        if (rigid) K.topLeftCorner<6, 6>() += (Tj.transpose() * C).topRows<6>().lazyProduct(Tj.leftCols<6>());
-        else K += (Tj.transpose() * C).lazyProduct(Tj);
-        F.noalias() += Tj.transpose() * f;
+      const bool is_i = (term & 1) == 0;
+      const Mat3x12 T = displacement_matrix(is_i ? c.geom.point_i : c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
+      if (rigid) {  // the 6 x 3 of T^T C that the corner uses, not 12 x 3
+        const Eigen::Matrix<double, 3, 6> T6 = T.leftCols<6>();
+        const Eigen::Matrix<double, 6, 3> TC = T6.transpose() * C;
+        K.topLeftCorner<6, 6>() += TC.lazyProduct(T6);
+      } else {
+        K += (T.transpose() * C).lazyProduct(T);  // coefficient-based: small fixed sizes
       }
+      if (is_i) F.noalias() -= T.transpose() * f;  // F_i -= T_i^T f
+      else F.noalias() += T.transpose() * f;       // F_j += T_j^T f
     }
   });
   // Off-diagonal blocks (the fixed terrain has none: D_j = 0 eliminated, 4.6).
@@ -234,16 +233,18 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const int i = c.geom.block_i, j = c.geom.block_j;
       const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
-      const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * ws.C[static_cast<size_t>(q)];
       const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
-      Mat12 Kij;
       if (blocks[static_cast<size_t>(i)].model != BlockModel::Deformable &&
           blocks[static_cast<size_t>(j)].model != BlockModel::Deformable) {  // two rigid blocks: the corner only
-        Kij.setZero();
-        Kij.topLeftCorner<6, 6>() = -TiC.topRows<6>().lazyProduct(Tj.leftCols<6>());
-      } else {
-        Kij = -TiC.lazyProduct(Tj);
+        const Eigen::Matrix<double, 6, 3> TiC = Ti.leftCols<6>().transpose() * ws.C[static_cast<size_t>(q)];
+        const Mat6 Kij = -TiC.lazyProduct(Tj.leftCols<6>());
+        if (u == run.first) K.setZero();
+        if (i < j) K.topLeftCorner<6, 6>() += Kij;
+        else K.topLeftCorner<6, 6>() += Kij.transpose();
+        continue;
       }
+      const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * ws.C[static_cast<size_t>(q)];
+      const Mat12 Kij = -TiC.lazyProduct(Tj);
       if (u == run.first) K = i < j ? Kij : Mat12(Kij.transpose());
       else if (i < j) K += Kij;
       else K += Kij.transpose();

@@ -31,6 +31,83 @@ ContactMatrices contact_matrices(const ContactRecord& c, const std::vector<Block
 
 Mat3 tangent_projector(const Vec3& n) { return Mat3::Identity() - n * n.transpose(); }
 
+// T(x)^T v for the displacement matrix T of formulation 1.1 (assembly/terms.h), laid out by hand:
+// every column of T has at most two nonzeros, so each coefficient is one product or the sum of
+// two, the same value as the dense product (a sum of two terms and zeros has one order), at a
+// third of the multiplications. `Rows` = 12, or 6 for the rigid rows. Works on any three
+// coefficients of one kind (scalars, or columns of a 12 x 3 product).
+struct SparseT {
+  double X, Y, Z, hX, hY, hZ;  // x - x_c and its halves (T's engineering-shear entries)
+  SparseT(const Vec3& point, const Vec3& centroid) {
+    const Vec3 d = point - centroid;
+    X = d.x(); Y = d.y(); Z = d.z();
+    hX = X / 2; hY = Y / 2; hZ = Z / 2;
+  }
+  // T d for the 12 unknowns d of the block: the sums of Eigen's product of the dense T, rows 0
+  // and 1 left to right and row 2 in halves ((0..5) + (6..11), each halved again), skipping T's
+  // zeros (checked bitwise against Eigen on random points and D).
+  EIGEN_ALWAYS_INLINE Vec3 times(const double* d) const {
+    return Vec3(((((d[0] + Z * d[4]) + (-Y) * d[5]) + X * d[6]) + hZ * d[10]) + hY * d[11],
+                ((((d[1] + (-Z) * d[3]) + X * d[5]) + Y * d[7]) + hZ * d[9]) + hX * d[11],
+                (d[2] + (Y * d[3] + (-X) * d[4])) + (Z * d[8] + (hY * d[9] + hX * d[10])));
+  }
+  // out(r) = sum_m T(m, r) v_m, r < Rows.
+  template <int Rows, class V, class Out>
+  EIGEN_ALWAYS_INLINE void transpose_apply(const V& v0, const V& v1, const V& v2, Out&& out) const {
+    out(0, v0); out(1, v1); out(2, v2);
+    out(3, (-Z) * v1 + Y * v2);
+    out(4, Z * v0 + (-X) * v2);
+    out(5, (-Y) * v0 + X * v1);
+    if (Rows == 6) return;
+    out(6, X * v0); out(7, Y * v1); out(8, Z * v2);
+    out(9, hZ * v1 + hY * v2);
+    out(10, hZ * v0 + hX * v2);
+    out(11, hY * v0 + hX * v1);
+  }
+};
+
+// G = T_a^T C (12 x 3, or its top 6 rows): row r of G is sum_m T(m, r) C.row(m).
+template <int Rows>
+EIGEN_ALWAYS_INLINE Eigen::Matrix<double, Rows, 3> t_transpose_times(const SparseT& T, const Mat3& C) {
+  Eigen::Matrix<double, Rows, 3> G;
+  const Eigen::RowVector3d c0 = C.row(0), c1 = C.row(1), c2 = C.row(2);
+  T.transpose_apply<Rows>(c0, c1, c2, [&](int r, const Eigen::RowVector3d& v) { G.row(r) = v; });
+  return G;
+}
+
+// op(c, column c of G T_b) over the leading Rows columns: column c of G T_b is
+// sum_l G(:, l) T_b(l, c), the same structure as above on G's columns.
+template <int Rows, class Op>
+EIGEN_ALWAYS_INLINE void g_times_t(const Eigen::Matrix<double, Rows, 3>& G, const SparseT& T, Op&& op) {
+  using Col = Eigen::Matrix<double, Rows, 1>;
+  const Col g0 = G.col(0), g1 = G.col(1), g2 = G.col(2);
+  T.transpose_apply<Rows>(g0, g1, g2, op);
+}
+
+// K_ii += T^T C T over the leading Rows x Rows.
+template <int Rows>
+EIGEN_ALWAYS_INLINE void add_ttct(Mat12& K, const SparseT& T, const Mat3& C) {
+  g_times_t<Rows>(t_transpose_times<Rows>(T, C), T,
+                  [&](int c, const Eigen::Matrix<double, Rows, 1>& v) { K.col(c).template head<Rows>() += v; });
+}
+
+// The off-diagonal block of contact terms K_ij = -T_i^T C T_j into K (stored for the block pair
+// (min, max): transposed when i > j): set by the pair's first contact, summed by the others.
+// The dense form was K = Kij, K += Kij or K += Kij^T with Kij = -(G T_j): the same sums.
+template <int Rows>
+EIGEN_ALWAYS_INLINE void off_diagonal_term(Mat12& K, const SparseT& Ti, const SparseT& Tj, const Mat3& C, bool first,
+                                           bool transposed) {
+  using Col = Eigen::Matrix<double, Rows, 1>;
+  const Eigen::Matrix<double, Rows, 3> G = t_transpose_times<Rows>(Ti, C);
+  if (!transposed) {
+    if (first) g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.col(c).template head<Rows>() = -v; });
+    else g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.col(c).template head<Rows>() -= v; });
+  } else {
+    if (first) g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.row(c).template head<Rows>() = -v.transpose(); });
+    else g_times_t<Rows>(G, Tj, [&](int c, const Col& v) { K.row(c).template head<Rows>() -= v.transpose(); });
+  }
+}
+
 }  // namespace
 
 Mat6 strain_damping_matrix(const BlockState& b, double ratio) {
@@ -54,7 +131,7 @@ void assemble_block_terms(BlockSystem& sys, const std::vector<BlockState>& block
     sys.unknowns.resize(static_cast<size_t>(n));
     for (size_t i = 0; i < blocks.size(); ++i) sys.unknowns[i] = block_unknowns(blocks[i].model);
   }
-  parallel_for(n, p.threads, 32, [&](long i_) { const int i = static_cast<int>(i_);
+  parallel_for(n, p.threads, kParallelMinBlocks, [&](long i_) { const int i = static_cast<int>(i_);
     const BlockState& b = blocks[static_cast<size_t>(i)];
     Mat12& K = sys.diag[static_cast<size_t>(i)];
     Vec12& F = sys.rhs[static_cast<size_t>(i)];
@@ -166,7 +243,7 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
   const int nc = static_cast<int>(ws.closed.size());
   ws.C.resize(ws.closed.size());
   ws.f.resize(ws.closed.size());
-  parallel_for(nc, p.threads, kParallelMinItems, [&](long q_) { const int q = static_cast<int>(q_);
+  parallel_for(nc, p.threads, kParallelMinContacts, [&](long q_) { const int q = static_cast<int>(q_);
     const size_t k = static_cast<size_t>(ws.closed[static_cast<size_t>(q)]);
     contact_springs(contacts[k], trials[k], law_of(contacts[k], p), ws.C[static_cast<size_t>(q)], ws.f[static_cast<size_t>(q)]);
   });
@@ -208,46 +285,34 @@ void assemble(BlockSystem& sys, const std::vector<BlockState>& blocks, const std
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const Mat3& C = ws.C[static_cast<size_t>(q)];
       const Vec3& f = ws.f[static_cast<size_t>(q)];
-      const bool is_i = (term & 1) == 0;
-      const Mat3x12 T = displacement_matrix(is_i ? c.geom.point_i : c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
-      if (rigid) {  // the 6 x 3 of T^T C that the corner uses, not 12 x 3
-        const Eigen::Matrix<double, 3, 6> T6 = T.leftCols<6>();
-        const Eigen::Matrix<double, 6, 3> TC = T6.transpose() * C;
-        K.topLeftCorner<6, 6>() += TC.lazyProduct(T6);
-      } else {
-        K += (T.transpose() * C).lazyProduct(T);  // coefficient-based: small fixed sizes
-      }
-      if (is_i) F.noalias() -= T.transpose() * f;  // F_i -= T_i^T f
-      else F.noalias() += T.transpose() * f;       // F_j += T_j^T f
+      // K += T^T C T and F -= T^T f (side i) or F += T^T f (side j), T of the block's own point.
+      const bool side_i = (term & 1) == 0;
+      const SparseT T(side_i ? c.geom.point_i : c.geom.point_j, blocks[static_cast<size_t>(b)].mass.centroid);
+      if (rigid) add_ttct<6>(K, T, C);
+      else add_ttct<12>(K, T, C);
+      if (side_i) T.transpose_apply<12>(f(0), f(1), f(2), [&](int r, double v) { F(r) -= v; });
+      else T.transpose_apply<12>(f(0), f(1), f(2), [&](int r, double v) { F(r) += v; });
     }
   });
   // Off-diagonal blocks (the fixed terrain has none: D_j = 0 eliminated, 4.6).
   const size_t first_off = sys.off.size();
   for (const AssemblyWorkspace::Run& r : ws.runs) sys.off.push_back({r.i, r.j, Mat12::Zero()});
   const int nr = static_cast<int>(ws.runs.size());
-  parallel_for(nr, p.threads, 32, [&](long r_) { const int r = static_cast<int>(r_);
+  parallel_for(nr, p.threads, kParallelMinBlocks, [&](long r_) { const int r = static_cast<int>(r_);
     const AssemblyWorkspace::Run& run = ws.runs[static_cast<size_t>(r)];
     Mat12& K = sys.off[first_off + static_cast<size_t>(r)].K;
     for (int u = run.first; u < run.last; ++u) {
       const int q = ws.pair_contacts[static_cast<size_t>(u)];
       const ContactRecord& c = contacts[static_cast<size_t>(ws.closed[static_cast<size_t>(q)])];
       const int i = c.geom.block_i, j = c.geom.block_j;
-      const Mat3x12 Ti = displacement_matrix(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
-      const Mat3x12 Tj = displacement_matrix(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
+      const SparseT Ti(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid);
+      const SparseT Tj(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid);
+      const Mat3& C = ws.C[static_cast<size_t>(q)];
       if (blocks[static_cast<size_t>(i)].model != BlockModel::Deformable &&
-          blocks[static_cast<size_t>(j)].model != BlockModel::Deformable) {  // two rigid blocks: the corner only
-        const Eigen::Matrix<double, 6, 3> TiC = Ti.leftCols<6>().transpose() * ws.C[static_cast<size_t>(q)];
-        const Mat6 Kij = -TiC.lazyProduct(Tj.leftCols<6>());
-        if (u == run.first) K.setZero();
-        if (i < j) K.topLeftCorner<6, 6>() += Kij;
-        else K.topLeftCorner<6, 6>() += Kij.transpose();
-        continue;
-      }
-      const Eigen::Matrix<double, 12, 3> TiC = Ti.transpose() * ws.C[static_cast<size_t>(q)];
-      const Mat12 Kij = -TiC.lazyProduct(Tj);
-      if (u == run.first) K = i < j ? Kij : Mat12(Kij.transpose());
-      else if (i < j) K += Kij;
-      else K += Kij.transpose();
+          blocks[static_cast<size_t>(j)].model != BlockModel::Deformable)  // two rigid blocks: the corner only
+        off_diagonal_term<6>(K, Ti, Tj, C, u == run.first, i > j);
+      else
+        off_diagonal_term<12>(K, Ti, Tj, C, u == run.first, i > j);
     }
   });
   add_contact_dashpots(sys, blocks, contacts, trials, p, dt);  // restitution below 1 (sim/contact_damping.h)
@@ -280,10 +345,11 @@ void assemble_reference(BlockSystem& sys, const std::vector<BlockState>& blocks,
 }
 
 ContactEval evaluate_contact(const ContactRecord& c, const std::vector<BlockState>& blocks, const Eigen::VectorXd& D) {
-  const ContactMatrices m = contact_matrices(c, blocks);
   ContactEval ev;
-  ev.relative = m.Ti * block_D(D, c.geom.block_i);
-  if (movable_partner(c.geom, blocks.size())) ev.relative -= m.Tj * block_D(D, c.geom.block_j);
+  const int i = c.geom.block_i, j = c.geom.block_j;
+  ev.relative = SparseT(c.geom.point_i, blocks[static_cast<size_t>(i)].mass.centroid).times(D.data() + 12 * i);
+  if (movable_partner(c.geom, blocks.size()))
+    ev.relative -= SparseT(c.geom.point_j, blocks[static_cast<size_t>(j)].mass.centroid).times(D.data() + 12 * j);
   const Vec3& n = c.geom.normal;
   ev.d = c.geom.d0 + n.dot(ev.relative);  // d = d0 + e D_i - g D_j (4.1)
   const Mat3 Pt = tangent_projector(n);
@@ -392,7 +458,7 @@ StateUpdate update_contact_states(const std::vector<ContactRecord>& contacts, st
   };
   std::array<Partial, kMaxChunks> part{};
   const long n = static_cast<long>(contacts.size());
-  const int chunks = parallel_chunks(n, p.threads, kParallelMinItems, [&](long begin, long end, int chunk) {
+  const int chunks = parallel_chunks(n, p.threads, kParallelMinContacts, [&](long begin, long end, int chunk) {
   int& changes = part[static_cast<size_t>(chunk)].changes;
   double& max_pen = part[static_cast<size_t>(chunk)].max_pen;
   double& pen_excess = part[static_cast<size_t>(chunk)].pen_excess;
@@ -474,7 +540,7 @@ void vertex_reach(const std::vector<BlockState>& blocks, const Eigen::VectorXd& 
                   int threads) {
   reach.assign(blocks.size(), 0.0);
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long bi_) { const int bi = static_cast<int>(bi_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long bi_) { const int bi = static_cast<int>(bi_);
     const size_t b = static_cast<size_t>(bi);
     const StepMap m = step_map(blocks[b].mass.centroid, block_D(D, static_cast<int>(b)));
     for (const Vec3& v : blocks[b].shape.vertices) reach[b] = std::max(reach[b], (m.apply(v) - v).norm());
@@ -568,7 +634,7 @@ void move_blocks(std::vector<BlockState>& blocks, const std::vector<std::vector<
     }
   }
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long i_) { const int i = static_cast<int>(i_); apply_increment(blocks[static_cast<size_t>(i)], block_D(D, i));
+  parallel_for(n, threads, kParallelMinBlocks, [&](long i_) { const int i = static_cast<int>(i_); apply_increment(blocks[static_cast<size_t>(i)], block_D(D, i));
   });
 }
 
@@ -600,7 +666,7 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
   momentum.resize(blocks.size());
   v1.resize(blocks.size());
   const int n = static_cast<int>(blocks.size());
-  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long ii_) { const int ii = static_cast<int>(ii_);
     const size_t i = static_cast<size_t>(ii);
     const BlockState& b = blocks[i];
     v1[i] = (2.0 / dt) * block_D(D, static_cast<int>(i)) - b.velocity;  // formulation 3.6
@@ -617,7 +683,7 @@ void update_blocks(std::vector<BlockState>& blocks, const std::vector<std::vecto
     Dm.segment<3>(12 * static_cast<long>(i) + 3) = r;
   });
   move_blocks(blocks, points, Dm, threads);
-  parallel_for(n, threads, 32, [&](long ii_) { const int ii = static_cast<int>(ii_);
+  parallel_for(n, threads, kParallelMinBlocks, [&](long ii_) { const int ii = static_cast<int>(ii_);
     const size_t i = static_cast<size_t>(ii);
     const Mat3 I = inertia(blocks[i]);
     if (I.determinant() > 0) v1[i].segment<3>(3) = I.ldlt().solve(momentum[i]);

@@ -29,10 +29,14 @@ fi
 [ -x /usr/bin/time ] || { echo "rigid_bench: GNU time missing (apt-get install -y time)" >&2; exit 2; }
 mkdir -p "$WORK"
 make -s -f Makefile.pipeline SITE=$SITE BIN="$BIN" OUT="$WORK" "$WORK/site.blk" >/dev/null
+BLK=$WORK/site.blk
 if [ -n "${E_SCALE:-}" ]; then  # scale the landslide material's E (the terrain's does not matter: it is fixed)
+  # into its own file: make keeps site.blk when it is up to date, so scaling it in place scaled it
+  # again on every bench run (E x 1600 on the second run of E_SCALE=40)
+  BLK=$WORK/site-E$E_SCALE.blk
   awk -v f="$E_SCALE" '/^material /{m=$2} m=="rock" && $1=="youngs_modulus"{$0="  youngs_modulus " $2*f} {print}' \
-    "$WORK/site.blk" > "$WORK/site-stiff.blk" && mv "$WORK/site-stiff.blk" "$WORK/site.blk"
-  echo "rigid_bench: rock youngs_modulus x $E_SCALE: $(grep -A3 '^material rock' "$WORK/site.blk" | grep youngs)"
+    "$WORK/site.blk" > "$BLK"
+  echo "rigid_bench: rock youngs_modulus x $E_SCALE: $(grep -A3 '^material rock' "$BLK" | grep youngs)"
 fi
 # run NAME MODEL [TIME_STEP_FACTOR CONTACT_TOLERANCE_FACTOR]: one dda-run and its dda-post
 run() {
@@ -47,10 +51,10 @@ run() {
       "$WORK/$name.ctl" > "$WORK/$name.ctl.tmp" && mv "$WORK/$name.ctl.tmp" "$WORK/$name.ctl"
   fi
   echo "block_model $m" >> "$WORK/$name.ctl"
-  /usr/bin/time -f "%U %S" -o "$WORK/$name.time" "$BIN/dda-run" "$WORK/site.blk" "$WORK/$name.ctl" -o "$WORK/$name.ddr" -q \
+  /usr/bin/time -f "%U %S" -o "$WORK/$name.time" "$BIN/dda-run" "$BLK" "$WORK/$name.ctl" -o "$WORK/$name.ddr" -q \
     2> "$WORK/$name.stderr" || { cat "$WORK/$name.stderr" >&2; exit 1; }
   awk '{print $1 + $2}' "$WORK/$name.time" > "$WORK/$name.cpu"
-  "$BIN/dda-post" "$WORK/$name.ddr" -o "$WORK/post-$name" --scene "$WORK/site.blk" --no-vtk --no-png -q
+  "$BIN/dda-post" "$WORK/$name.ddr" -o "$WORK/post-$name" --scene "$BLK" --no-vtk --no-png -q
   echo "$name: $(cat "$WORK/$name.cpu") s CPU (load $(cut -d' ' -f1 /proc/loadavg)); warnings: $(grep -c '"type":"warning"' "$WORK/$name.ddr" || true)"
 }
 run deformable deformable

@@ -117,22 +117,29 @@ struct DetectionCache::Impl {
 
   DetectionCounters counters;
 
+  // Per landslide block, the largest distance a vertex moved since the recording (set by
+  // replayable; the replay skips the recorded pairs it cannot have brought within CTL).
+  std::vector<double> moved;
+
   /// True if the recorded pairs may be replayed: same detector and settings, and every vertex of
-  /// block b within half its skin of where it was at the recording.
+  /// block b within half its skin of where it was at the recording. Sets `moved`.
   template <class Skin>
   bool replayable(const ContactDetector::Impl* det, const std::vector<Polyhedron>& blocks, double ctl,
-                  const DetectionSettings& s, const Skin& skin_of) const {
+                  const DetectionSettings& s, const Skin& skin_of) {
     if (!recorded_valid || detector != det || recorded_ctl != ctl || recorded_skin != s.skin ||
         recorded_skin_ratio != s.skin_ratio || recorded_block_ctl != s.block_ctl || recorded_prune != s.prune)
       return false;
     if (recorded_pose.size() != blocks.size()) return false;
+    moved.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) {
       const double r = 0.5 * skin_of(static_cast<int>(b)), r2 = r * r;
       const auto& now = blocks[b].vertices;
       const auto& then = recorded_pose[b];
       if (now.size() != then.size()) return false;
-      for (size_t v = 0; v < now.size(); ++v)
-        if ((now[v] - then[v]).squaredNorm() > r2) return false;
+      double m2 = 0;
+      for (size_t v = 0; v < now.size(); ++v) m2 = std::max(m2, (now[v] - then[v]).squaredNorm());
+      if (m2 > r2) return false;
+      moved[b] = std::sqrt(m2);
     }
     return true;
   }
@@ -418,12 +425,15 @@ void ContactDetector::detect(const std::vector<Polyhedron>& blocks, const Detect
       slot.clear();
       NarrowTolerances tol = NarrowTolerances::from_ctl(r.ctl);
       tol.prune = settings.prune;
+      // How far the pair's vertices moved since the recording, at most: the terrain stays.
+      const double moved = m.moved[static_cast<size_t>(r.i)] + (r.j != kTerrain ? m.moved[static_cast<size_t>(r.j)] : 0.0);
+      if (recorded_out_of_reach(r.pairs, tol, moved)) return;  // no recorded pair can be within CTL
       // A terrain pair's feature ids are those of the block's patch at the recording (kept).
       const TerrainPatch* patch = r.j == kTerrain && !d.full ? m.block_patch[static_cast<size_t>(r.i)].get() : nullptr;
       const BlockFrame& fj = r.j != kTerrain ? m.frames[r.j] : patch ? patch->frame : d.full->frame;
       const bool block_block = r.j != kTerrain;
       const auto t0 = block_block ? Clock::now() : Clock::time_point{};
-      narrow_phase_recorded(m.frames[r.i], fj, r.pairs, tol, r.i, r.j, ts.narrow, slot);
+      narrow_phase_recorded(m.frames[r.i], fj, r.pairs, tol, r.i, r.j, ts.narrow, slot, moved);
       if (patch) patch->to_global(slot, 0);
       if (block_block) ts.block_block_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
       stamp_ctl(slot, 0, r.ctl);
@@ -519,7 +529,7 @@ void ContactDetector::detect(const std::vector<Polyhedron>& blocks, const Detect
     size_t w = 0;
     for (size_t k = 0; k < njobs; ++k) {
       const PairRecord& r = m.recorded[k];
-      if (r.pairs.vi.empty() && r.pairs.vj.empty() && r.pairs.ee.empty()) continue;
+      if (r.pairs.empty()) continue;
       if (w != k) std::swap(m.recorded[w], m.recorded[k]);
       ++w;
     }

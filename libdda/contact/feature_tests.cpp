@@ -42,8 +42,12 @@ std::optional<PairContact> vertex_edge(const BlockFrame& A, int p, const BlockFr
   const Vec3& xa = PB.vertices[TB.edge_v[e][0]];
   const Vec3& xb = PB.vertices[TB.edge_v[e][1]];
   const Vec3 ev = xb - xa;
-  const double l2 = ev.squaredNorm(), l = std::sqrt(l2);
+  const double l2 = ev.squaredNorm();
   const double t = (P - xa).dot(ev) / l2;
+  // The foot inside the edge before the square root: t l > eps_pos > 0 and t l < l - eps_pos
+  // need 0 < t < 1 (a NaN fails too).
+  if (!(t > 0 && t < 1)) return std::nullopt;
+  const double l = std::sqrt(l2);
   if (t * l <= tol.eps_pos || t * l >= l - tol.eps_pos) return std::nullopt;
   const Vec3 q = xa + t * ev;
   const Vec3 r = P - q;
@@ -103,19 +107,24 @@ std::optional<PairContact> edge_edge(const BlockFrame& A, int e1, const BlockFra
   const Vec3& x1 = A.shape->vertices[TA.edge_v[e1][0]];
   const Vec3& x2 = A.shape->vertices[TA.edge_v[e1][1]];
   const Vec3 a = x2 - x1;
-  const double aa = a.squaredNorm(), la = std::sqrt(aa);
+  const double aa = a.squaredNorm();
   const Vec3& x3 = B.shape->vertices[TB.edge_v[e2][0]];
   const Vec3& x4 = B.shape->vertices[TB.edge_v[e2][1]];
   const Vec3 b = x4 - x3;
-  const double bb = b.squaredNorm(), lb = std::sqrt(bb);
-  const Vec3 cr = a.cross(b);
-  const double crn = cr.norm();
-  if (crn < tol.eps_ang * la * lb) return std::nullopt;
+  const double bb = b.squaredNorm();
   const Vec3 w = x1 - x3;
   const double ab = a.dot(b), aw = a.dot(w), bw = b.dot(w);
   const double den = aa * bb - ab * ab;
   const double s = (ab * bw - bb * aw) / den;
   const double t = (aa * bw - ab * aw) / den;
+  // The crossing point inside both edges, before the square roots: the tests below need
+  // s la > ep > 0 and s la < la - ep (so s < 1), and the same of t; a NaN fails them too. Most
+  // recorded pairs of edges near each other fail here (their closest points are edge ends).
+  if (!(s > 0 && s < 1 && t > 0 && t < 1)) return std::nullopt;
+  const double la = std::sqrt(aa), lb = std::sqrt(bb);
+  const Vec3 cr = a.cross(b);
+  const double crn = cr.norm();
+  if (crn < tol.eps_ang * la * lb) return std::nullopt;
   if (s * la <= ep || s * la >= la - ep || t * lb <= ep || t * lb >= lb - ep) return std::nullopt;
   Vec3 n = cr / crn;
   if (!in_cone(B, e2, n, ea_)) {

@@ -82,6 +82,18 @@ inline double face_dist_lower_bound(const BlockFrame& F, int f, const Vec3& y) {
   return std::sqrt(dp * dp + out * out);
 }
 
+/// How far p lies outside the box [lo, hi] along the axis where it lies farthest (0 inside): the
+/// smallest m with in_box(p, lo, hi, m).
+inline double box_excess(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  return std::max({0.0, lo.x() - p.x(), p.x() - hi.x(), lo.y() - p.y(), p.y() - hi.y(), lo.z() - p.z(), p.z() - hi.z()});
+}
+
+/// The smallest m with boxes_overlap(alo, ahi, blo, bhi, m) (0 if they overlap).
+inline double box_gap(const Vec3& alo, const Vec3& ahi, const Vec3& blo, const Vec3& bhi) {
+  return std::max({0.0, alo.x() - bhi.x(), blo.x() - ahi.x(), alo.y() - bhi.y(), blo.y() - ahi.y(), alo.z() - bhi.z(),
+                   blo.z() - ahi.z()});
+}
+
 // ---------------------------------------------------------------------------------------------
 
 /// One vertex pass: vertices of A (the vertex owner) against features of B, with the roles and
@@ -157,22 +169,31 @@ void vertex_pass(const Side& A, const Side& B, const VertexPass& V, std::vector<
     if (!in_box(P, B.lo, B.hi, reach)) return;
     const size_t first = V.cands.size();
     each(B.faces, TB.num_faces, [&](int f) {
-      if (rec && in_box(P, FB.face_lo[f], FB.face_hi[f], loose) &&
-          face_dist_lower_bound(FB, f, P) <= loose + V.tol.eps_pos)
-        rec->push_back({ContactType::VertexFace, p, f});
+      if (rec && in_box(P, FB.face_lo[f], FB.face_hi[f], loose)) {
+        const double lb = face_dist_lower_bound(FB, f, P);
+        if (lb <= loose + V.tol.eps_pos)
+          rec->push_back({ContactType::VertexFace, p, f,
+                          std::max(box_excess(P, FB.face_lo[f], FB.face_hi[f]), lb - V.tol.eps_pos)});
+      }
       V.try_vf(p, f, first);
     });
     each(B.edges, TB.num_edges(), [&](int e) {
       if (TB.edge_kind[e] != EdgeKind::Convex) return;
-      if (rec && in_box(P, FB.edge_lo[e], FB.edge_hi[e], loose) &&
-          seg_dist2(P, PB.vertices[TB.edge_v[e][0]], PB.vertices[TB.edge_v[e][1]]) <= loose * loose)
-        rec->push_back({ContactType::VertexEdge, p, e});
+      if (rec && in_box(P, FB.edge_lo[e], FB.edge_hi[e], loose)) {
+        const double d2 = seg_dist2(P, PB.vertices[TB.edge_v[e][0]], PB.vertices[TB.edge_v[e][1]]);
+        if (d2 <= loose * loose)
+          rec->push_back(
+              {ContactType::VertexEdge, p, e, std::max(box_excess(P, FB.edge_lo[e], FB.edge_hi[e]), std::sqrt(d2))});
+      }
       V.try_ve(p, e);
     });
     if (!V.a_is_i || TA.vertex_kind[p] != VertexKind::Convex) return;
     each(B.verts, TB.num_vertices, [&](int q) {
       if (TB.vertex_kind[q] != VertexKind::Convex) return;
-      if (rec && (P - PB.vertices[q]).squaredNorm() <= loose * loose) rec->push_back({ContactType::VertexVertex, p, q});
+      if (rec) {
+        const double d2 = (P - PB.vertices[q]).squaredNorm();
+        if (d2 <= loose * loose) rec->push_back({ContactType::VertexVertex, p, q, std::sqrt(d2)});
+      }
       V.try_vv(p, q);
     });
   });
@@ -194,10 +215,13 @@ void edge_pass(const Side& I, const Side& J, const VertexPass& V, std::vector<Fe
     each(J.edges, TJ.num_edges(), [&](int e2) {
       if (TJ.edge_kind[e2] != EdgeKind::Convex) return;
       if (!boxes_overlap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2], reach)) return;
-      if (rec && seg_seg_dist2(FI.shape->vertices[TI.edge_v[e1][0]], FI.shape->vertices[TI.edge_v[e1][1]],
-                               FJ.shape->vertices[TJ.edge_v[e2][0]], FJ.shape->vertices[TJ.edge_v[e2][1]]) <=
-                     loose * loose)
-        rec->push_back({ContactType::EdgeEdge, e1, e2});
+      if (rec) {
+        const double d2 = seg_seg_dist2(FI.shape->vertices[TI.edge_v[e1][0]], FI.shape->vertices[TI.edge_v[e1][1]],
+                                        FJ.shape->vertices[TJ.edge_v[e2][0]], FJ.shape->vertices[TJ.edge_v[e2][1]]);
+        if (d2 <= loose * loose)
+          rec->push_back({ContactType::EdgeEdge, e1, e2,
+                          std::max(box_gap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2]), std::sqrt(d2))});
+      }
       V.try_ee(e1, e2);
     });
   });
@@ -303,16 +327,32 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   vertex_pass(J, I, pass_j, record ? &record->vj : nullptr, reach);
   const size_t n_point = S.cands.size();
   edge_pass(I, J, pass_i, record ? &record->ee : nullptr, reach);
+  if (record)
+    for (const std::vector<FeaturePair>* list : {&record->vi, &record->vj, &record->ee})
+      for (const FeaturePair& fp : *list) record->min_slack = std::min(record->min_slack, fp.slack);
   judge_depth(S.cands, fi, fj, tol);
   reduce(S.cands, n_point, tol, S.reduction);
   emit(S.cands, S.emit_order, out);
 }
 
+namespace {
+/// The reach of a replay after the vertices moved `moved` (m_i + m_j) in all: a recorded pair
+/// beyond it cannot be within CTL. eps_pos is a margin far above rounding.
+inline double replay_reach(const NarrowTolerances& tol, double moved) { return tol.ctl + moved + tol.eps_pos; }
+}  // namespace
+
+bool recorded_out_of_reach(const RecordedPairs& pairs, const NarrowTolerances& tol, double moved) {
+  return pairs.min_slack > replay_reach(tol, moved);
+}
+
 void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
                            const NarrowTolerances& tol, int id_i, int id_j, NarrowScratch& S,
-                           std::vector<ContactGeometry>& out) {
+                           std::vector<ContactGeometry>& out, double moved) {
   S.cands.clear();
-  // The same tests in the same order as vertex_pass / edge_pass, on the recorded pairs only.
+  const double within = replay_reach(tol, moved);
+  if (!(pairs.min_slack <= within)) return;
+  // The same tests in the same order as vertex_pass / edge_pass, on the recorded pairs within
+  // reach only (a skipped pair's test fails: the candidates are the same).
   auto replay = [&](const VertexPass& V, const std::vector<FeaturePair>& list) {
     int p = -1;
     size_t first = 0;
@@ -321,6 +361,7 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
         p = fp.a;
         first = S.cands.size();
       }
+      if (fp.slack > within) continue;
       switch (fp.type) {
         case ContactType::VertexFace: V.try_vf(fp.a, fp.b, first); break;
         case ContactType::VertexEdge: V.try_ve(fp.a, fp.b); break;
@@ -334,7 +375,8 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
   replay(pass_i, pairs.vi);
   replay(pass_j, pairs.vj);
   const size_t n_point = S.cands.size();
-  for (const FeaturePair& fp : pairs.ee) pass_i.try_ee(fp.a, fp.b);
+  for (const FeaturePair& fp : pairs.ee)
+    if (fp.slack <= within) pass_i.try_ee(fp.a, fp.b);
   judge_depth(S.cands, fi, fj, tol);
   reduce(S.cands, n_point, tol, S.reduction);
   emit(S.cands, S.emit_order, out);

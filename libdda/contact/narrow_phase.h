@@ -7,6 +7,7 @@
 //   admissibility.h    edge wedges, vertex stars              depth_judgement.h doubtful deep contacts
 //   point_location.h   foot in face, point inside a block      reduction.h       5.1 / 5.2, emit
 //   tolerances.h       CTL and the tolerances derived from it  lower_hull.h      the 2-D lower hull
+#include <limits>
 #include <vector>
 
 #include "contact/block_frame.h"
@@ -33,6 +34,12 @@ struct FeatureSubset {
 struct FeaturePair {
   ContactType type = ContactType::VertexFace;
   int a = -1, b = -1;
+  /// The smallest reach (CTL + skin) at which the full search would have recorded the pair (its
+  /// bounds at the recording: box gaps, the face-distance lower bound less eps_pos, segment
+  /// distances, |P - Q|). Those bounds shrink by at most the distance the vertices move, so once
+  /// the blocks' vertices have moved at most m_i and m_j, a pair with slack > CTL + m_i + m_j
+  /// cannot give a contact: the replay skips it (the same contacts, fewer tests).
+  double slack = 0;
 };
 
 /// The feature pairs of one block pair that the narrow phase has to look at while the blocks stay
@@ -41,11 +48,14 @@ struct FeaturePair {
 /// the order the full search visits them.
 struct RecordedPairs {
   std::vector<FeaturePair> vi, vj, ee;
+  double min_slack = std::numeric_limits<double>::infinity();  // over all three lists
   void clear() {
     vi.clear();
     vj.clear();
     ee.clear();
+    min_slack = std::numeric_limits<double>::infinity();
   }
+  bool empty() const { return vi.empty() && vj.empty() && ee.empty(); }
 };
 
 /// Scratch of the narrow phase, reused from pair to pair (one per thread).
@@ -68,10 +78,16 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
                   std::vector<ContactGeometry>& out, RecordedPairs* record = nullptr, double skin = 0);
 
 /// The narrow phase over recorded pairs only: the same contacts as the full narrow phase as long
-/// as no vertex of either block moved more than skin / 2 since `pairs` was recorded.
+/// as no vertex of either block moved more than skin / 2 since `pairs` was recorded. `moved` =
+/// m_i + m_j, the largest vertex displacements of the two blocks since then (a block and the
+/// terrain: m_i): pairs whose FeaturePair::slack exceeds CTL + moved (+ eps_pos) are skipped.
+/// moved = infinity replays every recorded pair.
 void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
                            const NarrowTolerances& tol, int id_i, int id_j, NarrowScratch& scratch,
-                           std::vector<ContactGeometry>& out);
+                           std::vector<ContactGeometry>& out,
+                           double moved = std::numeric_limits<double>::infinity());
+/// True if narrow_phase_recorded with this `moved` can find nothing (every slack exceeds the reach).
+bool recorded_out_of_reach(const RecordedPairs& pairs, const NarrowTolerances& tol, double moved);
 
 /// Convenience for tests: builds topology and frames, block_i = 0, block_j = 1.
 std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl);

@@ -173,7 +173,7 @@ void vertex_pass(const Side& A, const Side& B, const VertexPass& V, std::vector<
         const double lb = face_dist_lower_bound(FB, f, P);
         if (lb <= loose + V.tol.eps_pos)
           rec->push_back({ContactType::VertexFace, p, f,
-                          std::max(box_excess(P, FB.face_lo[f], FB.face_hi[f]), lb - V.tol.eps_pos)});
+                          float_below(std::max(box_excess(P, FB.face_lo[f], FB.face_hi[f]), lb - V.tol.eps_pos))});
       }
       V.try_vf(p, f, first);
     });
@@ -182,8 +182,8 @@ void vertex_pass(const Side& A, const Side& B, const VertexPass& V, std::vector<
       if (rec && in_box(P, FB.edge_lo[e], FB.edge_hi[e], loose)) {
         const double d2 = seg_dist2(P, PB.vertices[TB.edge_v[e][0]], PB.vertices[TB.edge_v[e][1]]);
         if (d2 <= loose * loose)
-          rec->push_back(
-              {ContactType::VertexEdge, p, e, std::max(box_excess(P, FB.edge_lo[e], FB.edge_hi[e]), std::sqrt(d2))});
+          rec->push_back({ContactType::VertexEdge, p, e,
+                          float_below(std::max(box_excess(P, FB.edge_lo[e], FB.edge_hi[e]), std::sqrt(d2)))});
       }
       V.try_ve(p, e);
     });
@@ -192,7 +192,7 @@ void vertex_pass(const Side& A, const Side& B, const VertexPass& V, std::vector<
       if (TB.vertex_kind[q] != VertexKind::Convex) return;
       if (rec) {
         const double d2 = (P - PB.vertices[q]).squaredNorm();
-        if (d2 <= loose * loose) rec->push_back({ContactType::VertexVertex, p, q, std::sqrt(d2)});
+        if (d2 <= loose * loose) rec->push_back({ContactType::VertexVertex, p, q, float_below(std::sqrt(d2))});
       }
       V.try_vv(p, q);
     });
@@ -220,7 +220,7 @@ void edge_pass(const Side& I, const Side& J, const VertexPass& V, std::vector<Fe
                                         FJ.shape->vertices[TJ.edge_v[e2][0]], FJ.shape->vertices[TJ.edge_v[e2][1]]);
         if (d2 <= loose * loose)
           rec->push_back({ContactType::EdgeEdge, e1, e2,
-                          std::max(box_gap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2]), std::sqrt(d2))});
+                          float_below(std::max(box_gap(lo1, hi1, FJ.edge_lo[e2], FJ.edge_hi[e2]), std::sqrt(d2)))});
       }
       V.try_ee(e1, e2);
     });
@@ -329,20 +329,10 @@ void narrow_phase(const BlockFrame& fi, const BlockFrame& fj, const FeatureSubse
   edge_pass(I, J, pass_i, record ? &record->ee : nullptr, reach);
   if (record)
     for (const std::vector<FeaturePair>* list : {&record->vi, &record->vj, &record->ee})
-      for (const FeaturePair& fp : *list) record->min_slack = std::min(record->min_slack, fp.slack);
+      for (const FeaturePair& fp : *list) record->min_slack = std::min(record->min_slack, static_cast<double>(fp.slack));
   judge_depth(S.cands, fi, fj, tol);
   reduce(S.cands, n_point, tol, S.reduction);
   emit(S.cands, S.emit_order, out);
-}
-
-namespace {
-/// The reach of a replay after the vertices moved `moved` (m_i + m_j) in all: a recorded pair
-/// beyond it cannot be within CTL. eps_pos is a margin far above rounding.
-inline double replay_reach(const NarrowTolerances& tol, double moved) { return tol.ctl + moved + tol.eps_pos; }
-}  // namespace
-
-bool recorded_out_of_reach(const RecordedPairs& pairs, const NarrowTolerances& tol, double moved) {
-  return pairs.min_slack > replay_reach(tol, moved);
 }
 
 void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const RecordedPairs& pairs,
@@ -350,7 +340,7 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
                            std::vector<ContactGeometry>& out, double moved) {
   S.cands.clear();
   const double within = replay_reach(tol, moved);
-  if (!(pairs.min_slack <= within)) return;
+  if (recorded_out_of_reach(pairs, tol, moved)) return;
   // The same tests in the same order as vertex_pass / edge_pass, on the recorded pairs within
   // reach only (a skipped pair's test fails: the candidates are the same).
   auto replay = [&](const VertexPass& V, const std::vector<FeaturePair>& list) {

@@ -7,6 +7,7 @@
 //   admissibility.h    edge wedges, vertex stars              depth_judgement.h doubtful deep contacts
 //   point_location.h   foot in face, point inside a block      reduction.h       5.1 / 5.2, emit
 //   tolerances.h       CTL and the tolerances derived from it  lower_hull.h      the 2-D lower hull
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -38,9 +39,17 @@ struct FeaturePair {
   /// bounds at the recording: box gaps, the face-distance lower bound less eps_pos, segment
   /// distances, |P - Q|). Those bounds shrink by at most the distance the vertices move, so once
   /// the blocks' vertices have moved at most m_i and m_j, a pair with slack > CTL + m_i + m_j
-  /// cannot give a contact: the replay skips it (the same contacts, fewer tests).
-  double slack = 0;
+  /// cannot give a contact: the replay skips it (the same contacts, fewer tests). A float rounded
+  /// down (never above the double it stands for): 16 bytes a pair.
+  float slack = 0;
 };
+
+/// x as a float no larger than x (the slack of a FeaturePair: skipping stays conservative).
+inline float float_below(double x) {
+  if (!(x < static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::max();
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
+}
 
 /// The feature pairs of one block pair that the narrow phase has to look at while the blocks stay
 /// near the pose in which they were recorded (a Verlet list of features, contact-detection.md 8):
@@ -86,8 +95,14 @@ void narrow_phase_recorded(const BlockFrame& fi, const BlockFrame& fj, const Rec
                            const NarrowTolerances& tol, int id_i, int id_j, NarrowScratch& scratch,
                            std::vector<ContactGeometry>& out,
                            double moved = std::numeric_limits<double>::infinity());
+/// The reach of a replay after the vertices of the pair moved `moved` (m_i + m_j) in all: a
+/// recorded pair beyond it cannot be within CTL (eps_pos: a margin far above rounding).
+inline double replay_reach(const NarrowTolerances& tol, double moved) { return tol.ctl + moved + tol.eps_pos; }
+
 /// True if narrow_phase_recorded with this `moved` can find nothing (every slack exceeds the reach).
-bool recorded_out_of_reach(const RecordedPairs& pairs, const NarrowTolerances& tol, double moved);
+inline bool recorded_out_of_reach(const RecordedPairs& pairs, const NarrowTolerances& tol, double moved) {
+  return !(pairs.min_slack <= replay_reach(tol, moved));
+}
 
 /// Convenience for tests: builds topology and frames, block_i = 0, block_j = 1.
 std::vector<ContactGeometry> narrow_phase(const Polyhedron& bi, const Polyhedron& bj, double ctl);

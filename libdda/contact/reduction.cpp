@@ -58,7 +58,23 @@ void reduce(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerance
   // One order before the reduction, whatever order the features were visited in (a restricted and
   // a full search, any numbering of the faces): its ties (the first of equal points, the first
   // normal of a group) are then decided alike.
-  std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return order_key(a) < order_key(b); });
+  // The keys are unique within a pair (one candidate per type, plane owner and feature pair), so
+  // sorting indices and moving each candidate once gives what sorting the candidates would.
+  auto less = [](const Candidate& a, const Candidate& b) { return order_key(a) < order_key(b); };
+  if (!std::is_sorted(cands.begin(), cands.end(), less)) {
+    S.perm.resize(cands.size());
+    for (size_t k = 0; k < cands.size(); ++k) S.perm[k] = static_cast<int>(k);
+    auto by_key = [&](int a, int b) { return less(cands[a], cands[b]); };
+    if (S.perm.size() <= 32) {  // insertion sort, as std::sort does on short ranges (no allocation)
+      for (size_t k = 1; k < S.perm.size(); ++k)
+        for (size_t l = k; l > 0 && by_key(S.perm[l], S.perm[l - 1]); --l) std::swap(S.perm[l], S.perm[l - 1]);
+    } else {
+      std::sort(S.perm.begin(), S.perm.end(), by_key);
+    }
+    S.sorted.clear();
+    for (int k : S.perm) S.sorted.push_back(cands[k]);
+    cands.swap(S.sorted);
+  }
   // 5.2: group by entrance normal, lower-hull reduction per group.
   S.group.assign(cands.size(), -1);
   S.group_n.clear();

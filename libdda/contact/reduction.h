@@ -10,6 +10,8 @@
 namespace dda {
 
 struct ReductionScratch {
+  std::vector<int> perm;           // the candidates' order
+  std::vector<Candidate> sorted;   // the candidates in that order (swapped with the input)
   std::vector<int> group, members;
   std::vector<Vec3> group_n;
   std::vector<HullPoint> pts;

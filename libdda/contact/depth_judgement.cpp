@@ -8,7 +8,7 @@
 
 namespace dda {
 
-double hull_separation(const BlockFrame& a, const BlockFrame& b) {
+double hull_separation(const BlockFrame& a, const BlockFrame& b, double stop) {
   const auto& va = a.shape->vertices;
   const auto& vb = b.shape->vertices;
   auto sep = [&](const Vec3& axis) {
@@ -29,14 +29,16 @@ double hull_separation(const BlockFrame& a, const BlockFrame& b) {
     return std::max(bmin - amax, amin - bmax);
   };
   double best = -std::numeric_limits<double>::infinity();
-  for (const Vec3& n : a.face_n) best = std::max(best, sep(n));
-  for (const Vec3& n : b.face_n) best = std::max(best, sep(n));
+  for (const Vec3& n : a.face_n)
+    if ((best = std::max(best, sep(n))) > stop) return best;
+  for (const Vec3& n : b.face_n)
+    if ((best = std::max(best, sep(n))) > stop) return best;
   const Topology& ta = *a.topo;
   const Topology& tb = *b.topo;
   for (int e1 = 0; e1 < ta.num_edges(); ++e1) {
     const Vec3 d1 = va[ta.edge_v[e1][1]] - va[ta.edge_v[e1][0]];
     for (int e2 = 0; e2 < tb.num_edges(); ++e2)
-      best = std::max(best, sep(d1.cross(vb[tb.edge_v[e2][1]] - vb[tb.edge_v[e2][0]])));
+      if ((best = std::max(best, sep(d1.cross(vb[tb.edge_v[e2][1]] - vb[tb.edge_v[e2][0]])))) > stop) return best;
   }
   return best;
 }
@@ -84,10 +86,18 @@ void judge_depth(std::vector<Candidate>& cands, const BlockFrame& fi, const Bloc
                  const NarrowTolerances& tol) {
   const double deep = tol.deep();
   if (is_small(fi) && is_small(fj)) {
+    // A deep candidate is doubtful when overlap < t = 0.5 |d0| - eps_pos: once the separation
+    // found exceeds -(the smallest t), every deep candidate is doubtful, whatever the other axes
+    // give (the full separation is only larger), so the search may stop there.
     bool any = false;
-    for (const Candidate& c : cands) any = any || c.g.d0 < -deep;
+    double t_min = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : cands)
+      if (c.g.d0 < -deep) {
+        any = true;
+        t_min = std::min(t_min, 0.5 * -c.g.d0 - tol.eps_pos);
+      }
     if (!any) return;
-    const double overlap = -hull_separation(fi, fj);
+    const double overlap = -hull_separation(fi, fj, -t_min);
     for (Candidate& c : cands)
       if (c.g.d0 < -deep) c.g.doubtful = overlap < 0.5 * -c.g.d0 - tol.eps_pos;
     return;

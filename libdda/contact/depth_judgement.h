@@ -2,6 +2,7 @@
 // Deep contacts (deeper than 5 % of CTL): real, or a misclassified corner? One policy decides
 // ContactGeometry::doubtful for every contact of a block pair (docs/departures.md "Deep contacts
 // that appear from nothing are dropped"); the record matcher reads it.
+#include <limits>
 #include <vector>
 
 #include "contact/block_frame.h"
@@ -26,6 +27,10 @@ void judge_depth(std::vector<Candidate>& cands, const BlockFrame& fi, const Bloc
 /// Largest separation of the two blocks' convex hulls over the separating-axis candidates (face
 /// normals of both, cross products of their edges): negative = the hulls overlap by at least that
 /// much along every axis. For small blocks only (landslide blocks, not the OBT).
-double hull_separation(const BlockFrame& a, const BlockFrame& b);
+/// With `stop`, it may return as soon as the separation found so far exceeds stop (the value
+/// returned is then > stop and no larger than the full one): enough for a caller that only asks
+/// whether it exceeds stop.
+double hull_separation(const BlockFrame& a, const BlockFrame& b,
+                       double stop = std::numeric_limits<double>::infinity());
 
 }  // namespace dda

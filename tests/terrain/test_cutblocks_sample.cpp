@@ -13,6 +13,7 @@
 
 #include "io/blk.h"
 #include "io/results_reader.h"
+#include "model/obt_block.h"
 
 using namespace dda;
 namespace fs = std::filesystem;
@@ -40,7 +41,9 @@ TEST_CASE("paper-complex-jointed: the jointed mass dug out to the slip raster sl
     CHECK_FALSE(find_defect(b.shape).has_value());
     v_blocks += mass_properties(b.shape).volume;
   }
-  const double lost = mass_properties(before.terrain->shape).volume - mass_properties(site.terrain->shape).volume;
+  // read_blk holds the OBT as its grid (no polyhedron): build each terrain's solid to weigh it.
+  auto volume = [](const Terrain& t) { return mass_properties(build_obt_polyhedron(t.grid, t.z, t.base_z)).volume; };
+  const double lost = volume(*before.terrain) - volume(*site.terrain);
   // The terrain's loss is the mass plus the dip of the cells around the source towards its
   // lowered rim, so it is larger; the mass itself is checked exactly by the [cutblocks] tests.
   CHECK(v_blocks > 5000);

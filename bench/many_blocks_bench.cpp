@@ -151,6 +151,9 @@ Result run_case(int n, long steps, int validate_max, int threads) {
   };
   Simulation sim(scene, rc, finder, matcher);
   r.setup_s = bench::seconds_since(t0);
+  // The start-of-run equilibrium (in the constructor) detects and matches too: the per-step
+  // figures count the run's steps only (before, they held the settle's work: det_ms above ms/step).
+  det_s = match_s = 0;
   const auto tr = bench::Clock::now();
   const double cpu0 = process_cpu_seconds();
   long oc = 0, contacts = 0;

@@ -22,6 +22,7 @@
 #include "io/blk.h"
 #include "io/run_control.h"
 #include "sim/contacts.h"
+#include "../sample_pipeline.h"
 #include "../sim_fixtures.h"
 
 using namespace dda;
@@ -29,14 +30,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path site_blk(const std::string& site) {
-  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / "order-independence" / site;
-  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
-                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + (out / "site.blk").string() +
-                          " > /dev/null";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  return out / "site.blk";
-}
 
 /// A renumbering of the input: block k of the permuted scene is block block_of[k] of the
 /// original; face f of original block b's shape moves to place f' with face_of[b][f'] = f.
@@ -123,7 +116,7 @@ bool identical(const ContactGeometry& a, const ContactGeometry& b) {
 TEST_CASE("paper-complex: the contacts at step 1 do not depend on the order of blocks or faces",
           "[contact][order]") {
   const std::string site = "paper-complex";
-  const Scene scene = read_blk(site_blk(site).string());
+  const Scene scene = read_blk(test::sample_blk(site, "order-independence/" + site).string());
   const RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/" + site + "/run.ctl");
   DetectionSettings set;
   set.block_ctl = block_tolerances(scene, rc);

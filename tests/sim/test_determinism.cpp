@@ -16,6 +16,7 @@
 #include "sim/simulation.h"
 #include "state_hash.h"
 #include "util/parallel.h"
+#include "../sample_pipeline.h"
 #include "../sim_fixtures.h"
 
 using namespace dda;
@@ -28,16 +29,6 @@ std::string hex(std::uint64_t h) {
   char buf[24];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
-}
-
-/// The site's BLK through the real pipeline stages (Makefile.pipeline), into the build tree.
-fs::path site_blk(const std::string& site) {
-  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / "determinism" / site;
-  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
-                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + (out / "site.blk").string() +
-                          " > /dev/null";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  return out / "site.blk";
 }
 
 std::uint64_t run_hash(const Scene& scene, RunControl rc, long steps, int threads) {
@@ -59,7 +50,8 @@ RunControl site_control(const std::string& site) {
 // every thread count gives the recorded hash.
 void check_site(const std::string& site, long steps, std::uint64_t recorded,
                 BlockModelChoice model = BlockModelChoice::Deformable) {
-  const Scene scene = read_blk(site_blk(site).string());
+  const std::string dir = "determinism/" + site + (model == BlockModelChoice::Rigid ? "-rigid" : "");
+  const Scene scene = read_blk(test::sample_blk(site, dir).string());
   RunControl rc = site_control(site);
   // The default (auto) picks deformable blocks for both sample scenes: the deformable hashes
   // guard the default too.
@@ -95,7 +87,7 @@ TEST_CASE("determinism: paper-complex, first 2,000 steps, hash of every block st
 
 TEST_CASE("determinism: paper-complex under solver auto takes CG and gives the recorded hash at 2 threads",
           "[determinism][sim]") {
-  const Scene scene = read_blk(site_blk("paper-complex").string());
+  const Scene scene = read_blk(test::sample_blk("paper-complex", "determinism/paper-complex-auto").string());
   RunControl rc = site_control("paper-complex");
   REQUIRE(rc.solver == SolverChoice::BlockJacobiCG);  // what the recorded hash was run with
   rc.solver = SolverChoice::Auto;

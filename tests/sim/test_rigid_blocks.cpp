@@ -12,6 +12,7 @@
 #include "sim/results_records.h"
 #include "sim/simulation.h"
 #include "util/error.h"
+#include "../sample_pipeline.h"
 #include "../sim_fixtures.h"
 
 using namespace dda;
@@ -57,15 +58,6 @@ double slide(const Scene& s, BlockModelChoice model, double slope_deg, double t,
   return (sim.blocks()[0].mass.centroid - c0).dot(Vec3(std::cos(th), 0, -std::sin(th)));
 }
 
-// samples/<site>'s BLK through the real pipeline stages (Makefile.pipeline), into <build>/<dir>.
-fs::path sample_blk(const std::string& site, const std::string& dir) {
-  const fs::path out = fs::path(DDA_BIN_DIR).parent_path() / dir;
-  const std::string cmd = "make -s -C " + std::string(DDA_SOURCE_DIR) + " -f Makefile.pipeline SITE=samples/" + site +
-                          " BIN=" + DDA_BIN_DIR + " OUT=" + out.string() + " " + (out / "site.blk").string() +
-                          " > /dev/null";
-  REQUIRE(std::system(cmd.c_str()) == 0);
-  return out / "site.blk";
-}
 
 }  // namespace
 
@@ -161,7 +153,7 @@ TEST_CASE("a rockfall of one block down the real Maunga Whau DEM runs no block-b
   // Fact: with one block there is no block pair: the detector's block-block broad and narrow
   // phases never run (0 pairs, 0 s of wall time), while the block does touch the terrain; the
   // results header says what was left out.
-  Scene scene = read_blk(sample_blk("maunga-whau", "rigid-rockfall").string());
+  Scene scene = read_blk(test::sample_blk("maunga-whau", "rigid-rockfall").string());
   REQUIRE(scene.blocks.size() > 1);
   scene.blocks.resize(1);  // one block of the crater-flank landslide, on its slip surface
   scene.blocks[0].velocity = Vec3(0, 0, 2);  // thrown up: it lands and runs down
@@ -200,7 +192,7 @@ TEST_CASE("paper-complex starts with the energy of the springs it is settled ont
   // springs. Booking the last static step's springs instead (evaluated at its linearized
   // increment) made the total drop by 1.7e5 J (11 % of the springs' energy) in the rigid run's
   // first step, 3.1e4 J in the deformable one's, and the rigid run warn energy_balance at step 28.
-  const Scene scene = read_blk(sample_blk("paper-complex", "rigid-paper-complex").string());
+  const Scene scene = read_blk(test::sample_blk("paper-complex", "rigid-paper-complex").string());
   for (BlockModelChoice model : {BlockModelChoice::Rigid, BlockModelChoice::Deformable}) {
     RunControl rc = read_run_control(std::string(DDA_SOURCE_DIR) + "/samples/paper-complex/run.ctl");
     rc.steps = 100;

@@ -64,13 +64,7 @@ void reduce(std::vector<Candidate>& cands, size_t n_point, const NarrowTolerance
   if (!std::is_sorted(cands.begin(), cands.end(), less)) {
     S.perm.resize(cands.size());
     for (size_t k = 0; k < cands.size(); ++k) S.perm[k] = static_cast<int>(k);
-    auto by_key = [&](int a, int b) { return less(cands[a], cands[b]); };
-    if (S.perm.size() <= 32) {  // insertion sort, as std::sort does on short ranges (no allocation)
-      for (size_t k = 1; k < S.perm.size(); ++k)
-        for (size_t l = k; l > 0 && by_key(S.perm[l], S.perm[l - 1]); --l) std::swap(S.perm[l], S.perm[l - 1]);
-    } else {
-      std::sort(S.perm.begin(), S.perm.end(), by_key);
-    }
+    std::sort(S.perm.begin(), S.perm.end(), [&](int a, int b) { return less(cands[a], cands[b]); });
     S.sorted.clear();
     for (int k : S.perm) S.sorted.push_back(cands[k]);
     cands.swap(S.sorted);

@@ -553,15 +553,20 @@ double max_vertex_displacement(const std::vector<BlockState>& blocks, const Eige
   return reach.empty() ? 0.0 : *std::max_element(reach.begin(), reach.end());
 }
 
+namespace {
+// The energy in a closed record's springs at the start of a step (J): 1/2 k d0^2 (its own
+// spring, the pair's penalty if it has none yet) + 1/2 k_s |shear|^2.
+double stored_spring_energy(const ContactRecord& c, const PairLaw& pair) {
+  const ContactHistory& h = c.history;
+  const double pen = std::max(-c.geom.d0, 0.0);
+  return 0.5 * (h.stiffness > 0 ? h.stiffness : pair.penalty) * pen * pen + 0.5 * pair.shear_stiffness * h.shear.squaredNorm();
+}
+}  // namespace
+
 double closed_spring_energy(const std::vector<ContactRecord>& contacts, const StepParams& p) {
   double e = 0;
-  for (const ContactRecord& c : contacts) {
-    const ContactHistory& h = c.history;
-    if (h.state == ContactState::Open) continue;
-    const PairLaw pair = law_of(c, p);
-    const double pen = std::max(-c.geom.d0, 0.0);
-    e += 0.5 * (h.stiffness > 0 ? h.stiffness : pair.penalty) * pen * pen + 0.5 * pair.shear_stiffness * h.shear.squaredNorm();
-  }
+  for (const ContactRecord& c : contacts)
+    if (c.history.state != ContactState::Open) e += stored_spring_energy(c, law_of(c, p));
   return e;
 }
 
@@ -580,11 +585,7 @@ double update_contact_history(std::vector<ContactRecord>& contacts, const std::v
     if (t.state == ContactState::Open) {  // no spring: nothing to evaluate
       // A spring closed at the start that is left out of the step's solve (it opened) releases
       // its stored energy without doing work: the all-or-nothing contact of the open-close loop.
-      if (h.state != ContactState::Open) {
-        const double pen = std::max(-c.geom.d0, 0.0);
-        loss += 0.5 * (h.stiffness > 0 ? h.stiffness : pair.penalty) * pen * pen +
-                0.5 * pair.shear_stiffness * h.shear.squaredNorm();
-      }
+      if (h.state != ContactState::Open) loss += stored_spring_energy(c, pair);
       const bool slid = h.has_slid;
       double found = h.found_depth;  // the geometry's overlap is still there
       // One let go by its dashpot while it overlaps has its spring at rest at that depth, like a
